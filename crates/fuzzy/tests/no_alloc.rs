@@ -1,0 +1,57 @@
+//! Proves the control step allocates nothing: a counting global allocator in this test binary.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use fuzzy_pi::*;
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator; only counts calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn steps_allocate_nothing() {
+    let gains = Gains::new(0.1, 0.1, 0.5).unwrap();
+    let limits = Limits::symmetric(0.5, 10.0).unwrap();
+    let mut single = FuzzyPi::new(Mamdani::new(TABLE_1, Defuzz::Centroid), gains, limits);
+    let mut pi = Pi::new(gains, limits);
+    let axis = |i: usize| {
+        if i % 2 == 0 {
+            AxisController::FuzzyPi(FuzzyPi::new(Mamdani::default(), gains, limits))
+        } else {
+            AxisController::Pi(Pi::new(gains, limits))
+        }
+    };
+    let mut wrench = WrenchController::new(
+        core::array::from_fn(axis),
+        [AxisConfig::hold(5.0, 0.1); AXES],
+    );
+    let before = ALLOCS.load(Ordering::SeqCst);
+    let mut acc = 0.0;
+    for k in 0..10_000 {
+        let x = (k as f64 * 0.013).sin() * 8.0;
+        acc += single.step(x).unwrap().u;
+        acc += pi.step(x).unwrap().u;
+        acc += wrench
+            .step(&[x, -x, x, 0.5 * x, 0.0, 1.0])
+            .unwrap()
+            .correction[2];
+        let _ = single.step(f64::NAN); // the error path too
+    }
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert!(acc.is_finite());
+    assert_eq!(after - before, 0, "the control step allocated");
+}

@@ -1,0 +1,1 @@
+//! The simulated robot cell plant (not yet built; see issue 4).
