@@ -1,1 +1,41 @@
-fn main() {}
+//! `cellctl`: the command-line front end. Exit codes are documented in `cellctl::exit`.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "cellctl",
+    version,
+    about = "CAD-based robot cell programming with fuzzy-PI force control"
+)]
+struct Cli {
+    /// More log output (repeat for more).
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Debug, Subcommand)]
+enum Cmd {
+    /// The fuzzy controller: control surfaces, step benchmark.
+    #[command(subcommand)]
+    Fuzzy(cli::fuzzy::FuzzyCmd),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let _ = cli.verbose;
+    let code = match cli.cmd {
+        Cmd::Fuzzy(c) => cli::fuzzy::run(c),
+    };
+    match code {
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::exit(cellctl::exit::INPUT_ERROR);
+        }
+    }
+}

@@ -1,0 +1,17 @@
+//! Process exit codes, documented in one place (README "Exit codes").
+
+use crate::safety::FaultCause;
+
+/// Success.
+pub const OK: i32 = 0;
+/// Bad input: unreadable or invalid file, bad argument value.
+pub const INPUT_ERROR: i32 = 1;
+/// Command-line usage error (clap's own code).
+pub const USAGE: i32 = 2;
+/// The cell (plant or robot link) reported an error and the run ended.
+pub const CELL_ERROR: i32 = 3;
+
+/// The exit code of a run that ended on a latched safety fault: 10 + the cause's number.
+pub const fn for_fault(cause: FaultCause) -> i32 {
+    10 + cause as i32
+}

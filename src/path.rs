@@ -1,0 +1,145 @@
+//! The nominal path the loop follows: time-stamped TCP poses (from CAD, via cadpath) plus the
+//! vacuum state, sampled at any time.
+
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+
+use crate::cell::Pose;
+
+/// One sample of a nominal path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathPoint {
+    /// Nominal TCP pose.
+    pub pose: Pose,
+    /// Vacuum output state wanted at this point.
+    pub vacuum: bool,
+}
+
+/// A nominal path, sampled by the runtime at the controller rate.
+pub trait NominalPath {
+    /// Total duration (s).
+    fn duration_s(&self) -> f64;
+    /// The point at time `t_s` (clamped to [0, duration]).
+    fn sample(&self, t_s: f64) -> PathPoint;
+}
+
+/// A waypoint of a [`Waypoints`] path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Waypoint {
+    /// Time at which the TCP is here (s, increasing).
+    pub t_s: f64,
+    /// TCP pose.
+    pub pose: Pose,
+    /// Vacuum from this waypoint on.
+    pub vacuum: bool,
+}
+
+/// Piecewise-linear translation and slerped rotation between time-stamped waypoints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Waypoints {
+    points: Vec<Waypoint>,
+}
+
+impl Waypoints {
+    /// A path through `points`; times must be finite and non-decreasing, and there must be one point
+    /// at least.
+    pub fn new(points: Vec<Waypoint>) -> crate::Result<Self> {
+        if points.is_empty() {
+            return Err(crate::Error::ConfigValue {
+                field: "path",
+                value: "no waypoints".into(),
+                expected: "at least one waypoint",
+            });
+        }
+        for (i, w) in points.windows(2).enumerate() {
+            if !(w[1].t_s.is_finite() && w[1].t_s >= w[0].t_s) {
+                return Err(crate::Error::ConfigValue {
+                    field: "path.t_s",
+                    value: format!("waypoint {}: {} after {}", i + 1, w[1].t_s, w[0].t_s),
+                    expected: "finite, non-decreasing times",
+                });
+            }
+        }
+        Ok(Waypoints { points })
+    }
+
+    /// A straight vertical approach with the tool pointing down: from `start` (m) down to
+    /// `start − depth_m·Z` at `speed_m_s`, then dwelling there for `dwell_s`.
+    pub fn vertical_approach(start: [f64; 3], depth_m: f64, speed_m_s: f64, dwell_s: f64) -> Self {
+        let down = tool_down();
+        let p0 = Pose::from_parts(Translation3::new(start[0], start[1], start[2]), down);
+        let p1 = Pose::from_parts(
+            Translation3::new(start[0], start[1], start[2] - depth_m),
+            down,
+        );
+        let t1 = depth_m.abs() / speed_m_s.max(1e-9);
+        Waypoints {
+            points: vec![
+                Waypoint {
+                    t_s: 0.0,
+                    pose: p0,
+                    vacuum: true,
+                },
+                Waypoint {
+                    t_s: t1,
+                    pose: p1,
+                    vacuum: true,
+                },
+                Waypoint {
+                    t_s: t1 + dwell_s.max(0.0),
+                    pose: p1,
+                    vacuum: true,
+                },
+            ],
+        }
+    }
+}
+
+/// The orientation with the tool Z pointing straight down (base −Z): 180° about base X.
+pub fn tool_down() -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+}
+
+impl NominalPath for Waypoints {
+    fn duration_s(&self) -> f64 {
+        self.points.last().map_or(0.0, |p| p.t_s)
+    }
+    fn sample(&self, t_s: f64) -> PathPoint {
+        let pts = &self.points;
+        let first = pts[0];
+        if !(t_s > first.t_s) {
+            return PathPoint {
+                pose: first.pose,
+                vacuum: first.vacuum,
+            };
+        }
+        let i = pts.partition_point(|w| w.t_s <= t_s);
+        if i >= pts.len() {
+            let last = pts[pts.len() - 1];
+            return PathPoint {
+                pose: last.pose,
+                vacuum: last.vacuum,
+            };
+        }
+        let (a, b) = (pts[i - 1], pts[i]);
+        let span = b.t_s - a.t_s;
+        let s = if span > 0.0 {
+            (t_s - a.t_s) / span
+        } else {
+            1.0
+        };
+        let tr = a
+            .pose
+            .translation
+            .vector
+            .lerp(&b.pose.translation.vector, s);
+        let rot = a
+            .pose
+            .rotation
+            .try_slerp(&b.pose.rotation, s, 1e-12)
+            .unwrap_or(a.pose.rotation);
+        PathPoint {
+            pose: Pose::from_parts(Translation3::from(tr), rot),
+            vacuum: a.vacuum,
+        }
+    }
+}
