@@ -12,6 +12,7 @@ pub mod conditioning;
 pub mod config;
 pub mod error;
 pub mod exit;
+pub mod experiment;
 pub mod force_loop;
 pub mod metrics;
 pub mod path;

@@ -23,6 +23,12 @@ enum Cmd {
     /// The fuzzy controller: control surfaces, step benchmark.
     #[command(subcommand)]
     Fuzzy(cli::fuzzy::FuzzyCmd),
+    /// The main job: run everything that exists on the shipped example; outputs in one directory.
+    Demo(cli::demo::DemoArgs),
+    /// Run one closed-loop experiment and print its metrics.
+    Experiment(cli::experiment::ExperimentArgs),
+    /// Plot and summarise a recorded run (MCAP).
+    Report(cli::report::ReportArgs),
 }
 
 fn main() {
@@ -30,6 +36,9 @@ fn main() {
     let _ = cli.verbose;
     let code = match cli.cmd {
         Cmd::Fuzzy(c) => cli::fuzzy::run(c),
+        Cmd::Demo(a) => cli::demo::run(a),
+        Cmd::Experiment(a) => cli::experiment::run(a),
+        Cmd::Report(a) => cli::report::run(a),
     };
     match code {
         Ok(code) => std::process::exit(code),

@@ -1,3 +1,6 @@
 //! The command line: one module per area.
 
+pub mod demo;
+pub mod experiment;
 pub mod fuzzy;
+pub mod report;

@@ -1,0 +1,95 @@
+//! `cellctl experiment`: one closed-loop run, metrics printed (or JSON).
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use cellctl::config::{ControllerKind, LoopConfig};
+use cellctl::experiment::{run_experiment, ExperimentResult, ExperimentSpec, Scenario};
+use clap::Args;
+
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// Scenario to run.
+    #[arg(long, value_enum)]
+    scenario: Scenario,
+    /// Force controller.
+    #[arg(long, value_enum, default_value_t = ControllerKind::FuzzyPi)]
+    controller: ControllerKind,
+    /// Environment stiffness (N/m).
+    #[arg(long, default_value_t = 10_000.0)]
+    stiffness: f64,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Loop configuration (TOML); defaults for everything not given.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Record the run to this MCAP file.
+    #[arg(long)]
+    record: Option<PathBuf>,
+}
+
+pub fn load_config(path: Option<&PathBuf>) -> anyhow::Result<LoopConfig> {
+    Ok(match path {
+        Some(p) => {
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            LoopConfig::from_toml(&text, &p.display().to_string())?
+        }
+        None => LoopConfig::default(),
+    })
+}
+
+pub fn print_result(r: &ExperimentResult, json: bool) {
+    if json {
+        println!("{}", serde_json::to_string(r).unwrap_or_default());
+        return;
+    }
+    let opt =
+        |v: Option<f64>, unit: &str| v.map_or("—".to_string(), |x| format!("{x:.3} {unit}"));
+    println!(
+        "scenario {} · controller {} · k = {} N/m · seed {}",
+        r.scenario, r.controller, r.stiffness_n_per_m, r.seed
+    );
+    println!(
+        "  end: {:?}   contact: {}   placed: {}   faults: {:?}",
+        r.end, r.contact, r.placed, r.faults
+    );
+    println!("  peak force      {:.3} N", r.peak_force_n);
+    println!("  overshoot       {}", opt(r.overshoot_pct, "%"));
+    println!("  settling time   {}", opt(r.settling_time_s, "s"));
+    println!("  steady error    {}", opt(r.steady_state_error_n, "N"));
+    println!("  RMS error       {}", opt(r.rms_error_n, "N"));
+    println!(
+        "  sim {:.3} s in {:.3} s wall (×{:.1} real time)",
+        r.sim_time_s, r.wall_time_s, r.real_time_factor
+    );
+    println!("  digest {}", r.digest);
+}
+
+pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
+    if !(a.stiffness.is_finite() && a.stiffness > 0.0) {
+        anyhow::bail!(
+            "--stiffness {}: expected a finite stiffness > 0 N/m",
+            a.stiffness
+        );
+    }
+    let spec = ExperimentSpec {
+        scenario: a.scenario,
+        controller: a.controller,
+        stiffness_n_per_m: a.stiffness,
+        seed: a.seed,
+        config: load_config(a.config.as_ref())?,
+    };
+    let r = run_experiment(&spec, a.record.as_deref())?;
+    print_result(&r, a.json);
+    if let Some(p) = &a.record {
+        if !a.json {
+            println!("  recorded {}", p.display());
+        }
+    }
+    Ok(r.exit_code)
+}

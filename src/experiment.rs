@@ -1,0 +1,184 @@
+//! One closed-loop experiment: a scenario, a controller, a seed → metrics and a digest.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::cell::Cell;
+use crate::clock::SimClock;
+use crate::config::{ControllerKind, LoopConfig};
+use crate::force_loop::{run, RunOutcome};
+use crate::metrics::{AxisMetrics, LogSeries};
+use crate::path::{NominalPath, Waypoints};
+use crate::record::{MemoryLog, RecordSink, Tee};
+use crate::recorder::{Backpressure, McapRecorder};
+use crate::testplant::{SpringCell, SpringPlant};
+use crate::Result;
+
+/// The scenarios `cellctl experiment` knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scenario {
+    /// The runtime's test plant: a vertical approach onto a spring surface (no rapier).
+    SpringContact,
+}
+
+impl Scenario {
+    /// CLI/JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scenario::SpringContact => "spring-contact",
+        }
+    }
+}
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct ExperimentSpec {
+    /// Scenario.
+    pub scenario: Scenario,
+    /// Controller.
+    pub controller: ControllerKind,
+    /// Environment stiffness (N/m).
+    pub stiffness_n_per_m: f64,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// Loop configuration (the controller kind above overrides its `controller.kind`).
+    pub config: LoopConfig,
+}
+
+/// What came out, in the units of the CLI's JSON.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExperimentResult {
+    /// `fuzzy-pi` or `pi`.
+    pub controller: &'static str,
+    /// Scenario name.
+    pub scenario: &'static str,
+    /// Environment stiffness (N/m).
+    pub stiffness_n_per_m: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Contact happened.
+    pub contact: bool,
+    /// Largest contact force on the main controlled axis after contact (N), or the largest |F|
+    /// without contact.
+    pub peak_force_n: f64,
+    /// Overshoot over the setpoint (%).
+    pub overshoot_pct: Option<f64>,
+    /// Settling time (s).
+    pub settling_time_s: Option<f64>,
+    /// Steady-state error (N).
+    pub steady_state_error_n: Option<f64>,
+    /// RMS error (N).
+    pub rms_error_n: Option<f64>,
+    /// The part was released at the target under force control.
+    pub placed: bool,
+    /// Latched fault causes.
+    pub faults: Vec<&'static str>,
+    /// Why the run ended.
+    pub end: crate::record::EndReason,
+    /// Exit code for this outcome.
+    pub exit_code: i32,
+    /// Simulated time (s).
+    pub sim_time_s: f64,
+    /// Wall time of the run (s).
+    pub wall_time_s: f64,
+    /// Real-time factor (simulated s per wall s).
+    pub real_time_factor: f64,
+    /// SHA-256 of the recorded message stream.
+    pub digest: String,
+    /// Metrics of every selected axis.
+    pub axes: Vec<AxisMetrics>,
+    /// The controller-rate time series (not in the CLI JSON).
+    #[serde(skip)]
+    pub series: LogSeries,
+    /// The loop's outcome (not in the CLI JSON).
+    #[serde(skip)]
+    pub outcome: Option<RunOutcome>,
+}
+
+/// Runs `cell` along `path` with the simulated clock, recording to memory and optionally MCAP.
+pub fn run_cell(
+    spec: &ExperimentSpec,
+    cell: &mut dyn Cell,
+    path: &dyn NominalPath,
+    record: Option<&Path>,
+) -> Result<(RunOutcome, MemoryLog, f64)> {
+    let mut cfg = spec.config.clone();
+    cfg.controller.kind = spec.controller;
+    let mut clock = SimClock::new(cfg.schedule.tick_us as u64 * 1000);
+    let mut log = MemoryLog::new(false);
+    let start = Instant::now();
+    let outcome = match record {
+        Some(p) => {
+            let mut mcap = McapRecorder::create(p, Backpressure::Lossless)?;
+            let out = {
+                let mut tee = Tee(&mut log, &mut mcap as &mut dyn RecordSink);
+                run(&cfg, cell, path, &mut clock, &mut tee)?
+            };
+            mcap.finish()?;
+            out
+        }
+        None => run(&cfg, cell, path, &mut clock, &mut log)?,
+    };
+    Ok((outcome, log, start.elapsed().as_secs_f64()))
+}
+
+/// Turns a finished run into the result record.
+pub fn summarise(
+    spec: &ExperimentSpec,
+    outcome: RunOutcome,
+    log: &MemoryLog,
+    wall_time_s: f64,
+    placed: bool,
+) -> ExperimentResult {
+    let series = LogSeries::from_records(&log.records);
+    let axes = series.axis_metrics();
+    let main = axes.first().copied();
+    ExperimentResult {
+        controller: spec.controller.name(),
+        scenario: spec.scenario.name(),
+        stiffness_n_per_m: spec.stiffness_n_per_m,
+        seed: spec.seed,
+        contact: outcome.contact_time_s.is_some(),
+        peak_force_n: main.map_or(series.peak_force_magnitude_n(), |m| m.peak),
+        overshoot_pct: main.map(|m| m.overshoot_pct),
+        settling_time_s: main.and_then(|m| m.settling_time_s),
+        steady_state_error_n: main.map(|m| m.steady_state_error),
+        rms_error_n: main.map(|m| m.rms_error),
+        placed,
+        faults: outcome.faults.iter().map(|f| f.cause.name()).collect(),
+        end: outcome.end,
+        exit_code: outcome.exit_code,
+        sim_time_s: outcome.time_s,
+        wall_time_s,
+        real_time_factor: if wall_time_s > 0.0 {
+            outcome.time_s / wall_time_s
+        } else {
+            f64::INFINITY
+        },
+        digest: log.digest(),
+        axes,
+        series,
+        outcome: Some(outcome),
+    }
+}
+
+/// Runs one experiment.
+pub fn run_experiment(spec: &ExperimentSpec, record: Option<&Path>) -> Result<ExperimentResult> {
+    match spec.scenario {
+        Scenario::SpringContact => {
+            let plant = SpringPlant {
+                stiffness_n_per_m: spec.stiffness_n_per_m,
+                seed: spec.seed,
+                ..SpringPlant::default()
+            };
+            let mut cell = SpringCell::new(plant);
+            let path = Waypoints::vertical_approach([0.4, 0.0, 0.02], 0.03, 0.02, 1.0);
+            let (outcome, log, wall) = run_cell(spec, &mut cell, &path, record)?;
+            let placed = outcome.released;
+            Ok(summarise(spec, outcome, &log, wall, placed))
+        }
+    }
+}

@@ -1,0 +1,96 @@
+//! The MCAP log says what the loop did: digest, metrics and message counts read back equal the
+//! in-memory record; the digest of the reference run is pinned.
+
+use cellctl::config::{ControllerKind, LoopConfig};
+use cellctl::experiment::{run_experiment, ExperimentSpec, Scenario};
+use cellctl::metrics::LogSeries;
+use cellctl::record::{StreamDigest, CHANNELS, TF_CHANNEL};
+use cellctl::recorder::read_log;
+
+fn spec(controller: ControllerKind) -> ExperimentSpec {
+    ExperimentSpec {
+        scenario: Scenario::SpringContact,
+        controller,
+        stiffness_n_per_m: 10_000.0,
+        seed: 1,
+        config: LoopConfig::default(),
+    }
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("cellctl-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Pinned digest of `cellctl experiment --scenario spring-contact --controller fuzzy-pi --seed 1`.
+/// A change here means the recorded behaviour changed: check why before updating it.
+const SPRING_CONTACT_FUZZY_SEED1: &str =
+    "c16bee3e50b38e37bf19f39d3f748888e1f68fd5fecfbcde8abaac680a061f45";
+
+#[test]
+fn reference_run_digest_is_pinned() {
+    let r = run_experiment(&spec(ControllerKind::FuzzyPi), None).unwrap();
+    assert_eq!(r.digest, SPRING_CONTACT_FUZZY_SEED1);
+}
+
+#[test]
+fn mcap_log_replays_to_the_same_digest_and_metrics() {
+    let path = tmp("replay.mcap");
+    let r = run_experiment(&spec(ControllerKind::Pi), Some(&path)).unwrap();
+    let msgs = read_log(&path).unwrap();
+    let mut d = StreamDigest::default();
+    for m in &msgs {
+        d.update(&m.topic, m.log_time_ns, &m.data);
+    }
+    assert_eq!(d.hex(), r.digest, "file digest == in-memory digest");
+    let replay = LogSeries::from_messages(&msgs).unwrap();
+    assert_eq!(
+        replay, r.series,
+        "time series read back equal the live ones"
+    );
+    assert_eq!(replay.axis_metrics(), r.axes);
+    for (topic, _, _) in CHANNELS.iter().chain([&TF_CHANNEL]) {
+        assert!(
+            msgs.iter().any(|m| m.topic == *topic),
+            "channel {topic} present"
+        );
+    }
+    // every sensor sample is in the log: 8 kHz raw
+    let raw = msgs.iter().filter(|m| m.topic == "/wrench/raw").count() as f64;
+    assert!(
+        (raw - r.sim_time_s * 8000.0).abs() <= 2.0,
+        "{raw} raw samples in {} s",
+        r.sim_time_s
+    );
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn report_writes_plots_and_summary() {
+    let path = tmp("report.mcap");
+    run_experiment(&spec(ControllerKind::FuzzyPi), Some(&path)).unwrap();
+    let out = tmp("report-out");
+    let (summary, files) = cellctl::report::write_report(&path, &out).unwrap();
+    assert_eq!(summary.axes.len(), 1);
+    for f in [&files.force_png, &files.correction_png] {
+        let bytes = std::fs::read(f).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG", "{f:?}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&files.summary_json).unwrap()).unwrap();
+    assert_eq!(json["axes"][0]["axis"], 2);
+    assert!(std::fs::read_to_string(&files.summary_md)
+        .unwrap()
+        .contains("| Fz [N] |"));
+}
+
+#[test]
+fn report_on_a_non_log_names_the_file() {
+    let path = tmp("not-a-log.mcap");
+    std::fs::write(&path, b"hello").unwrap();
+    let err = cellctl::report::write_report(&path, &tmp("x"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("not-a-log.mcap"), "{err}");
+}

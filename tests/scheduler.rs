@@ -1,0 +1,116 @@
+//! The cyclic executive: order within a tick, periods, stop, and the clocks.
+
+use cellctl::clock::{Clock, RealClock, SimClock};
+use cellctl::scheduler::{Executive, Flow, TaskSpec};
+
+#[derive(Default)]
+struct Trace(Vec<(u64, &'static str)>);
+
+fn spec(name: &'static str, period_ticks: u32, phase: u32) -> TaskSpec {
+    TaskSpec {
+        name,
+        period_ticks,
+        phase,
+    }
+}
+
+#[test]
+fn tasks_run_in_registration_order_at_their_periods() {
+    let mut ex: Executive<Trace> = Executive::new();
+    ex.add(spec("sensor", 1, 0), |t, i| {
+        t.0.push((i.tick, "sensor"));
+        Flow::Continue
+    })
+    .unwrap();
+    ex.add(spec("control", 4, 0), |t, i| {
+        t.0.push((i.tick, "control"));
+        Flow::Continue
+    })
+    .unwrap();
+    ex.add(spec("record", 4, 2), |t, i| {
+        t.0.push((i.tick, "record"));
+        Flow::Continue
+    })
+    .unwrap();
+    let mut trace = Trace::default();
+    let end = ex.run(&mut SimClock::new(125_000), &mut trace, 8);
+    assert_eq!(end.ticks, 8);
+    assert!(!end.stopped);
+    let expect = vec![
+        (0, "sensor"),
+        (0, "control"),
+        (1, "sensor"),
+        (2, "sensor"),
+        (2, "record"),
+        (3, "sensor"),
+        (4, "sensor"),
+        (4, "control"),
+        (5, "sensor"),
+        (6, "sensor"),
+        (6, "record"),
+        (7, "sensor"),
+    ];
+    assert_eq!(trace.0, expect);
+    let names: Vec<_> = ex.order().map(|s| s.name).collect();
+    assert_eq!(names, ["sensor", "control", "record"]);
+}
+
+#[test]
+fn a_stop_finishes_the_tick_then_ends() {
+    let mut ex: Executive<Trace> = Executive::new();
+    ex.add(spec("a", 1, 0), |t, i| {
+        t.0.push((i.tick, "a"));
+        if i.tick == 3 {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    })
+    .unwrap();
+    ex.add(spec("b", 1, 0), |t, i| {
+        t.0.push((i.tick, "b"));
+        Flow::Continue
+    })
+    .unwrap();
+    let mut trace = Trace::default();
+    let end = ex.run(&mut SimClock::new(1000), &mut trace, 100);
+    assert!(end.stopped);
+    assert_eq!(end.last_tick, 3);
+    assert_eq!(trace.0.last(), Some(&(3, "b")));
+}
+
+#[test]
+fn bad_periods_are_rejected() {
+    let mut ex: Executive<Trace> = Executive::new();
+    assert!(ex.add(spec("zero", 0, 0), |_, _| Flow::Continue).is_err());
+    assert!(ex.add(spec("phase", 4, 4), |_, _| Flow::Continue).is_err());
+}
+
+#[test]
+fn sim_clock_time_is_tick_times_period() {
+    let mut c = SimClock::new(125_000);
+    for k in 0..10 {
+        let t = c.next_tick();
+        assert_eq!(t.tick, k);
+        assert_eq!(t.lateness_ns, 0);
+    }
+    assert_eq!(c.time_ns(8000), 1_000_000_000);
+}
+
+#[test]
+fn real_clock_skips_instead_of_bursting() {
+    // 1 ms period; stall 5.5 ms after the first tick: the next tick index jumps, counted as skipped.
+    let mut c = RealClock::new(1_000_000);
+    let first = c.next_tick();
+    assert_eq!(first.tick, 0);
+    std::thread::sleep(std::time::Duration::from_micros(5_500));
+    let next = c.next_tick();
+    assert!(next.tick >= 5, "jumped to {}", next.tick);
+    assert!(next.skipped >= 4);
+    let s = c.stats();
+    assert_eq!(s.overruns, 1);
+    assert_eq!(s.skipped, next.skipped);
+    // and then back on schedule: the following tick is the next index
+    let after = c.next_tick();
+    assert_eq!(after.tick, next.tick + 1);
+}
