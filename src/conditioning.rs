@@ -153,25 +153,26 @@ impl Conditioner {
             return self.filtered;
         }
         let g = self.tool.gravity_wrench(sensor_in_base);
-        let mut comp = [0.0; 6];
-        for i in 0..6 {
-            comp[i] = raw[i] - g[i];
-        }
+        let comp: [f64; 6] = std::array::from_fn(|i| raw[i] - g[i]);
         if let Some(t) = &mut self.tare {
-            for i in 0..6 {
-                t.sum[i] += comp[i];
+            for (sum, c) in t.sum.iter_mut().zip(comp) {
+                *sum += c;
             }
             t.n += 1;
             if t.n >= t.target {
-                for i in 0..6 {
-                    self.bias[i] = t.sum[i] / t.n as f64;
-                }
+                let n = t.n as f64;
+                self.bias = t.sum.map(|s| s / n);
                 self.tare = None;
             }
         }
-        for i in 0..6 {
-            self.contact[i] = -(comp[i] - self.bias[i]);
-            self.filtered[i] = self.filters[i].push(self.contact[i]);
+        self.contact = std::array::from_fn(|i| -(comp[i] - self.bias[i]));
+        for ((y, f), x) in self
+            .filtered
+            .iter_mut()
+            .zip(&mut self.filters)
+            .zip(self.contact)
+        {
+            *y = f.push(x);
         }
         self.filtered
     }

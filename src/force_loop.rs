@@ -203,7 +203,10 @@ fn task_sensor(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
     c.lp.safety
         .on_sample(t.tick, sample.as_ref().map(|s| &s.wrench));
     if let Some(s) = sample {
-        if c.lp.raw_seen % c.lp.cfg.record.raw_every.max(1) as u64 == 0 {
+        if c.lp
+            .raw_seen
+            .is_multiple_of(c.lp.cfg.record.raw_every.max(1) as u64)
+        {
             c.sink.record(&Record::RawWrench {
                 t_ns: c.t_ns(t.tick),
                 seq: s.seq,

@@ -106,7 +106,7 @@ impl NominalPath for Waypoints {
     fn sample(&self, t_s: f64) -> PathPoint {
         let pts = &self.points;
         let first = pts[0];
-        if !(t_s > first.t_s) {
+        if t_s.is_nan() || t_s <= first.t_s {
             return PathPoint {
                 pose: first.pose,
                 vacuum: first.vacuum,

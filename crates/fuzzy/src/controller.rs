@@ -298,6 +298,9 @@ impl Controller for Pi {
 }
 
 /// Either controller behind one type, so a 6-axis controller or a runtime can choose at run time.
+// The fuzzy variant carries its rule base and partitions inline (~400 bytes): boxing is not an option
+// without `alloc`, and a wasted few hundred bytes per axis is cheaper than indirection in the loop.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum AxisController {
     /// The fuzzy-PI controller.

@@ -117,12 +117,11 @@ impl<C: Controller> WrenchController<C> {
             }
         }
         let mut out = WrenchStep::default();
-        for i in 0..AXES {
-            let cfg = self.config[i];
+        for (i, (&cfg, &f_a)) in self.config.iter().zip(measured).enumerate() {
             if !cfg.selected {
                 continue;
             }
-            let raw = cfg.setpoint - measured[i];
+            let raw = cfg.setpoint - f_a;
             let e = if raw.abs() <= cfg.deadband {
                 0.0
             } else {

@@ -141,10 +141,10 @@ fn centroid_numeric(rules: &RuleBase, e: f64, de: f64) -> f64 {
     for k in 0..n {
         let y = -1.0 + (k as f64 + 0.5) * 2.0 / n as f64;
         let mut mu: f64 = 0.0;
-        for i in 0..7 {
+        for (i, &si) in s.iter().enumerate() {
             let c = -1.0 + i as f64 * THIRD;
             let tri = (1.0 - (y - c).abs() / THIRD).max(0.0);
-            mu = mu.max(tri.min(s[i]));
+            mu = mu.max(tri.min(si));
         }
         area += mu;
         moment += mu * y;

@@ -29,7 +29,7 @@ fn steps_allocate_nothing() {
     let mut single = FuzzyPi::new(Mamdani::new(TABLE_1, Defuzz::Centroid), gains, limits);
     let mut pi = Pi::new(gains, limits);
     let axis = |i: usize| {
-        if i % 2 == 0 {
+        if i.is_multiple_of(2) {
             AxisController::FuzzyPi(FuzzyPi::new(Mamdani::default(), gains, limits))
         } else {
             AxisController::Pi(Pi::new(gains, limits))
