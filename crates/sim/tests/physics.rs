@@ -1,0 +1,186 @@
+//! Physics oracles for the plant: weight at rest, stiffness × deflection, grasp and release,
+//! determinism.
+
+use cellsim::{CupSpec, Mount, ObstacleShape, ObstacleSpec, Plant, PlantConfig};
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+
+const G: f64 = 9.80665;
+
+fn down() -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+}
+
+fn tcp_at(x: f64, y: f64, z: f64) -> cellsim::Pose {
+    cellsim::Pose::from_parts(Translation3::new(x, y, z), down())
+}
+
+/// A cup under the TCP, its top exactly at the suction point.
+fn cell_with_cup_under_tool() -> PlantConfig {
+    let mut cfg = PlantConfig::default();
+    let cup = CupSpec::at("cup1", [0.45, 0.0, 0.0]);
+    cfg.start_tcp = tcp_at(0.45, 0.0, cup.height_m);
+    cfg.cups.push(cup);
+    cfg
+}
+
+/// Moves the TCP in a straight line at `speed` (a real robot follows a trajectory, not a step).
+fn ramp(p: &mut Plant, from: [f64; 3], to: [f64; 3], speed_m_s: f64) {
+    let d = Vector3::from(to) - Vector3::from(from);
+    let dt = p.config().physics_dt_s;
+    let n = ((d.norm() / speed_m_s) / dt).ceil().max(1.0) as usize;
+    for k in 1..=n {
+        let q = Vector3::from(from) + d * (k as f64 / n as f64);
+        p.command_tcp(tcp_at(q.x, q.y, q.z));
+        p.step().unwrap();
+    }
+}
+
+fn settle(p: &mut Plant, seconds: f64) {
+    let n = (seconds / p.config().physics_dt_s) as usize;
+    for _ in 0..n {
+        p.step().unwrap();
+    }
+}
+
+fn mean_reading(p: &mut Plant, seconds: f64) -> [f64; 6] {
+    let n = (seconds / p.config().physics_dt_s) as usize;
+    let mut acc = [0.0; 6];
+    for _ in 0..n {
+        p.step().unwrap();
+        let r = p.read_sensor();
+        for i in 0..6 {
+            acc[i] += r.wrench[i] / n as f64;
+        }
+    }
+    acc
+}
+
+#[test]
+fn at_rest_the_sensor_reads_the_tool_weight() {
+    let mut cfg = PlantConfig::default();
+    cfg.sensor.bias = [0.0; 6];
+    let tool_kg = cfg.tool.mass_kg;
+    let mut p = Plant::new(cfg).unwrap();
+    settle(&mut p, 0.2);
+    let w = p.true_wrench();
+    assert!((w[2] - tool_kg * G).abs() < 0.02 * tool_kg * G, "Fz {} vs m·g {}", w[2], tool_kg * G);
+    assert!(w[0].abs() < 1e-3 && w[1].abs() < 1e-3, "{w:?}");
+    // noisy, quantised readings average to the same
+    let m = mean_reading(&mut p, 0.2);
+    assert!((m[2] - tool_kg * G).abs() < 0.02 * tool_kg * G, "{m:?}");
+}
+
+#[test]
+fn holding_a_cup_the_sensor_reads_tool_plus_cup_weight() {
+    let mut cfg = cell_with_cup_under_tool();
+    cfg.sensor.bias = [0.0; 6];
+    let total = cfg.tool.mass_kg + cfg.cups[0].mass_kg;
+    let mut p = Plant::new(cfg).unwrap();
+    p.set_vacuum(true);
+    settle(&mut p, 0.05);
+    assert_eq!(p.grasped(), Some(0));
+    // lift 50 mm at 100 mm/s and hang there
+    ramp(&mut p, [0.45, 0.0, 0.09], [0.45, 0.0, 0.14], 0.1);
+    settle(&mut p, 0.5);
+    assert_eq!(p.grasp_breaks(), 0);
+    let cup = p.cup_pose(0).unwrap();
+    assert!(cup.translation.z > 0.045, "cup lifted with the tool: z = {}", cup.translation.z);
+    let w = p.true_wrench();
+    assert!((w[2] - total * G).abs() < 0.02 * total * G, "Fz {} vs {}", w[2], total * G);
+    // release: the cup drops back to the table
+    p.set_vacuum(false);
+    settle(&mut p, 0.5);
+    assert_eq!(p.grasped(), None);
+    let cup = p.cup_pose(0).unwrap();
+    assert!(cup.translation.z.abs() < 0.003, "cup on the table: z = {}", cup.translation.z);
+}
+
+#[test]
+fn a_grasp_breaks_above_its_pull_limit() {
+    let mut cfg = cell_with_cup_under_tool();
+    cfg.suction.pull_limit_n = 0.1; // less than the cup's weight (0.29 N)
+    let mut p = Plant::new(cfg).unwrap();
+    p.set_vacuum(true);
+    settle(&mut p, 0.02);
+    assert_eq!(p.grasped(), Some(0));
+    ramp(&mut p, [0.45, 0.0, 0.09], [0.45, 0.0, 0.14], 0.1);
+    settle(&mut p, 0.3);
+    assert_eq!(p.grasped(), None);
+    // the seal stays lost while the vacuum is on: no re-grasp
+    let cup = p.cup_pose(0).unwrap();
+    assert!(cup.translation.z < 0.01, "the cup fell: {}", cup.translation.z);
+    assert!(p.grasp_breaks() >= 1);
+}
+
+/// Presses the bare tool onto a box on a vertical spring mount: at equilibrium, the sensor's contact
+/// force equals stiffness × the obstacle's deflection.
+fn press(stiffness: f64, depth_m: f64) -> (f64, f64) {
+    let mut cfg = PlantConfig::default();
+    cfg.sensor.bias = [0.0; 6];
+    cfg.sensor.noise_force_n = 0.0;
+    let top = 0.05;
+    cfg.obstacles.push(ObstacleSpec {
+        name: "block".into(),
+        shape: ObstacleShape::Box {
+            half_extents_m: [0.05, 0.05, 0.025],
+        },
+        pose: cellsim::Pose::translation(0.45, 0.0, top - 0.025),
+        mass_kg: 0.5,
+        mount: Mount::Spring {
+            axis: [0.0, 0.0, -1.0],
+            stiffness_n_per_m: stiffness,
+            damping_n_s_per_m: 2.0 * (stiffness * 0.5).sqrt(),
+        },
+    });
+    cfg.start_tcp = tcp_at(0.45, 0.0, top + 0.01);
+    let tool_w = cfg.tool.mass_kg * G;
+    let mut p = Plant::new(cfg).unwrap();
+    p.command_tcp(tcp_at(0.45, 0.0, top - depth_m));
+    settle(&mut p, 0.6);
+    let contact = -(p.true_wrench()[2] - tool_w); // reaction pushes the tool up: −Fz
+    let defl = p.obstacle_deflection_m(0).unwrap();
+    (contact, stiffness * defl)
+}
+
+#[test]
+fn static_contact_force_is_stiffness_times_deflection_from_foam_to_steel() {
+    for &(k, depth) in &[(1e3, 0.005), (1e4, 0.001), (1e5, 2e-4), (1e6, 2e-5)] {
+        let (sensor, spring) = press(k, depth);
+        assert!(sensor > 1.0, "k = {k}: contact made ({sensor} N)");
+        assert!((sensor - spring).abs() < 0.05 * spring, "k = {k}: sensor {sensor} N vs k·δ {spring} N");
+        // and nearly all the commanded depth goes into the obstacle (contacts are rigid)
+        let expected = k * depth;
+        assert!(spring > 0.8 * expected && spring < 1.05 * expected, "k = {k}: {spring} vs {expected}");
+    }
+}
+
+#[test]
+fn f64_resolves_micrometre_deflections() {
+    // The reason for rapier's f64 build: 5 N on a 10⁶ N/m mount is a 5 µm deflection, computed as a
+    // difference of positions about 1 m from the cell origin. One f32 ulp at 1 m is 0.12 µm, i.e. a
+    // force quantum of 0.12 N (2.4 % of 5 N); one f64 ulp is 2e-10 N.
+    let k = 1e6;
+    let f32_quantum_n = k * f32::EPSILON as f64;
+    let f64_quantum_n = k * f64::EPSILON;
+    assert!(f32_quantum_n > 0.02 * 5.0, "{f32_quantum_n}");
+    assert!(f64_quantum_n < 1e-6 * 5.0);
+    // and the plant, in f64, measures a 1e6 N/m contact to well within the 5 % oracle
+    let (sensor, spring) = press(1e6, 2e-5);
+    assert!((sensor - spring).abs() < 0.01 * spring, "{sensor} vs {spring}");
+}
+
+#[test]
+fn same_scene_same_readings() {
+    let run = || {
+        let mut p = Plant::new(cell_with_cup_under_tool()).unwrap();
+        p.set_vacuum(true);
+        p.command_tcp(tcp_at(0.5, 0.05, 0.15));
+        (0..2000)
+            .map(|_| {
+                p.step().unwrap();
+                p.read_sensor().wrench
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(), run());
+}
