@@ -51,6 +51,12 @@ pub enum Error {
         /// What is missing or malformed (channel, message index).
         message: String,
     },
+    /// The cell (plant or robot link) failed.
+    #[error("cell: {message}")]
+    Cell {
+        /// What failed.
+        message: String,
+    },
     /// Drawing a plot failed.
     #[error("plot {path}: {message}")]
     Plot {

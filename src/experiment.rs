@@ -13,25 +13,11 @@ use crate::metrics::{AxisMetrics, LogSeries};
 use crate::path::{NominalPath, Waypoints};
 use crate::record::{MemoryLog, RecordSink, Tee};
 use crate::recorder::{Backpressure, McapRecorder};
+use crate::simcell::SimCell;
 use crate::testplant::{SpringCell, SpringPlant};
 use crate::Result;
 
-/// The scenarios `cellctl experiment` knows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum Scenario {
-    /// The runtime's test plant: a vertical approach onto a spring surface (no rapier).
-    SpringContact,
-}
-
-impl Scenario {
-    /// CLI/JSON name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Scenario::SpringContact => "spring-contact",
-        }
-    }
-}
+pub use crate::scenarios::Scenario;
 
 /// What to run.
 #[derive(Debug, Clone)]
@@ -40,12 +26,37 @@ pub struct ExperimentSpec {
     pub scenario: Scenario,
     /// Controller.
     pub controller: ControllerKind,
-    /// Environment stiffness (N/m).
-    pub stiffness_n_per_m: f64,
+    /// Environment stiffness (N/m); `None` = the scenario's default.
+    pub stiffness_n_per_m: Option<f64>,
     /// Seed of the sensor noise.
     pub seed: u64,
+    /// Place-target offset for the `offset` scenario (mm, negative = lower than CAD).
+    pub offset_mm: f64,
+    /// Robot-base calibration error (mm, world frame).
+    pub base_error_mm: [f64; 3],
     /// Loop configuration (the controller kind above overrides its `controller.kind`).
     pub config: LoopConfig,
+}
+
+impl ExperimentSpec {
+    /// A spec with the scenario's defaults and the default loop configuration.
+    pub fn new(scenario: Scenario, controller: ControllerKind) -> Self {
+        ExperimentSpec {
+            scenario,
+            controller,
+            stiffness_n_per_m: None,
+            seed: 1,
+            offset_mm: -10.0,
+            base_error_mm: [0.0; 3],
+            config: LoopConfig::default(),
+        }
+    }
+
+    /// The stiffness this run uses (N/m).
+    pub fn stiffness(&self) -> f64 {
+        self.stiffness_n_per_m
+            .unwrap_or(self.scenario.default_stiffness_n_per_m())
+    }
 }
 
 /// What came out, in the units of the CLI's JSON.
@@ -101,11 +112,12 @@ pub struct ExperimentResult {
 /// Runs `cell` along `path` with the simulated clock, recording to memory and optionally MCAP.
 pub fn run_cell(
     spec: &ExperimentSpec,
+    cfg: &LoopConfig,
     cell: &mut dyn Cell,
     path: &dyn NominalPath,
     record: Option<&Path>,
 ) -> Result<(RunOutcome, MemoryLog, f64)> {
-    let mut cfg = spec.config.clone();
+    let mut cfg = cfg.clone();
     cfg.controller.kind = spec.controller;
     let mut clock = SimClock::new(cfg.schedule.tick_us as u64 * 1000);
     let mut log = MemoryLog::new(false);
@@ -139,7 +151,7 @@ pub fn summarise(
     ExperimentResult {
         controller: spec.controller.name(),
         scenario: spec.scenario.name(),
-        stiffness_n_per_m: spec.stiffness_n_per_m,
+        stiffness_n_per_m: spec.stiffness(),
         seed: spec.seed,
         contact: outcome.contact_time_s.is_some(),
         peak_force_n: main.map_or(series.peak_force_magnitude_n(), |m| m.peak),
@@ -167,18 +179,62 @@ pub fn summarise(
 
 /// Runs one experiment.
 pub fn run_experiment(spec: &ExperimentSpec, record: Option<&Path>) -> Result<ExperimentResult> {
+    let k = spec.stiffness();
+    if !(k.is_finite() && k > 0.0) {
+        return Err(crate::Error::ConfigValue {
+            field: "stiffness_n_per_m",
+            value: k.to_string(),
+            expected: "a finite stiffness > 0 N/m",
+        });
+    }
     match spec.scenario {
         Scenario::SpringContact => {
             let plant = SpringPlant {
-                stiffness_n_per_m: spec.stiffness_n_per_m,
+                stiffness_n_per_m: k,
                 seed: spec.seed,
                 ..SpringPlant::default()
             };
             let mut cell = SpringCell::new(plant);
             let path = Waypoints::vertical_approach([0.4, 0.0, 0.02], 0.03, 0.02, 1.0);
-            let (outcome, log, wall) = run_cell(spec, &mut cell, &path, record)?;
+            let (outcome, log, wall) = run_cell(spec, &spec.config, &mut cell, &path, record)?;
             let placed = outcome.released;
             Ok(summarise(spec, outcome, &log, wall, placed))
         }
+        scenario => {
+            let built = crate::scenarios::build(
+                scenario,
+                k,
+                spec.offset_mm,
+                spec.base_error_mm,
+                spec.seed,
+                &spec.config,
+            )?;
+            let plant = cellsim::Plant::new(built.plant).map_err(|e| crate::Error::Cell {
+                message: e.to_string(),
+            })?;
+            let mut cell = SimCell::new(plant);
+            let (outcome, log, wall) =
+                run_cell(spec, &built.config, &mut cell, &built.path, record)?;
+            let placed = outcome.released
+                && built
+                    .place_check
+                    .is_some_and(|target| cup_rests_at(cell.plant(), target));
+            Ok(summarise(spec, outcome, &log, wall, placed))
+        }
     }
+}
+
+/// True if cup 0 is free, upright within 5°, its bottom centre within 5 mm of `target` in x/y and
+/// within 3 mm in z.
+fn cup_rests_at(plant: &cellsim::Plant, target: [f64; 3]) -> bool {
+    if plant.grasped().is_some() {
+        return false;
+    }
+    let Some(p) = plant.cup_pose(0) else {
+        return false;
+    };
+    let t = p.translation.vector;
+    let tilt = (p.rotation * nalgebra::Vector3::z()).angle(&nalgebra::Vector3::z());
+    let dxy = ((t.x - target[0]).powi(2) + (t.y - target[1]).powi(2)).sqrt();
+    dxy < 0.005 && (t.z - target[2]).abs() < 0.003 && tilt < 5f64.to_radians()
 }

@@ -21,7 +21,9 @@ pub mod record;
 pub mod recorder;
 pub mod report;
 pub mod safety;
+pub mod scenarios;
 pub mod scheduler;
+pub mod simcell;
 pub mod surface;
 pub mod testplant;
 

@@ -31,6 +31,18 @@ pub struct Waypoint {
     pub pose: Pose,
     /// Vacuum from this waypoint on.
     pub vacuum: bool,
+    /// How the segment *ending* at this waypoint is timed.
+    pub interp: Interp,
+}
+
+/// Time scaling of a path segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interp {
+    /// Minimum-jerk: zero velocity and acceleration at both ends.
+    #[default]
+    MinJerk,
+    /// Constant speed: for guarded moves, so the contact speed does not depend on where the contact is.
+    Linear,
 }
 
 /// Piecewise-linear translation and slerped rotation between time-stamped waypoints.
@@ -40,6 +52,27 @@ pub struct Waypoints {
 }
 
 impl Waypoints {
+    /// The waypoints.
+    pub fn points(&self) -> &[Waypoint] {
+        &self.points
+    }
+
+    /// A path through TCP positions (m) with the tool pointing down, each reached at its time (s).
+    pub fn down_through(points: &[([f64; 3], f64, Interp)], vacuum: bool) -> crate::Result<Self> {
+        let down = tool_down();
+        Waypoints::new(
+            points
+                .iter()
+                .map(|&(p, t_s, interp)| Waypoint {
+                    t_s,
+                    pose: Pose::from_parts(Translation3::new(p[0], p[1], p[2]), down),
+                    vacuum,
+                    interp,
+                })
+                .collect(),
+        )
+    }
+
     /// A path through `points`; times must be finite and non-decreasing, and there must be one point
     /// at least.
     pub fn new(points: Vec<Waypoint>) -> crate::Result<Self> {
@@ -63,7 +96,7 @@ impl Waypoints {
     }
 
     /// A straight vertical approach with the tool pointing down: from `start` (m) down to
-    /// `start − depth_m·Z` at `speed_m_s`, then dwelling there for `dwell_s`.
+    /// `start − depth_m·Z` at constant `speed_m_s`, then dwelling there for `dwell_s`.
     pub fn vertical_approach(start: [f64; 3], depth_m: f64, speed_m_s: f64, dwell_s: f64) -> Self {
         let down = tool_down();
         let p0 = Pose::from_parts(Translation3::new(start[0], start[1], start[2]), down);
@@ -78,16 +111,19 @@ impl Waypoints {
                     t_s: 0.0,
                     pose: p0,
                     vacuum: true,
+                    interp: Interp::MinJerk,
                 },
                 Waypoint {
                     t_s: t1,
                     pose: p1,
                     vacuum: true,
+                    interp: Interp::Linear,
                 },
                 Waypoint {
                     t_s: t1 + dwell_s.max(0.0),
                     pose: p1,
                     vacuum: true,
+                    interp: Interp::Linear,
                 },
             ],
         }
@@ -126,6 +162,13 @@ impl NominalPath for Waypoints {
             (t_s - a.t_s) / span
         } else {
             1.0
+        };
+        // Minimum-jerk time scaling: zero velocity and acceleration at every waypoint, so a path
+        // through waypoints never asks the servo for a velocity step (which the F/T sensor would
+        // see as an inertial force and take for contact).
+        let s = match b.interp {
+            Interp::MinJerk => s * s * s * (10.0 - 15.0 * s + 6.0 * s * s),
+            Interp::Linear => s,
         };
         let tr = a
             .pose

@@ -1,20 +1,14 @@
 //! The MCAP log says what the loop did: digest, metrics and message counts read back equal the
 //! in-memory record; the digest of the reference run is pinned.
 
-use cellctl::config::{ControllerKind, LoopConfig};
+use cellctl::config::ControllerKind;
 use cellctl::experiment::{run_experiment, ExperimentSpec, Scenario};
 use cellctl::metrics::LogSeries;
 use cellctl::record::{StreamDigest, CHANNELS, TF_CHANNEL};
 use cellctl::recorder::read_log;
 
 fn spec(controller: ControllerKind) -> ExperimentSpec {
-    ExperimentSpec {
-        scenario: Scenario::SpringContact,
-        controller,
-        stiffness_n_per_m: 10_000.0,
-        seed: 1,
-        config: LoopConfig::default(),
-    }
+    ExperimentSpec::new(Scenario::SpringContact, controller)
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use cellctl::config::{ControllerKind, LoopConfig};
+use cellctl::config::ControllerKind;
 use cellctl::experiment::{run_experiment, ExperimentSpec, Scenario};
 use cellctl::surface::surface;
 use clap::Args;
@@ -34,13 +34,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
     md.push_str("| controller | peak N | overshoot % | settling s | steady error N | RMS error N | RTF | digest |\n|---|---|---|---|---|---|---|---|\n");
     let mut code = cellctl::exit::OK;
     for controller in [ControllerKind::FuzzyPi, ControllerKind::Pi] {
-        let spec = ExperimentSpec {
-            scenario: Scenario::SpringContact,
-            controller,
-            stiffness_n_per_m: 10_000.0,
-            seed: 1,
-            config: LoopConfig::default(),
-        };
+        let spec = ExperimentSpec::new(Scenario::SpringContact, controller);
         let log = a
             .out
             .join(format!("spring-contact-{}.mcap", controller.name()));

@@ -15,9 +15,15 @@ pub struct ExperimentArgs {
     /// Force controller.
     #[arg(long, value_enum, default_value_t = ControllerKind::FuzzyPi)]
     controller: ControllerKind,
-    /// Environment stiffness (N/m).
-    #[arg(long, default_value_t = 10_000.0)]
-    stiffness: f64,
+    /// Environment stiffness (N/m); default: the scenario's (hammer 2e4, free/offset 5e4, stiff-wall 1e5).
+    #[arg(long)]
+    stiffness: Option<f64>,
+    /// Place-target offset for `offset` (mm; negative = lower than in CAD).
+    #[arg(long, default_value_t = -10.0, allow_hyphen_values = true)]
+    offset_mm: f64,
+    /// Robot-base calibration error x,y,z (mm).
+    #[arg(long, value_delimiter = ',', num_args = 3, allow_hyphen_values = true)]
+    base_error_mm: Option<Vec<f64>>,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -71,17 +77,19 @@ pub fn print_result(r: &ExperimentResult, json: bool) {
 }
 
 pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
-    if !(a.stiffness.is_finite() && a.stiffness > 0.0) {
-        anyhow::bail!(
-            "--stiffness {}: expected a finite stiffness > 0 N/m",
-            a.stiffness
-        );
+    if let Some(k) = a.stiffness {
+        if !(k.is_finite() && k > 0.0) {
+            anyhow::bail!("--stiffness {k}: expected a finite stiffness > 0 N/m");
+        }
     }
+    let base = a.base_error_mm.unwrap_or_else(|| vec![0.0; 3]);
     let spec = ExperimentSpec {
         scenario: a.scenario,
         controller: a.controller,
         stiffness_n_per_m: a.stiffness,
         seed: a.seed,
+        offset_mm: a.offset_mm,
+        base_error_mm: [base[0], base[1], base[2]],
         config: load_config(a.config.as_ref())?,
     };
     let r = run_experiment(&spec, a.record.as_deref())?;

@@ -92,10 +92,16 @@ pub struct Plant {
 /// Obstacles do not touch the table: their mount *is* their support (its spring is the
 /// environment stiffness), so a hammer lying on the table yields to the cup instead of being held
 /// rigidly by the table top.
-const TABLE_GROUPS: InteractionGroups =
-    InteractionGroups::new(Group::GROUP_1, Group::ALL.difference(Group::GROUP_2), InteractionTestMode::And);
-const OBSTACLE_GROUPS: InteractionGroups =
-    InteractionGroups::new(Group::GROUP_2, Group::ALL.difference(Group::GROUP_1), InteractionTestMode::And);
+const TABLE_GROUPS: InteractionGroups = InteractionGroups::new(
+    Group::GROUP_1,
+    Group::ALL.difference(Group::GROUP_2),
+    InteractionTestMode::And,
+);
+const OBSTACLE_GROUPS: InteractionGroups = InteractionGroups::new(
+    Group::GROUP_2,
+    Group::ALL.difference(Group::GROUP_1),
+    InteractionTestMode::And,
+);
 
 /// Rotation taking local Y (parry's cylinder axis) to local Z.
 fn y_to_z() -> Rotation {
@@ -122,7 +128,14 @@ fn delta(a: &Pose, b: &Pose) -> [f64; 6] {
     [t.x, t.y, t.z, r.x, r.y, r.z]
 }
 
-fn spring_joint(frame1: Pose, frame2: Pose, k_lin: f64, c_lin: f64, k_ang: f64, c_ang: f64) -> GenericJoint {
+fn spring_joint(
+    frame1: Pose,
+    frame2: Pose,
+    k_lin: f64,
+    c_lin: f64,
+    k_ang: f64,
+    c_ang: f64,
+) -> GenericJoint {
     let mut b = GenericJointBuilder::new(JointAxesMask::empty())
         .local_frame1(to_rapier(&frame1))
         .local_frame2(to_rapier(&frame2))
@@ -135,7 +148,9 @@ fn spring_joint(frame1: Pose, frame2: Pose, k_lin: f64, c_lin: f64, k_ang: f64, 
         (JointAxis::AngY, k_ang, c_ang),
         (JointAxis::AngZ, k_ang, c_ang),
     ] {
-        b = b.motor_position(axis, 0.0, k, c).motor_model(axis, MotorModel::ForceBased);
+        b = b
+            .motor_position(axis, 0.0, k, c)
+            .motor_model(axis, MotorModel::ForceBased);
     }
     b.build()
 }
@@ -145,10 +160,16 @@ impl Plant {
     pub fn new(cfg: PlantConfig) -> Result<Plant, SimError> {
         positive("physics_dt_s", cfg.physics_dt_s)?;
         positive("sensor.stiffness_n_per_m", cfg.sensor.stiffness_n_per_m)?;
-        positive("sensor.stiffness_nm_per_rad", cfg.sensor.stiffness_nm_per_rad)?;
+        positive(
+            "sensor.stiffness_nm_per_rad",
+            cfg.sensor.stiffness_nm_per_rad,
+        )?;
         positive("tool.mass_kg", cfg.tool.mass_kg)?;
         positive("tool.length_m", cfg.tool.length_m)?;
-        positive("contact_natural_frequency_hz", cfg.contact_natural_frequency_hz)?;
+        positive(
+            "contact_natural_frequency_hz",
+            cfg.contact_natural_frequency_hz,
+        )?;
         for (i, c) in cfg.cups.iter().enumerate() {
             positive(&format!("cups[{i}].mass_kg"), c.mass_kg)?;
             positive(&format!("cups[{i}].radius_m"), c.radius_m)?;
@@ -175,14 +196,24 @@ impl Plant {
                 .collision_groups(TABLE_GROUPS),
         );
 
-        let tcp_offset = Pose::from_parts(Translation3::new(0.0, 0.0, cfg.tool.length_m), UnitQuaternion::identity());
+        let tcp_offset = Pose::from_parts(
+            Translation3::new(0.0, 0.0, cfg.tool.length_m),
+            UnitQuaternion::identity(),
+        );
         let flange_pose = cfg.robot_base * cfg.start_tcp * tcp_offset.inverse();
-        let flange = world.insert_body(RigidBodyBuilder::kinematic_position_based().pose(to_rapier(&flange_pose)));
+        let flange = world.insert_body(
+            RigidBodyBuilder::kinematic_position_based().pose(to_rapier(&flange_pose)),
+        );
         let tool_len = cfg.tool.length_m;
         let (tool, _) = world.insert(
-            RigidBodyBuilder::dynamic().pose(to_rapier(&flange_pose)).can_sleep(false),
+            RigidBodyBuilder::dynamic()
+                .pose(to_rapier(&flange_pose))
+                .can_sleep(false),
             ColliderBuilder::cylinder(0.5 * tool_len, cfg.tool.radius_m)
-                .position(RPose::from_parts(Vector::new(0.0, 0.0, 0.5 * tool_len), y_to_z()))
+                .position(RPose::from_parts(
+                    Vector::new(0.0, 0.0, 0.5 * tool_len),
+                    y_to_z(),
+                ))
                 .mass(cfg.tool.mass_kg)
                 .friction(0.6),
         );
@@ -194,7 +225,14 @@ impl Plant {
         world.insert_impulse_joint(
             flange,
             tool,
-            spring_joint(Pose::identity(), Pose::identity(), s.stiffness_n_per_m, c_lin, s.stiffness_nm_per_rad, c_ang),
+            spring_joint(
+                Pose::identity(),
+                Pose::identity(),
+                s.stiffness_n_per_m,
+                c_lin,
+                s.stiffness_nm_per_rad,
+                c_ang,
+            ),
         );
 
         let mut cups = Vec::with_capacity(cfg.cups.len());
@@ -202,7 +240,10 @@ impl Plant {
             let (h, _) = world.insert(
                 RigidBodyBuilder::dynamic().pose(to_rapier(&c.pose)),
                 ColliderBuilder::cylinder(0.5 * c.height_m, c.radius_m)
-                    .position(RPose::from_parts(Vector::new(0.0, 0.0, 0.5 * c.height_m), y_to_z()))
+                    .position(RPose::from_parts(
+                        Vector::new(0.0, 0.0, 0.5 * c.height_m),
+                        y_to_z(),
+                    ))
                     .mass(c.mass_kg)
                     .friction(0.5),
             );
@@ -214,7 +255,9 @@ impl Plant {
         for (i, o) in cfg.obstacles.iter().enumerate() {
             positive(&format!("obstacles[{i}].mass_kg"), o.mass_kg)?;
             let collider = match o.shape {
-                ObstacleShape::Box { half_extents_m: he } => ColliderBuilder::cuboid(he[0], he[1], he[2]),
+                ObstacleShape::Box { half_extents_m: he } => {
+                    ColliderBuilder::cuboid(he[0], he[1], he[2])
+                }
                 ObstacleShape::Hammer {
                     handle_length_m: l,
                     handle_section_m: s,
@@ -234,13 +277,21 @@ impl Plant {
             .friction(0.6)
             .collision_groups(OBSTACLE_GROUPS);
             let (body, axis) = match o.mount {
-                Mount::Fixed => (world.insert(RigidBodyBuilder::fixed().pose(to_rapier(&o.pose)), collider).0, None),
+                Mount::Fixed => (
+                    world
+                        .insert(RigidBodyBuilder::fixed().pose(to_rapier(&o.pose)), collider)
+                        .0,
+                    None,
+                ),
                 Mount::Spring {
                     axis,
                     stiffness_n_per_m,
                     damping_n_s_per_m,
                 } => {
-                    positive(&format!("obstacles[{i}].mount.stiffness_n_per_m"), stiffness_n_per_m)?;
+                    positive(
+                        &format!("obstacles[{i}].mount.stiffness_n_per_m"),
+                        stiffness_n_per_m,
+                    )?;
                     let a = Vector3::from(axis);
                     let Some(a) = a.try_normalize(1e-12) else {
                         return Err(SimError::Parameter {
@@ -251,13 +302,22 @@ impl Plant {
                     };
                     // The mount carries the obstacle's weight; its spring sees only the contact.
                     let (b, _) = world.insert(
-                        RigidBodyBuilder::dynamic().pose(to_rapier(&o.pose)).gravity_scale(0.0).can_sleep(false),
+                        RigidBodyBuilder::dynamic()
+                            .pose(to_rapier(&o.pose))
+                            .gravity_scale(0.0)
+                            .can_sleep(false),
                         collider,
                     );
-                    let q = UnitQuaternion::rotation_between(&Vector3::x(), &a)
-                        .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
+                    let q =
+                        UnitQuaternion::rotation_between(&Vector3::x(), &a).unwrap_or_else(|| {
+                            UnitQuaternion::from_axis_angle(
+                                &Vector3::z_axis(),
+                                std::f64::consts::PI,
+                            )
+                        });
                     let frame1 = Pose::from_parts(o.pose.translation, q);
-                    let frame2 = Pose::from_parts(Translation3::identity(), o.pose.rotation.inverse() * q);
+                    let frame2 =
+                        Pose::from_parts(Translation3::identity(), o.pose.rotation.inverse() * q);
                     let joint = GenericJointBuilder::new(
                         JointAxesMask::LIN_Y | JointAxesMask::LIN_Z | JointAxesMask::ANG_AXES,
                     )
@@ -271,7 +331,11 @@ impl Plant {
                     (b, Some(a))
                 }
             };
-            obstacles.push(ObstacleState { body, rest: o.pose, axis });
+            obstacles.push(ObstacleState {
+                body,
+                rest: o.pose,
+                axis,
+            });
         }
 
         let servo = Servo::new(cfg.servo, cfg.start_tcp, cfg.physics_dt_s);
@@ -348,7 +412,9 @@ impl Plant {
 
     /// Pose of cup `i` (bottom centre) in the world.
     pub fn cup_pose(&self, i: usize) -> Option<Pose> {
-        self.cups.get(i).map(|h| from_rapier(self.world.bodies[*h].position()))
+        self.cups
+            .get(i)
+            .map(|h| from_rapier(self.world.bodies[*h].position()))
     }
 
     /// Number of cups.
@@ -384,7 +450,14 @@ impl Plant {
                 let c_lin = 2.0 * (sc.stiffness_n_per_m * m).sqrt();
                 let inertia = m * spec.radius_m * spec.radius_m;
                 let c_ang = 2.0 * (sc.stiffness_nm_per_rad * inertia).sqrt();
-                let j = spring_joint(frame_tool, frame_cup, sc.stiffness_n_per_m, c_lin, sc.stiffness_nm_per_rad, c_ang);
+                let j = spring_joint(
+                    frame_tool,
+                    frame_cup,
+                    sc.stiffness_n_per_m,
+                    c_lin,
+                    sc.stiffness_nm_per_rad,
+                    c_ang,
+                );
                 let joint = self.world.insert_impulse_joint(self.tool, *h, j);
                 self.grasp = Some(Grasp {
                     cup: i,
@@ -483,9 +556,16 @@ impl Plant {
                 (s.noise_torque_nm, s.resolution_nm)
             };
             let v = w[i] + s.bias[i] + sigma * self.rng.gaussian();
-            out[i] = if res > 0.0 { (v / res).round() * res } else { v };
+            out[i] = if res > 0.0 {
+                (v / res).round() * res
+            } else {
+                v
+            };
         }
-        WrenchReading { t_s: self.t_s, wrench: out }
+        WrenchReading {
+            t_s: self.t_s,
+            wrench: out,
+        }
     }
 
     /// World-frame gravity vector (m/s²).

@@ -21,7 +21,11 @@ pub struct Servo {
 impl Servo {
     /// A servo at rest at `start`, stepping every `dt_s`.
     pub fn new(cfg: ServoConfig, start: Pose, dt_s: f64) -> Servo {
-        let alpha = if cfg.lag_s > 0.0 { 1.0 - (-dt_s / cfg.lag_s).exp() } else { 1.0 };
+        let alpha = if cfg.lag_s > 0.0 {
+            1.0 - (-dt_s / cfg.lag_s).exp()
+        } else {
+            1.0
+        };
         Servo {
             cfg,
             queue: VecDeque::new(),
@@ -46,7 +50,8 @@ impl Servo {
             self.target = p;
             self.queue.pop_front();
         }
-        let v = self.pose.translation.vector + (self.target.translation.vector - self.pose.translation.vector) * self.alpha;
+        let v = self.pose.translation.vector
+            + (self.target.translation.vector - self.pose.translation.vector) * self.alpha;
         let r = self
             .pose
             .rotation

@@ -63,7 +63,12 @@ fn at_rest_the_sensor_reads_the_tool_weight() {
     let mut p = Plant::new(cfg).unwrap();
     settle(&mut p, 0.2);
     let w = p.true_wrench();
-    assert!((w[2] - tool_kg * G).abs() < 0.02 * tool_kg * G, "Fz {} vs m·g {}", w[2], tool_kg * G);
+    assert!(
+        (w[2] - tool_kg * G).abs() < 0.02 * tool_kg * G,
+        "Fz {} vs m·g {}",
+        w[2],
+        tool_kg * G
+    );
     assert!(w[0].abs() < 1e-3 && w[1].abs() < 1e-3, "{w:?}");
     // noisy, quantised readings average to the same
     let m = mean_reading(&mut p, 0.2);
@@ -84,15 +89,28 @@ fn holding_a_cup_the_sensor_reads_tool_plus_cup_weight() {
     settle(&mut p, 0.5);
     assert_eq!(p.grasp_breaks(), 0);
     let cup = p.cup_pose(0).unwrap();
-    assert!(cup.translation.z > 0.045, "cup lifted with the tool: z = {}", cup.translation.z);
+    assert!(
+        cup.translation.z > 0.045,
+        "cup lifted with the tool: z = {}",
+        cup.translation.z
+    );
     let w = p.true_wrench();
-    assert!((w[2] - total * G).abs() < 0.02 * total * G, "Fz {} vs {}", w[2], total * G);
+    assert!(
+        (w[2] - total * G).abs() < 0.02 * total * G,
+        "Fz {} vs {}",
+        w[2],
+        total * G
+    );
     // release: the cup drops back to the table
     p.set_vacuum(false);
     settle(&mut p, 0.5);
     assert_eq!(p.grasped(), None);
     let cup = p.cup_pose(0).unwrap();
-    assert!(cup.translation.z.abs() < 0.003, "cup on the table: z = {}", cup.translation.z);
+    assert!(
+        cup.translation.z.abs() < 0.003,
+        "cup on the table: z = {}",
+        cup.translation.z
+    );
 }
 
 #[test]
@@ -108,7 +126,11 @@ fn a_grasp_breaks_above_its_pull_limit() {
     assert_eq!(p.grasped(), None);
     // the seal stays lost while the vacuum is on: no re-grasp
     let cup = p.cup_pose(0).unwrap();
-    assert!(cup.translation.z < 0.01, "the cup fell: {}", cup.translation.z);
+    assert!(
+        cup.translation.z < 0.01,
+        "the cup fell: {}",
+        cup.translation.z
+    );
     assert!(p.grasp_breaks() >= 1);
 }
 
@@ -147,10 +169,16 @@ fn static_contact_force_is_stiffness_times_deflection_from_foam_to_steel() {
     for &(k, depth) in &[(1e3, 0.005), (1e4, 0.001), (1e5, 2e-4), (1e6, 2e-5)] {
         let (sensor, spring) = press(k, depth);
         assert!(sensor > 1.0, "k = {k}: contact made ({sensor} N)");
-        assert!((sensor - spring).abs() < 0.05 * spring, "k = {k}: sensor {sensor} N vs k·δ {spring} N");
+        assert!(
+            (sensor - spring).abs() < 0.05 * spring,
+            "k = {k}: sensor {sensor} N vs k·δ {spring} N"
+        );
         // and nearly all the commanded depth goes into the obstacle (contacts are rigid)
         let expected = k * depth;
-        assert!(spring > 0.8 * expected && spring < 1.05 * expected, "k = {k}: {spring} vs {expected}");
+        assert!(
+            spring > 0.8 * expected && spring < 1.05 * expected,
+            "k = {k}: {spring} vs {expected}"
+        );
     }
 }
 
@@ -166,7 +194,10 @@ fn f64_resolves_micrometre_deflections() {
     assert!(f64_quantum_n < 1e-6 * 5.0);
     // and the plant, in f64, measures a 1e6 N/m contact to well within the 5 % oracle
     let (sensor, spring) = press(1e6, 2e-5);
-    assert!((sensor - spring).abs() < 0.01 * spring, "{sensor} vs {spring}");
+    assert!(
+        (sensor - spring).abs() < 0.01 * spring,
+        "{sensor} vs {spring}"
+    );
 }
 
 #[test]
