@@ -26,5 +26,6 @@ pub mod scheduler;
 pub mod simcell;
 pub mod surface;
 pub mod testplant;
+pub mod tune;
 
 pub use error::{Error, Result};

@@ -27,6 +27,10 @@ enum Cmd {
     Demo(cli::demo::DemoArgs),
     /// Run one closed-loop experiment and print its metrics.
     Experiment(cli::experiment::ExperimentArgs),
+    /// The paper's Figs. 8 and 9: fuzzy-PI and PI on the hammer scenario, figures and a table.
+    Paper(cli::paper::PaperArgs),
+    /// Sweep the force gains of both controllers on a scenario; write the winners.
+    Tune(cli::tune::TuneArgs),
     /// Plot and summarise a recorded run (MCAP).
     Report(cli::report::ReportArgs),
 }
@@ -39,6 +43,8 @@ fn main() {
         Cmd::Demo(a) => cli::demo::run(a),
         Cmd::Experiment(a) => cli::experiment::run(a),
         Cmd::Report(a) => cli::report::run(a),
+        Cmd::Paper(a) => cli::paper::run(a),
+        Cmd::Tune(a) => cli::tune::run(a),
     };
     match code {
         Ok(code) => std::process::exit(code),

@@ -10,6 +10,8 @@ use cellctl::surface::surface;
 use clap::Args;
 use fuzzy_pi::{Defuzz, TABLE_1};
 
+use super::paper::{config_or_tuned, run_paper};
+
 #[derive(Debug, Args)]
 pub struct DemoArgs {
     /// Output directory.
@@ -19,6 +21,14 @@ pub struct DemoArgs {
 
 pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let cfg = config_or_tuned(None)?;
+    let bar = indicatif::ProgressBar::new(4).with_message("demo");
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+
+    bar.set_message("control surface");
     let s = surface(TABLE_1, Defuzz::Singleton, 41);
     let surface_png = a.out.join("surface_table1_singleton.png");
     cellctl::plot::surface_heatmap(
@@ -27,50 +37,61 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
         &s.grid,
         &s.du,
     )?;
+    bar.inc(1);
+
+    bar.set_message("free placement (fuzzy-PI)");
+    let mut free = Vec::new();
+    for scenario in [Scenario::Free, Scenario::Offset] {
+        let mut spec = ExperimentSpec::new(scenario, ControllerKind::FuzzyPi);
+        spec.config = cfg.clone();
+        let log = a.out.join(format!("{}-fuzzy-pi.mcap", scenario.name()));
+        let r = run_experiment(&spec, Some(&log))?;
+        cellctl::report::write_report(&log, &a.out.join(format!("report-{}", scenario.name())))?;
+        free.push(r);
+    }
+    bar.inc(1);
+
+    bar.set_message("the paper: hammer, fuzzy-PI vs PI, stiffness sweep");
+    let paper = run_paper(&a.out.join("paper"), &cfg, None, 1)?;
+    bar.inc(2);
+    bar.finish_and_clear();
+
     let mut md = String::from("# cellctl demo\n\n");
     md.push_str(
-        "Scenario `spring-contact` (the runtime's test plant, k = 10 kN/m, setpoint Fz = 5 N).\n\n",
+        "Rapier plant, 8 kHz sensor, 1 kHz controller, gains from `examples/tuned.toml`.\n\n",
     );
-    md.push_str("| controller | peak N | overshoot % | settling s | steady error N | RMS error N | RTF | digest |\n|---|---|---|---|---|---|---|---|\n");
-    let mut code = cellctl::exit::OK;
-    for controller in [ControllerKind::FuzzyPi, ControllerKind::Pi] {
-        let spec = ExperimentSpec::new(Scenario::SpringContact, controller);
-        let log = a
-            .out
-            .join(format!("spring-contact-{}.mcap", controller.name()));
-        let r = run_experiment(&spec, Some(&log))?;
-        let report_dir = a.out.join(format!("report-{}", controller.name()));
-        cellctl::report::write_report(&log, &report_dir)?;
-        let f = |v: Option<f64>| v.map_or("—".into(), |x| format!("{x:.3}"));
+    md.push_str("## Placement without and with a 10 mm lower tray (fuzzy-PI)\n\n");
+    for r in &free {
         md.push_str(&format!(
-            "| {} | {:.3} | {} | {} | {} | {} | {:.0} | `{}` |\n",
-            r.controller,
+            "- `{}`: end {:?}, placed {}, peak Fz {:.2} N, settling {}, faults {:?}, real-time factor {:.1}, digest `{}`\n",
+            r.scenario,
+            r.end,
+            r.placed,
             r.peak_force_n,
-            f(r.overshoot_pct),
-            f(r.settling_time_s),
-            f(r.steady_state_error_n),
-            f(r.rms_error_n),
+            r.settling_time_s.map_or("—".into(), |t| format!("{t:.3} s")),
+            r.faults,
             r.real_time_factor,
             &r.digest[..16]
         ));
-        println!(
-            "{:9} {:?}: log {}, report {}",
-            r.controller,
-            r.end,
-            log.display(),
-            report_dir.display()
-        );
-        if r.exit_code != 0 {
-            code = r.exit_code;
-        }
     }
+    md.push_str("\n## The paper's experiment: the hammer\n\n");
+    md.push_str(&paper.table_md);
+    md.push_str("\n(the first table is the run shown in `paper/fig8_fuzzy_pi.png` and `paper/fig9_pi.png`)\n");
+    md.push_str(
+        "\nThe INFORM job is not written yet: `crates/cadpath` (issue 5) does not exist.\n",
+    );
     let summary = a.out.join("summary.md");
     std::fs::write(&summary, &md).with_context(|| format!("writing {}", summary.display()))?;
     print!("{md}");
-    println!(
-        "\nwrote {} and {}",
-        surface_png.display(),
-        summary.display()
-    );
+    println!("\nwrote {}:", a.out.display());
+    for f in [surface_png, summary].iter().chain(paper.files.iter()) {
+        println!("  {}", f.display());
+    }
+    let code = free
+        .iter()
+        .chain(paper.results.iter())
+        .map(|r| r.exit_code)
+        .find(|&c| c != 0)
+        .unwrap_or(cellctl::exit::OK);
     Ok(code)
 }

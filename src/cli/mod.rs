@@ -3,4 +3,6 @@
 pub mod demo;
 pub mod experiment;
 pub mod fuzzy;
+pub mod paper;
 pub mod report;
+pub mod tune;

@@ -1,0 +1,106 @@
+//! The paper's experiment and its variations on the rapier plant, through the whole runtime.
+
+use cellctl::config::ControllerKind;
+use cellctl::experiment::{run_experiment, ExperimentSpec, Scenario};
+use cellctl::record::EndReason;
+
+fn run(
+    scenario: Scenario,
+    controller: ControllerKind,
+    f: impl FnOnce(&mut ExperimentSpec),
+) -> cellctl::experiment::ExperimentResult {
+    let mut spec = ExperimentSpec::new(scenario, controller);
+    f(&mut spec);
+    run_experiment(&spec, None).expect("experiment runs")
+}
+
+#[test]
+fn hammer_contact_is_held_at_the_setpoint_by_both_controllers() {
+    for c in [ControllerKind::FuzzyPi, ControllerKind::Pi] {
+        let r = run(Scenario::Hammer, c, |_| {});
+        assert_eq!(r.end, EndReason::ContactHeld, "{c:?}: {:?}", r.faults);
+        assert!(r.contact && !r.placed && r.faults.is_empty());
+        assert!(
+            r.steady_state_error_n.unwrap().abs() < 0.5,
+            "{c:?}: {:?}",
+            r.steady_state_error_n
+        );
+        assert!(r.settling_time_s.is_some());
+    }
+}
+
+#[test]
+fn free_and_offset_placements_complete_under_force_control() {
+    for (scenario, offset_mm) in [
+        (Scenario::Free, 0.0),
+        (Scenario::Offset, -10.0),
+        (Scenario::Offset, 10.0),
+    ] {
+        let r = run(scenario, ControllerKind::FuzzyPi, |s| {
+            s.offset_mm = offset_mm
+        });
+        assert_eq!(
+            r.end,
+            EndReason::Released,
+            "{scenario:?} {offset_mm}: {:?}",
+            r.faults
+        );
+        assert!(
+            r.placed,
+            "{scenario:?} {offset_mm} mm: cup not resting on the tray"
+        );
+        assert!(r.faults.is_empty());
+    }
+}
+
+#[test]
+fn a_target_lower_than_the_guarded_move_reaches_is_not_placed() {
+    // 30 mm lower: the search ends 20 mm below the CAD point, so there is no contact.
+    let r = run(Scenario::Offset, ControllerKind::FuzzyPi, |s| {
+        s.offset_mm = -30.0
+    });
+    assert_eq!(r.end, EndReason::PathComplete);
+    assert!(!r.contact && !r.placed);
+}
+
+#[test]
+fn stiff_wall_holds_the_lateral_force() {
+    let r = run(Scenario::StiffWall, ControllerKind::FuzzyPi, |_| {});
+    assert_eq!(r.end, EndReason::ContactHeld, "{:?}", r.faults);
+    assert_eq!(r.axes.len(), 1);
+    assert_eq!(r.axes[0].axis, 0, "Fx is the controlled axis");
+    assert!(
+        r.steady_state_error_n.unwrap().abs() < 0.5,
+        "{:?}",
+        r.axes[0]
+    );
+}
+
+#[test]
+fn an_impact_on_a_rigid_object_trips_the_force_limit_and_backs_off() {
+    let r = run(Scenario::Hammer, ControllerKind::FuzzyPi, |s| {
+        s.stiffness_n_per_m = Some(1e6)
+    });
+    assert_eq!(r.end, EndReason::Fault);
+    assert_eq!(r.faults, vec!["force-limit"]);
+    assert_eq!(r.exit_code, 11);
+}
+
+#[test]
+fn same_scenario_and_seed_give_the_same_digest() {
+    let a = run(Scenario::Hammer, ControllerKind::Pi, |_| {});
+    let b = run(Scenario::Hammer, ControllerKind::Pi, |_| {});
+    assert_eq!(a.digest, b.digest);
+    let c = run(Scenario::Hammer, ControllerKind::Pi, |s| s.seed = 7);
+    assert_ne!(a.digest, c.digest);
+}
+
+#[test]
+fn a_robot_base_calibration_error_is_absorbed_by_force_control() {
+    // The real base sits 8 mm higher than calibrated: contact comes late, the guarded move finds it.
+    let r = run(Scenario::Free, ControllerKind::FuzzyPi, |s| {
+        s.base_error_mm = [0.0, 0.0, 8.0]
+    });
+    assert!(r.contact && r.faults.is_empty(), "{:?}", r.faults);
+    assert_eq!(r.end, EndReason::Released);
+}
