@@ -246,7 +246,8 @@ pub struct PlantConfig {
     /// Physics step (s). Default 1/8000, one step per sensor sample.
     pub physics_dt_s: f64,
     /// Solver iterations (substeps) per physics step. Default 4 (rapier's default): with 1 the
-    /// grasp and the 10⁶ N/m oracle lose accuracy, and it is not faster.
+    /// grasp and the 10⁶ N/m oracle lose accuracy, and it is not faster. (Dropping rapier's
+    /// stabilisation pass saves a quarter of the step but lets a released cup sink into the table.)
     pub solver_iterations: usize,
     /// Natural frequency of rapier's contact constraints (Hz). Default 2000: contacts stiffer than
     /// 10⁸ N/m for a kilogram, so the obstacle's mount alone sets the environment stiffness.
