@@ -107,8 +107,7 @@ fn a_robot_base_calibration_error_is_absorbed_by_force_control() {
 
 /// Pinned digest of `cellctl experiment --scenario hammer --controller pi --seed 1` with the default
 /// loop configuration. A change means the recorded behaviour changed: find out why before updating.
-const HAMMER_PI_SEED1: &str =
-    "2ad956cb0aa99dd20c9d37e8ba1840f8479deba033b63b9a314d0064f7b5dc8f";
+const HAMMER_PI_SEED1: &str = "2ad956cb0aa99dd20c9d37e8ba1840f8479deba033b63b9a314d0064f7b5dc8f";
 
 #[test]
 fn hammer_digest_is_pinned() {

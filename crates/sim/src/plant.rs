@@ -521,9 +521,7 @@ impl Plant {
         }
         let d = delta(&flange, &tool);
         let dt = self.cfg.physics_dt_s;
-        for i in 0..6 {
-            self.sensor_rate[i] = (d[i] - self.sensor_delta[i]) / dt;
-        }
+        self.sensor_rate = std::array::from_fn(|i| (d[i] - self.sensor_delta[i]) / dt);
         self.sensor_delta = d;
         Ok(())
     }

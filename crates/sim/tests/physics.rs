@@ -48,8 +48,8 @@ fn mean_reading(p: &mut Plant, seconds: f64) -> [f64; 6] {
     for _ in 0..n {
         p.step().unwrap();
         let r = p.read_sensor();
-        for i in 0..6 {
-            acc[i] += r.wrench[i] / n as f64;
+        for (a, w) in acc.iter_mut().zip(r.wrench) {
+            *a += w / n as f64;
         }
     }
     acc
