@@ -1,0 +1,69 @@
+//! The cadpath crate's error type.
+
+/// Everything that can go wrong reading a robot, solving its kinematics or handling a job.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CadError {
+    /// A file could not be read.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The OS error.
+        message: String,
+    },
+    /// The URDF is malformed or not a serial 6R arm.
+    #[error("URDF {source_name}: {message}")]
+    Urdf {
+        /// File name (or "string").
+        source_name: String,
+        /// What is wrong, naming the joint or link.
+        message: String,
+    },
+    /// A joint value is outside its limits.
+    #[error("joint {joint} = {value:.6} rad outside [{min:.6}, {max:.6}]")]
+    JointLimit {
+        /// Joint name.
+        joint: String,
+        /// Value (rad).
+        value: f64,
+        /// Lower limit (rad).
+        min: f64,
+        /// Upper limit (rad).
+        max: f64,
+    },
+    /// No inverse-kinematics solution within the limits.
+    #[error("pose {pose} is unreachable: {reason}")]
+    Unreachable {
+        /// The pose, in mm and degrees.
+        pose: String,
+        /// Why.
+        reason: String,
+    },
+    /// The OPW parameters do not reproduce the URDF's forward kinematics.
+    #[error("OPW parameters do not fit URDF {robot}: {message}")]
+    OpwMismatch {
+        /// Robot name.
+        robot: String,
+        /// Details.
+        message: String,
+    },
+    /// A JBI job is malformed.
+    #[error("{file}:{line}:{column}: {message}")]
+    Jbi {
+        /// File name.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// A value that must be finite is NaN or infinite.
+    #[error("{what} is not finite")]
+    NonFinite {
+        /// Which value.
+        what: String,
+    },
+}
