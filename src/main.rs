@@ -29,6 +29,8 @@ enum Cmd {
     Experiment(cli::experiment::ExperimentArgs),
     /// The paper's Figs. 8 and 9: fuzzy-PI and PI on the hammer scenario, figures and a table.
     Paper(cli::paper::PaperArgs),
+    /// Plan a cell file into checked pick-and-place moves and an INFORM job.
+    Plan(cli::plan::PlanArgs),
     /// Sweep the force gains of both controllers on a scenario; write the winners.
     Tune(cli::tune::TuneArgs),
     /// Plot and summarise a recorded run (MCAP).
@@ -45,6 +47,7 @@ fn main() {
         Cmd::Report(a) => cli::report::run(a),
         Cmd::Paper(a) => cli::paper::run(a),
         Cmd::Tune(a) => cli::tune::run(a),
+        Cmd::Plan(a) => cli::plan::run(a),
     };
     match code {
         Ok(code) => std::process::exit(code),

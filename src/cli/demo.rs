@@ -28,6 +28,14 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
 
+    bar.set_message("plan the example cell");
+    let cell = std::path::Path::new("examples/cell/cell.toml");
+    let plan =
+        cadpath::plan::plan_file(cell).with_context(|| format!("planning {}", cell.display()))?;
+    let jbi = a.out.join(format!("{}.JBI", plan.job.name));
+    std::fs::write(&jbi, plan.job.write(cadpath::jbi::Target::Dx100)?)
+        .with_context(|| format!("writing {}", jbi.display()))?;
+
     bar.set_message("control surface");
     let s = surface(TABLE_1, Defuzz::Singleton, 41);
     let surface_png = a.out.join("surface_table1_singleton.png");
@@ -77,14 +85,18 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
     md.push_str("\n## The paper's experiment: the hammer\n\n");
     md.push_str(&paper.table_md);
     md.push_str("\n(the first table is the run shown in `paper/fig8_fuzzy_pi.png` and `paper/fig9_pi.png`)\n");
-    md.push_str(
-        "\nThe INFORM job is not written yet: `crates/cadpath` (issue 5) does not exist.\n",
-    );
+    md.push_str(&format!(
+        "\n## The example cell\n\n`examples/cell/cell.toml` planned for the HP6: {} parts, {} moves, cycle time ≈ {:.1} s, job `{}` (every pose solved within the joint limits; no collision check yet).\n",
+        plan.parts.len(),
+        plan.moves.len(),
+        plan.cycle_time_s,
+        jbi.display()
+    ));
     let summary = a.out.join("summary.md");
     std::fs::write(&summary, &md).with_context(|| format!("writing {}", summary.display()))?;
     print!("{md}");
     println!("\nwrote {}:", a.out.display());
-    for f in [surface_png, summary].iter().chain(paper.files.iter()) {
+    for f in [jbi, surface_png, summary].iter().chain(paper.files.iter()) {
         println!("  {}", f.display());
     }
     let code = free

@@ -4,5 +4,6 @@ pub mod demo;
 pub mod experiment;
 pub mod fuzzy;
 pub mod paper;
+pub mod plan;
 pub mod report;
 pub mod tune;

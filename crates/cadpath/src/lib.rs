@@ -9,6 +9,7 @@ mod error;
 pub mod jbi;
 pub mod kinematics;
 pub mod opw;
+pub mod plan;
 pub mod robot;
 
 pub use error::CadError;

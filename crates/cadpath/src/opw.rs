@@ -104,7 +104,8 @@ impl OpwParams {
                 None
             }
         };
-        let arms: [(f64, Option<f64>, Option<f64>, f64, bool); 2] = [
+        // (θ1, shoulder angle β, elbow angle γ, direction φ of the wrist centre, front?)
+        let arms = [
             (
                 t1_front,
                 acos((s1_2 + c2 * c2 - k2) / (2.0 * s1 * c2)),

@@ -1,0 +1,75 @@
+//! Planning the shipped example cell, and bad cells.
+
+use std::path::Path;
+
+use cadpath::jbi::{Job, Target};
+use cadpath::plan::plan_file;
+
+fn example() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/cell/cell.toml")
+}
+
+#[test]
+fn the_example_cell_plans_into_a_job_that_parses_back() {
+    let plan = plan_file(&example()).unwrap();
+    assert_eq!(plan.parts.len(), 4);
+    // 6 moves per part plus home twice
+    assert_eq!(plan.moves.len(), 4 * 6 + 2);
+    let p = &plan.parts[0];
+    assert_eq!((p.name.as_str(), p.target.as_str()), ("cup1", "target1"));
+    // pick at the top centre of cup1: z = 0.2 + 0.09 m, tool pointing down
+    assert!(
+        (p.pick[2] - 290.0).abs() < 1e-6 && (p.pick[3].abs() - 180.0).abs() < 1e-6,
+        "{:?}",
+        p.pick
+    );
+    // place: target origin + cup height
+    assert!((p.place[2] - 310.0).abs() < 1e-6, "{:?}", p.place);
+    let text = plan.job.write(Target::Dx100).unwrap();
+    let back = Job::parse(&text, "PICKPLC.JBI").unwrap();
+    assert_eq!(back, plan.job);
+    assert!(
+        plan.cycle_time_s > 1.0 && plan.cycle_time_s < 120.0,
+        "{}",
+        plan.cycle_time_s
+    );
+}
+
+fn write_cell(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("cadpath-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn unreachable_parts_and_unknown_roles_are_named() {
+    let base = std::fs::read_to_string(example())
+        .unwrap()
+        .replace("../robots/motoman_hp6.urdf", "");
+    let far = base.replace("xyz_m = [0.65, 0.35, 0.2]", "xyz_m = [2.65, 0.35, 0.2]");
+    let e = plan_file(&write_cell("far.toml", &far))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cup4") && e.contains("unreachable"), "{e}");
+    let stray = base.replace("name = \"fixture1\"", "name = \"lamp\"");
+    let e = plan_file(&write_cell("stray.toml", &stray))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`lamp` matches no role"), "{e}");
+    let nan = base.replace("xyz_m = [0.55, 0.25, 0.2]", "xyz_m = [nan, 0.25, 0.2]");
+    let e = plan_file(&write_cell("nan.toml", &nan))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cup1") && e.contains("not finite"), "{e}");
+    let e = plan_file(Path::new("/nonexistent/cell.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("/nonexistent/cell.toml"), "{e}");
+    let typo = base.replace("approach_mm", "aproach_mm");
+    let e = plan_file(&write_cell("typo.toml", &typo))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("aproach_mm"), "{e}");
+}
