@@ -29,7 +29,16 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
     );
 
     bar.set_message("plan the example cell");
-    let cell = std::path::Path::new("examples/cell/cell.toml");
+    // The shipped cell, relative to the working directory (the README runs from the repository
+    // root), else where this binary was built from.
+    let cell = [
+        std::path::PathBuf::from("examples/cell/cell.toml"),
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/cell/cell.toml"),
+    ]
+    .into_iter()
+    .find(|p| p.exists())
+    .unwrap_or_else(|| std::path::PathBuf::from("examples/cell/cell.toml"));
+    let cell = cell.as_path();
     let plan =
         cadpath::plan::plan_file(cell).with_context(|| format!("planning {}", cell.display()))?;
     let jbi = a.out.join(format!("{}.JBI", plan.job.name));

@@ -60,6 +60,20 @@ pub enum CadError {
         /// What is wrong and what was expected.
         message: String,
     },
+    /// The swept path collides.
+    #[error("move {segment} ({label}) collides at t = {time_s:.3} s: {moving} hits `{obstacle}`")]
+    Collision {
+        /// Index of the move.
+        segment: usize,
+        /// What the move does.
+        label: String,
+        /// Time into the trajectory (s).
+        time_s: f64,
+        /// `tool` or `held <part>`.
+        moving: String,
+        /// The part hit.
+        obstacle: String,
+    },
     /// A value that must be finite is NaN or infinite.
     #[error("{what} is not finite")]
     NonFinite {

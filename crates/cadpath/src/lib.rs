@@ -5,12 +5,14 @@
 //! Not yet here (issue 5): glTF / STL assemblies, task derivation from CAD, trajectory timing and
 //! collision checks.
 
+pub mod collision;
 mod error;
 pub mod jbi;
 pub mod kinematics;
 pub mod opw;
 pub mod plan;
 pub mod robot;
+pub mod trajectory;
 
 pub use error::CadError;
 pub use kinematics::Kinematics;

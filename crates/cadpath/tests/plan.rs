@@ -25,6 +25,15 @@ fn the_example_cell_plans_into_a_job_that_parses_back() {
     );
     // place: target origin + cup height
     assert!((p.place[2] - 310.0).abs() < 1e-6, "{:?}", p.place);
+    // the sampled trajectory starts and ends at home and passes through every planned pose
+    let k = cadpath::hp6().unwrap();
+    let samples = plan.trajectory.sample(&k, 250.0).unwrap();
+    let first = samples.first().unwrap().tcp.translation.vector * 1000.0;
+    assert!(
+        (first.x - plan.moves[0].tcp[0]).abs() < 1e-6
+            && (first.z - plan.moves[0].tcp[2]).abs() < 1e-6
+    );
+    assert!((samples.last().unwrap().t_s - plan.cycle_time_s).abs() < 1e-9);
     let text = plan.job.write(Target::Dx100).unwrap();
     let back = Job::parse(&text, "PICKPLC.JBI").unwrap();
     assert_eq!(back, plan.job);
@@ -67,6 +76,12 @@ fn unreachable_parts_and_unknown_roles_are_named() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("/nonexistent/cell.toml"), "{e}");
+    // a short approach makes the transfer drag the held cup through the cups already placed
+    let low = base.replace("approach_mm = 150.0", "approach_mm = 40.0");
+    let e = plan_file(&write_cell("low.toml", &low))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("collides") && e.contains("held cup"), "{e}");
     let typo = base.replace("approach_mm", "aproach_mm");
     let e = plan_file(&write_cell("typo.toml", &typo))
         .unwrap_err()
