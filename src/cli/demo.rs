@@ -95,7 +95,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
     md.push_str(&paper.table_md);
     md.push_str("\n(the first table is the run shown in `paper/fig8_fuzzy_pi.png` and `paper/fig9_pi.png`)\n");
     md.push_str(&format!(
-        "\n## The example cell\n\n`examples/cell/cell.toml` planned for the HP6: {} parts, {} moves, cycle time ≈ {:.1} s, job `{}` (every pose solved within the joint limits; no collision check yet).\n",
+        "\n## The example cell\n\n`examples/cell/cell.toml` planned for the HP6: {} parts, {} moves, cycle time {:.1} s, job `{}` (every pose solved within the joint limits, swept path collision-free).\n",
         plan.parts.len(),
         plan.moves.len(),
         plan.cycle_time_s,

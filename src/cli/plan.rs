@@ -10,7 +10,7 @@ use clap::Args;
 pub struct PlanArgs {
     /// The cell file.
     cell: PathBuf,
-    /// Write the job here (default: <JOB>.JBI next to the cell file is not written; give -o).
+    /// Write the job here (without it the job is printed).
     #[arg(short = 'o', long)]
     out: Option<PathBuf>,
     /// Controller generation: 6-field RCONF and 8-character names for the NX100.
@@ -42,9 +42,10 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
                 "parts": plan.parts,
                 "moves": plan.moves.len(),
                 "cycle_time_s": plan.cycle_time_s,
-                // Every pose was solved within limits and singularity margins, or planning failed;
-                // the swept path is not collision-checked yet (null = not checked).
-                "checks": { "reachable": true, "within_limits": true, "collision_free": null },
+                // Planning fails with a named error unless every pose is solved within the joint
+                // limits and singularity margins and the swept tool and held part (sampled at
+                // 100 Hz) touch no obstacle: a plan that exists passes all three.
+                "checks": { "reachable": true, "within_limits": true, "collision_free": true },
                 "job": plan.job.name,
                 "out": a.out,
             })
@@ -57,7 +58,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
             );
         }
         println!(
-            "{} moves, cycle time ≈ {:.1} s; collision check: not done",
+            "{} moves, cycle time {:.1} s; reachable, within limits, collision free",
             plan.moves.len(),
             plan.cycle_time_s
         );

@@ -5,6 +5,7 @@
 //! Not yet here (issue 5): glTF / STL assemblies, task derivation from CAD, trajectory timing and
 //! collision checks.
 
+pub mod assembly;
 pub mod collision;
 mod error;
 pub mod jbi;

@@ -103,7 +103,7 @@ pub struct Motion {
 impl Default for Motion {
     fn default() -> Self {
         Motion {
-            approach_mm: 80.0,
+            approach_mm: 150.0,
             linear_mm_s: 100.0,
             joint_pct: 25.0,
             dwell_s: 0.3,
@@ -138,6 +138,17 @@ impl Default for RobotSpec {
     }
 }
 
+/// Length unit of an assembly file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Unit {
+    /// Metres (glTF's own).
+    #[default]
+    M,
+    /// Millimetres (some CAD exports).
+    Mm,
+}
+
 /// The cell file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -145,6 +156,15 @@ pub struct CellSpec {
     /// Job name.
     #[serde(default = "default_job")]
     pub job: String,
+    /// A glTF assembly (relative to the cell file) whose named nodes are the parts.
+    #[serde(default)]
+    pub assembly: Option<String>,
+    /// Up axis of the assembly file.
+    #[serde(default)]
+    pub up_axis: crate::assembly::UpAxis,
+    /// Length unit of the assembly file.
+    #[serde(default)]
+    pub unit: Unit,
     /// Robot.
     #[serde(default)]
     pub robot: RobotSpec,
@@ -154,8 +174,53 @@ pub struct CellSpec {
     /// Motion.
     #[serde(default)]
     pub motion: Motion,
-    /// Parts.
+    /// Parts given inline (primitive solids), in addition to the assembly's.
+    #[serde(default)]
     pub part: Vec<PartSpec>,
+}
+
+impl CellSpec {
+    /// Defaults for a bare assembly file: default roles, the shipped HP6, the default suction tool.
+    pub fn for_assembly(file_name: &str) -> CellSpec {
+        CellSpec {
+            job: default_job(),
+            assembly: Some(file_name.to_string()),
+            up_axis: Default::default(),
+            unit: Unit::M,
+            robot: RobotSpec::default(),
+            roles: Roles::default(),
+            motion: Motion::default(),
+            part: Vec::new(),
+        }
+    }
+}
+
+/// Turns assembly nodes into parts: mesh nodes become boxes of their bounding box (bottom centre at
+/// the box's bottom face), nodes without a mesh become frames (place targets).
+pub fn parts_from_assembly(nodes: &[crate::assembly::AssemblyNode]) -> Vec<PartSpec> {
+    nodes
+        .iter()
+        .map(|n| match n.aabb {
+            Some((lo, hi)) => PartSpec {
+                name: n.name.clone(),
+                shape: Shape::Box {
+                    size_m: [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]],
+                },
+                xyz_m: [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), lo[2]],
+                rpy_deg: [0.0; 3],
+            },
+            None => {
+                let t = n.pose.translation.vector;
+                let (r, p, y) = n.pose.rotation.euler_angles();
+                PartSpec {
+                    name: n.name.clone(),
+                    shape: Shape::Frame,
+                    xyz_m: [t.x, t.y, t.z],
+                    rpy_deg: [r.to_degrees(), p.to_degrees(), y.to_degrees()],
+                }
+            }
+        })
+        .collect()
 }
 
 fn default_job() -> String {
@@ -265,15 +330,37 @@ fn mm_deg(p: &Pose) -> [f64; 6] {
 
 /// Reads and plans a cell file.
 pub fn plan_file(path: &Path) -> Result<Plan, CadError> {
-    let text = std::fs::read_to_string(path).map_err(|e| CadError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
-    let spec: CellSpec = toml::from_str(&text).map_err(|e| CadError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let text = std::fs::read(path)
+        .map(|b| String::from_utf8_lossy(&b).into_owned())
+        .map_err(|e| CadError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
     let dir = path.parent().unwrap_or(Path::new("."));
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let mut spec: CellSpec = if matches!(ext.as_deref(), Some("gltf") | Some("glb")) {
+        CellSpec::for_assembly(
+            &path
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        )
+    } else {
+        toml::from_str(&text).map_err(|e| CadError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?
+    };
+    if let Some(a) = &spec.assembly {
+        let scale = if spec.unit == Unit::Mm { 1e-3 } else { 1.0 };
+        let nodes = crate::assembly::load(&dir.join(a), spec.up_axis, scale)?;
+        let mut parts = parts_from_assembly(&nodes);
+        parts.append(&mut spec.part);
+        spec.part = parts;
+    }
     let robot = if spec.robot.urdf.is_empty() {
         Robot::from_urdf_str(crate::HP6_URDF, "motoman_hp6.urdf (built in)", None)?
     } else {
