@@ -13,6 +13,15 @@ pub struct PlanArgs {
     /// Write the job here (without it the job is printed).
     #[arg(short = 'o', long)]
     out: Option<PathBuf>,
+    /// Robot URDF (overrides the cell's; default for a bare glTF: the shipped HP6).
+    #[arg(long)]
+    robot: Option<PathBuf>,
+    /// Also write the timed trajectory as CSV (t_s, x_mm … rz_deg, q1_deg … q6_deg, vacuum).
+    #[arg(long)]
+    trajectory: Option<PathBuf>,
+    /// Sample rate of the CSV trajectory (Hz).
+    #[arg(long, default_value_t = 100.0)]
+    rate: f64,
     /// Controller generation: 6-field RCONF and 8-character names for the NX100.
     #[arg(long)]
     nx100: bool,
@@ -22,7 +31,26 @@ pub struct PlanArgs {
 }
 
 pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
-    let plan = cadpath::plan::plan_file(&a.cell)?;
+    let plan = cadpath::plan::plan_file_with_robot(&a.cell, a.robot.as_deref())?;
+    if let Some(csv) = &a.trajectory {
+        if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 10_000.0) {
+            anyhow::bail!("--rate {}: expected 0 < rate <= 10000 Hz", a.rate);
+        }
+        let kin = cadpath::plan::kinematics_for(&a.cell, a.robot.as_deref())?;
+        let samples = plan.trajectory.sample(&kin, a.rate)?;
+        let mut out = String::from("t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,q1_deg,q2_deg,q3_deg,q4_deg,q5_deg,q6_deg,vacuum\n");
+        for s in &samples {
+            let t = s.tcp.translation.vector * 1000.0;
+            let (r, p, y) = s.tcp.rotation.euler_angles();
+            let q = s.joints.map(f64::to_degrees);
+            out.push_str(&format!(
+                "{:.4},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{}\n",
+                s.t_s, t.x, t.y, t.z, r.to_degrees(), p.to_degrees(), y.to_degrees(),
+                q[0], q[1], q[2], q[3], q[4], q[5], u8::from(s.vacuum)
+            ));
+        }
+        std::fs::write(csv, out).with_context(|| format!("writing {}", csv.display()))?;
+    }
     let target = if a.nx100 {
         Target::Nx100
     } else {

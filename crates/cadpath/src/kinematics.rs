@@ -38,12 +38,23 @@ impl Kinematics {
     /// Fits `params` to `robot`.
     pub fn new(robot: Robot, params: OpwParams) -> Result<Kinematics, CadError> {
         let opw = OpwFit::fit(&robot, params)?;
-        Ok(Kinematics {
+        Ok(Kinematics::with_fit(robot, opw))
+    }
+
+    /// Derives the OPW lengths from the URDF's joint axes and fits them (any ortho-parallel 6R arm
+    /// with a spherical wrist).
+    pub fn from_urdf(robot: Robot) -> Result<Kinematics, CadError> {
+        let opw = OpwFit::derive(&robot)?;
+        Ok(Kinematics::with_fit(robot, opw))
+    }
+
+    fn with_fit(robot: Robot, opw: OpwFit) -> Kinematics {
+        Kinematics {
             robot,
             opw,
             wrist_margin: 2f64.to_radians().sin(),
             shoulder_margin_m: 0.05,
-        })
+        }
     }
 
     /// Flange pose for `q`.

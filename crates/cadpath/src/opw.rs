@@ -251,3 +251,129 @@ impl OpwFit {
         std::array::from_fn(|i| self.sign[i] * (t[i] - self.offset[i]))
     }
 }
+
+/// An axis line at the URDF zero configuration.
+struct Line {
+    p: Vector3<f64>,
+    d: Vector3<f64>,
+}
+
+fn axis_lines(robot: &Robot) -> Vec<Line> {
+    let mut t = Pose::identity();
+    robot
+        .joints
+        .iter()
+        .map(|j| {
+            t *= j.origin;
+            Line {
+                p: t.translation.vector,
+                d: (t.rotation * j.axis.into_inner()).normalize(),
+            }
+        })
+        .collect()
+}
+
+/// Closest points of two lines (parameters along each); `None` if parallel.
+fn closest(a: &Line, b: &Line) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let w = a.p - b.p;
+    let (aa, bb, ab) = (a.d.dot(&a.d), b.d.dot(&b.d), a.d.dot(&b.d));
+    let den = aa * bb - ab * ab;
+    if den.abs() < 1e-12 {
+        return None;
+    }
+    let s = (ab * b.d.dot(&w) - bb * a.d.dot(&w)) / den;
+    let t = (aa * b.d.dot(&w) - ab * a.d.dot(&w)) / den;
+    Some((a.p + a.d * s, b.p + b.d * t))
+}
+
+fn dist_point_line(x: &Vector3<f64>, l: &Line) -> f64 {
+    (x - l.p).cross(&l.d).norm()
+}
+
+/// OPW lengths measured from the URDF's joint axes at its zero configuration (up to the signs of
+/// a1, a2 and b, which the fit decides). Errors if the arm is not ortho-parallel with a spherical
+/// wrist.
+pub fn derive_lengths(robot: &Robot) -> Result<OpwParams, CadError> {
+    let bad = |message: String| CadError::OpwMismatch {
+        robot: robot.name.clone(),
+        message,
+    };
+    let l = axis_lines(robot);
+    let z = Vector3::z();
+    if l[0].d.cross(&z).norm() > 1e-9 || l[0].p.x.hypot(l[0].p.y) > 1e-9 {
+        return Err(bad(format!(
+            "joint `{}` is not the vertical axis through the base origin",
+            robot.joints[0].name
+        )));
+    }
+    if l[1].d.cross(&l[2].d).norm() > 1e-9 || l[1].d.dot(&z).abs() > 1e-9 {
+        return Err(bad(
+            "joints 2 and 3 are not parallel and horizontal (not an ortho-parallel arm)".into(),
+        ));
+    }
+    let (w, w2) =
+        closest(&l[3], &l[4]).ok_or_else(|| bad("wrist axes 4 and 5 are parallel".into()))?;
+    if (w - w2).norm() > 1e-6 || dist_point_line(&w, &l[5]) > 1e-6 {
+        return Err(bad(
+            "wrist axes 4, 5 and 6 do not intersect (not a spherical wrist)".into(),
+        ));
+    }
+    let flange = robot.fk(&[0.0; 6]).translation.vector;
+    let c4 = (flange - w).norm();
+    let c2 = dist_point_line(&l[2].p, &l[1]);
+    let k = dist_point_line(&w, &l[2]);
+    let a2 = match closest(&l[2], &l[3]) {
+        Some((x, y)) => (x - y).norm(),
+        None => dist_point_line(&l[3].p, &l[2]),
+    };
+    let c3 = (k * k - a2 * a2).max(0.0).sqrt();
+    // Shoulder: the point of axis 2 closest to axis 1.
+    let (_, p2) = closest(&l[0], &l[1]).ok_or_else(|| bad("axes 1 and 2 are parallel".into()))?;
+    let c1 = p2.z;
+    let a1 = p2.x.hypot(p2.y);
+    let b = w.dot(&l[1].d).abs() - p2.dot(&l[1].d).abs();
+    Ok(OpwParams {
+        a1,
+        a2,
+        b: b.abs(),
+        c1,
+        c2,
+        c3,
+        c4,
+    })
+}
+
+impl OpwFit {
+    /// Derives the lengths from the URDF, then fits signs and offsets, trying both signs of the
+    /// offsets a1, a2 and b.
+    pub fn derive(robot: &Robot) -> Result<OpwFit, CadError> {
+        let m = derive_lengths(robot)?;
+        let mut last = None;
+        for sa1 in [1.0, -1.0] {
+            for sa2 in [-1.0, 1.0] {
+                for sb in [1.0, -1.0] {
+                    if (sa1 < 0.0 && m.a1 == 0.0)
+                        || (sa2 > 0.0 && m.a2 == 0.0)
+                        || (sb < 0.0 && m.b == 0.0)
+                    {
+                        continue;
+                    }
+                    let p = OpwParams {
+                        a1: sa1 * m.a1,
+                        a2: sa2 * m.a2,
+                        b: sb * m.b,
+                        ..m
+                    };
+                    match OpwFit::fit(robot, p) {
+                        Ok(f) => return Ok(f),
+                        Err(e) => last = Some(e),
+                    }
+                }
+            }
+        }
+        Err(last.unwrap_or_else(|| CadError::OpwMismatch {
+            robot: robot.name.clone(),
+            message: "no candidate parameters".into(),
+        }))
+    }
+}

@@ -119,7 +119,7 @@ impl Default for Motion {
 pub struct RobotSpec {
     /// URDF path, relative to the cell file; empty = the shipped HP6.
     pub urdf: String,
-    /// OPW lengths; default the HP6's.
+    /// OPW lengths a1, a2, b, c1, c2, c3, c4 (m); default: measured from the URDF.
     pub opw: Option<[f64; 7]>,
     /// TCP offset from the flange along the flange Z (m).
     pub tcp_z_m: f64,
@@ -330,52 +330,30 @@ fn mm_deg(p: &Pose) -> [f64; 6] {
 
 /// Reads and plans a cell file.
 pub fn plan_file(path: &Path) -> Result<Plan, CadError> {
-    let text = std::fs::read(path)
-        .map(|b| String::from_utf8_lossy(&b).into_owned())
-        .map_err(|e| CadError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    let mut spec: CellSpec = if matches!(ext.as_deref(), Some("gltf") | Some("glb")) {
-        CellSpec::for_assembly(
-            &path
-                .file_name()
-                .map(|f| f.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-        )
-    } else {
-        toml::from_str(&text).map_err(|e| CadError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?
-    };
+    plan_file_with_robot(path, None)
+}
+
+/// Reads and plans a cell file (`.toml`, or a bare `.gltf`/`.glb` with default roles); `robot`
+/// overrides the cell's URDF.
+pub fn plan_file_with_robot(path: &Path, robot_urdf: Option<&Path>) -> Result<Plan, CadError> {
+    let (mut spec, dir) = read_spec(path)?;
     if let Some(a) = &spec.assembly {
         let scale = if spec.unit == Unit::Mm { 1e-3 } else { 1.0 };
-        let nodes = crate::assembly::load(&dir.join(a), spec.up_axis, scale)?;
+        let file = if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+        {
+            path.to_path_buf()
+        } else {
+            dir.join(a)
+        };
+        let nodes = crate::assembly::load(&file, spec.up_axis, scale)?;
         let mut parts = parts_from_assembly(&nodes);
         parts.append(&mut spec.part);
         spec.part = parts;
     }
-    let robot = if spec.robot.urdf.is_empty() {
-        Robot::from_urdf_str(crate::HP6_URDF, "motoman_hp6.urdf (built in)", None)?
-    } else {
-        Robot::from_urdf_file(&dir.join(&spec.robot.urdf), None)?
-    };
-    let params = spec.robot.opw.map_or(OpwParams::HP6, |o| OpwParams {
-        a1: o[0],
-        a2: o[1],
-        b: o[2],
-        c1: o[3],
-        c2: o[4],
-        c3: o[5],
-        c4: o[6],
-    });
-    plan(&spec, &Kinematics::new(robot, params)?)
+    let kin = load_kinematics(&spec, &dir, robot_urdf)?;
+    plan(&spec, &kin)
 }
 
 /// Plans `spec` for `kin`.
@@ -682,4 +660,72 @@ fn figure(q: &Joints) -> [u8; 6] {
         ge180(q[5]),
         ge180(q[0]),
     ]
+}
+
+/// The kinematics a cell plans with: `robot_urdf`, else the cell's URDF, else the shipped HP6;
+/// OPW lengths from the cell file if given, else measured from the URDF's axes.
+fn load_kinematics(
+    spec: &CellSpec,
+    dir: &Path,
+    robot_urdf: Option<&Path>,
+) -> Result<Kinematics, CadError> {
+    let robot = match robot_urdf {
+        Some(urdf) => Robot::from_urdf_file(urdf, None)?,
+        None if spec.robot.urdf.is_empty() => {
+            Robot::from_urdf_str(crate::HP6_URDF, "motoman_hp6.urdf (built in)", None)?
+        }
+        None => Robot::from_urdf_file(&dir.join(&spec.robot.urdf), None)?,
+    };
+    match spec.robot.opw {
+        Some(o) => Kinematics::new(
+            robot,
+            OpwParams {
+                a1: o[0],
+                a2: o[1],
+                b: o[2],
+                c1: o[3],
+                c2: o[4],
+                c3: o[5],
+                c4: o[6],
+            },
+        ),
+        None => Kinematics::from_urdf(robot),
+    }
+}
+
+/// The kinematics `path` plans with (see [`plan_file_with_robot`]).
+pub fn kinematics_for(path: &Path, robot_urdf: Option<&Path>) -> Result<Kinematics, CadError> {
+    let (spec, dir) = read_spec(path)?;
+    load_kinematics(&spec, &dir, robot_urdf)
+}
+
+/// Reads a cell file, or makes the default spec for a bare assembly; returns it with its directory.
+fn read_spec(path: &Path) -> Result<(CellSpec, std::path::PathBuf), CadError> {
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if matches!(ext.as_deref(), Some("gltf") | Some("glb")) {
+        if !path.exists() {
+            return Err(CadError::Io {
+                path: path.display().to_string(),
+                message: "no such file".into(),
+            });
+        }
+        let name = path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        return Ok((CellSpec::for_assembly(&name), dir));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| CadError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let spec = toml::from_str(&text).map_err(|e| CadError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    Ok((spec, dir))
 }

@@ -150,3 +150,50 @@ fn malformed_urdfs_name_what_is_wrong() {
         .to_string();
     assert!(e.contains("gripper"), "{e}");
 }
+
+#[test]
+fn opw_lengths_are_measured_from_the_urdf() {
+    let robot = Robot::from_urdf_str(HP6_URDF, "hp6", None).unwrap();
+    let m = cadpath::opw::derive_lengths(&robot).unwrap();
+    let h = OpwParams::HP6;
+    for (got, want) in [
+        (m.a1, h.a1),
+        (m.a2, h.a2.abs()),
+        (m.b, 0.0),
+        (m.c1, h.c1),
+        (m.c2, h.c2),
+        (m.c3, h.c3),
+        (m.c4, h.c4),
+    ] {
+        assert!((got - want).abs() < 1e-9, "{m:?}");
+    }
+}
+
+#[test]
+fn another_ortho_parallel_urdf_gets_closed_form_ik_without_given_parameters() {
+    // The HP6 with MH12-like lengths: nothing in the code knows these numbers.
+    let other = HP6_URDF
+        .replace(r#"<origin xyz="0.150 0 0""#, r#"<origin xyz="0.155 0 0""#)
+        .replace(r#"<origin xyz="0.570 0 0""#, r#"<origin xyz="0.614 0 0""#)
+        .replace(
+            r#"<origin xyz="0.155 0 0" rpy="-1.5707963267948966 0 0"/>"#,
+            r#"<origin xyz="0.200 0 0" rpy="-1.5707963267948966 0 0"/>"#,
+        )
+        .replace(r#"<origin xyz="0 0 -0.640""#, r#"<origin xyz="0 0 -0.700""#)
+        .replace(r#"<origin xyz="0 0 -0.095""#, r#"<origin xyz="0 0 -0.100""#);
+    let robot = Robot::from_urdf_str(&other, "mh12-like", None).unwrap();
+    let k = cadpath::Kinematics::from_urdf(robot).unwrap();
+    assert!((k.opw.params.c2 - 0.614).abs() < 1e-9 && (k.opw.params.c3 - 0.700).abs() < 1e-9);
+    for q in [
+        [0.3, 0.2, -0.4, 0.5, 0.7, -1.0],
+        [-1.2, 0.9, 0.3, -2.0, -0.8, 2.5],
+    ] {
+        let p = k.fk(&q);
+        let s = k.ik(&p, &q).unwrap();
+        assert!((k.fk(&s).translation.vector - p.translation.vector).norm() < 1e-9);
+        assert!(
+            s.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7),
+            "{s:?} vs {q:?}"
+        );
+    }
+}

@@ -1,0 +1,134 @@
+//! The command line, end to end: plan, fuzzy surface, experiment JSON, exit codes.
+
+use std::process::Command;
+
+fn cellctl(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_cellctl"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run cellctl")
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("cellctl-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+#[test]
+fn plan_writes_a_job_that_parses_and_a_summary() {
+    let job = tmp("PICK.JBI");
+    let csv = tmp("traj.csv");
+    let out = cellctl(&[
+        "plan",
+        "examples/cell/cell.toml",
+        "-o",
+        job.to_str().unwrap(),
+        "--json",
+        "--trajectory",
+        csv.to_str().unwrap(),
+        "--rate",
+        "50",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["parts"].as_array().unwrap().len(), 4);
+    assert_eq!(v["moves"], 26);
+    assert_eq!(v["checks"]["collision_free"], true);
+    let text = std::fs::read_to_string(&job).unwrap();
+    let parsed = cadpath::jbi::Job::parse(&text, "PICK.JBI").unwrap();
+    assert_eq!(parsed.positions.len(), 26);
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
+    let expect = (v["cycle_time_s"].as_f64().unwrap() * 50.0).ceil() as usize + 1;
+    assert_eq!(rows, expect);
+}
+
+#[test]
+fn bad_input_exits_1_and_names_the_file() {
+    let out = cellctl(&["plan", "no/such/cell.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/cell.toml"));
+    let out = cellctl(&["experiment", "--scenario", "hammer", "--stiffness=-5"]);
+    assert_eq!(out.status.code(), Some(1));
+    let out = cellctl(&["fuzzy", "surface", "--grid", "1"]);
+    assert_eq!(out.status.code(), Some(2), "usage error");
+}
+
+#[test]
+fn fuzzy_surface_prints_the_grid() {
+    let out = cellctl(&[
+        "fuzzy",
+        "surface",
+        "--grid",
+        "5",
+        "--rules",
+        "macvicar-whelan",
+        "--defuzz",
+        "centroid",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("e,de,du"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 25);
+    assert_eq!((rows[0][0], rows[0][1]), (-1.0, -1.0));
+    assert_eq!((rows[24][0], rows[24][1]), (1.0, 1.0));
+    // odd symmetry of the surface
+    for (a, b) in rows.iter().zip(rows.iter().rev()) {
+        assert!((a[2] + b[2]).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn experiment_json_has_the_documented_keys_and_a_fault_exit_code() {
+    let out = cellctl(&[
+        "experiment",
+        "--scenario",
+        "spring-contact",
+        "--controller",
+        "pi",
+        "--json",
+    ]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "controller",
+        "scenario",
+        "stiffness_n_per_m",
+        "contact",
+        "peak_force_n",
+        "overshoot_pct",
+        "settling_time_s",
+        "steady_state_error_n",
+        "rms_error_n",
+        "placed",
+        "faults",
+        "sim_time_s",
+        "wall_time_s",
+        "digest",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    // a force limit below the setpoint trips: exit 11
+    let cfg = tmp("low-limit.toml");
+    std::fs::write(&cfg, "[safety]\nmax_force_n = 3.0\n").unwrap();
+    let out = cellctl(&[
+        "experiment",
+        "--scenario",
+        "spring-contact",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(11));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["faults"][0], "force-limit");
+}
