@@ -1,0 +1,80 @@
+"""Type stubs of the Rust extension; see the submodules for the public names."""
+
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+class Error(Exception):
+    """Base class of cellctl's errors."""
+
+class SimError(Error):
+    """A simulated run could not be set up or failed."""
+
+class PlanError(Error):
+    """A cell could not be planned (file, robot, reach, collision)."""
+
+class LogError(Error):
+    """A recorded log could not be read."""
+
+class FuzzyPI:
+    """The paper's incremental fuzzy-PI: ē = clamp(K_I·e), dē = clamp(K_P·de), Δu = K_X·FLC(ē, dē)."""
+    def __init__(self, kp: float, ki: float, kx: float, rules: str = "table1", defuzz: str = "singleton",
+                 du_limit: float = 1.0, u_limit: float = 100.0) -> None: ...
+    def step(self, error: float) -> float:
+        """One period with e = setpoint − measurement; returns u. ValueError on NaN/∞."""
+    def reset(self) -> None: ...
+    @property
+    def output(self) -> float: ...
+    def run(self, errors: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """u for every sample of `errors` (equal to stepping one at a time); releases the GIL."""
+
+class PI:
+    """Incremental PI baseline: u_k = u_{k−1} + K_P·de_k + K_I·e_k."""
+    def __init__(self, kp: float, ki: float, du_limit: float = 1.0, u_limit: float = 100.0) -> None: ...
+    def step(self, error: float) -> float: ...
+    def reset(self) -> None: ...
+    @property
+    def output(self) -> float: ...
+    def run(self, errors: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+
+def surface(grid: int = 21, rules: str = "table1", defuzz: str = "singleton"
+            ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """(e, de, du) with du[i, j] at de = e_grid[i], e = e_grid[j]."""
+
+class Result:
+    """Metrics as attributes, time series as arrays (t, wrench N×6, correction N×6, setpoint)."""
+    controller: str
+    scenario: str
+    stiffness_n_per_m: float
+    seed: int
+    contact: bool
+    peak_force_n: float
+    overshoot_pct: Optional[float]
+    settling_time_s: Optional[float]
+    steady_state_error_n: Optional[float]
+    rms_error_n: Optional[float]
+    placed: bool
+    faults: list
+    exit_code: int
+    sim_time_s: float
+    wall_time_s: float
+    digest: str
+    t: npt.NDArray[np.float64]
+    wrench: npt.NDArray[np.float64]
+    correction: npt.NDArray[np.float64]
+    setpoint: npt.NDArray[np.float64]
+    def metrics(self) -> dict: ...
+
+def experiment(scenario: str, controller: str = "fuzzy-pi", stiffness: Optional[float] = None, seed: int = 1,
+               offset_mm: float = -10.0, kp: Optional[float] = None, ki: Optional[float] = None,
+               kx: Optional[float] = None, config: Optional[str] = None) -> Result:
+    """One closed-loop run through the runtime; same inputs → same digest as the CLI."""
+
+def sweep(specs: Sequence[dict], threads: Optional[int] = None) -> list:
+    """Many experiments in parallel in Rust (GIL released); results in input order."""
+
+def plan(cell: str, rate_hz: float = 100.0, robot: Optional[str] = None) -> dict: ...
+def hp6_fk(q: Sequence[float]) -> Tuple[list, list]: ...
+def hp6_ik(position: Sequence[float], quaternion: Sequence[float], seed: Sequence[float] = ...) -> list: ...
+def read_log(path: str) -> dict: ...

@@ -1,0 +1,12 @@
+"""Recorded runs (MCAP) as arrays. For everything else in a log, use the ``mcap`` package."""
+
+from ._native import read_log as _read_log
+
+
+def read(path):
+    """Returns a dict: ``t``, ``wrench`` (N×6), ``correction`` (N×6), ``setpoint``, ``contact_time_s``,
+    ``faults``, ``messages``."""
+    return _read_log(str(path))
+
+
+__all__ = ["read"]
