@@ -10,6 +10,7 @@ pub mod collision;
 mod error;
 pub mod jbi;
 pub mod kinematics;
+pub mod mesh;
 pub mod opw;
 pub mod plan;
 pub mod robot;

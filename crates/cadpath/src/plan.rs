@@ -51,13 +51,25 @@ impl Shape {
 pub struct PartSpec {
     /// Name (roles match it).
     pub name: String,
-    /// Solid.
+    /// Solid (default: a frame without a solid, e.g. a place target).
+    #[serde(default = "frame")]
     pub shape: Shape,
-    /// Position of the bottom centre in the robot base frame (m).
+    /// An STL or OBJ file (relative to the cell file, in the cell's `unit`) giving the solid instead
+    /// of `shape`; the part's bounding box in the robot frame is used.
+    #[serde(default)]
+    pub mesh: Option<String>,
+    /// Position of the part frame (m): the bottom centre for `shape`, the mesh origin for `mesh`.
     pub xyz_m: [f64; 3],
     /// Orientation, fixed-axis roll-pitch-yaw (degrees).
     #[serde(default)]
     pub rpy_deg: [f64; 3],
+    /// Orientation as a quaternion x, y, z, w (instead of `rpy_deg`).
+    #[serde(default)]
+    pub quat_xyzw: Option<[f64; 4]>,
+}
+
+fn frame() -> Shape {
+    Shape::Frame
 }
 
 /// Roles by name pattern (`*` matches any run of characters).
@@ -92,6 +104,8 @@ pub struct Motion {
     pub linear_mm_s: f64,
     /// Joint speed for transfers (% of maximum).
     pub joint_pct: f64,
+    /// Retreat distance after placing (mm); default: the approach distance.
+    pub retreat_mm: Option<f64>,
     /// Vacuum dwell after switching (s).
     pub dwell_s: f64,
     /// Vacuum output number (OT#).
@@ -104,6 +118,7 @@ impl Default for Motion {
     fn default() -> Self {
         Motion {
             approach_mm: 150.0,
+            retreat_mm: None,
             linear_mm_s: 100.0,
             joint_pct: 25.0,
             dwell_s: 0.3,
@@ -125,6 +140,10 @@ pub struct RobotSpec {
     pub tcp_z_m: f64,
     /// Radius of the tool body for the collision check (m).
     pub tool_radius_m: f64,
+    /// Robot base position in the cell/assembly frame (m).
+    pub base_xyz_m: [f64; 3],
+    /// Robot base orientation in the cell/assembly frame (roll-pitch-yaw, degrees).
+    pub base_rpy_deg: [f64; 3],
 }
 
 impl Default for RobotSpec {
@@ -134,6 +153,8 @@ impl Default for RobotSpec {
             opw: None,
             tcp_z_m: 0.10,
             tool_radius_m: 0.02,
+            base_xyz_m: [0.0; 3],
+            base_rpy_deg: [0.0; 3],
         }
     }
 }
@@ -174,9 +195,12 @@ pub struct CellSpec {
     /// Motion.
     #[serde(default)]
     pub motion: Motion,
-    /// Parts given inline (primitive solids), in addition to the assembly's.
+    /// Parts given inline (primitive solids or STL/OBJ meshes), in addition to the assembly's.
     #[serde(default)]
     pub part: Vec<PartSpec>,
+    /// Explicit pairing part → target; default: by name order.
+    #[serde(default)]
+    pub pairs: std::collections::BTreeMap<String, String>,
 }
 
 impl CellSpec {
@@ -191,6 +215,7 @@ impl CellSpec {
             roles: Roles::default(),
             motion: Motion::default(),
             part: Vec::new(),
+            pairs: Default::default(),
         }
     }
 }
@@ -206,8 +231,10 @@ pub fn parts_from_assembly(nodes: &[crate::assembly::AssemblyNode]) -> Vec<PartS
                 shape: Shape::Box {
                     size_m: [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]],
                 },
+                mesh: None,
                 xyz_m: [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), lo[2]],
                 rpy_deg: [0.0; 3],
+                quat_xyzw: None,
             },
             None => {
                 let t = n.pose.translation.vector;
@@ -215,8 +242,10 @@ pub fn parts_from_assembly(nodes: &[crate::assembly::AssemblyNode]) -> Vec<PartS
                 PartSpec {
                     name: n.name.clone(),
                     shape: Shape::Frame,
+                    mesh: None,
                     xyz_m: [t.x, t.y, t.z],
                     rpy_deg: [r.to_degrees(), p.to_degrees(), y.to_degrees()],
+                    quat_xyzw: None,
                 }
             }
         })
@@ -251,15 +280,99 @@ pub fn matches(pattern: &str, name: &str) -> bool {
 }
 
 fn part_pose(p: &PartSpec) -> Result<Pose, CadError> {
-    if p.xyz_m.iter().chain(&p.rpy_deg).any(|v| !v.is_finite()) {
+    let q = p.quat_xyzw.unwrap_or([0.0, 0.0, 0.0, 1.0]);
+    if p.xyz_m
+        .iter()
+        .chain(&p.rpy_deg)
+        .chain(&q)
+        .any(|v| !v.is_finite())
+    {
         return Err(CadError::NonFinite {
             what: format!("part `{}` pose", p.name),
         });
     }
-    let [r, pi, y] = p.rpy_deg.map(f64::to_radians);
+    let rot = match p.quat_xyzw {
+        Some([x, y, z, w]) => UnitQuaternion::try_new(nalgebra::Quaternion::new(w, x, y, z), 1e-12)
+            .ok_or_else(|| CadError::NonFinite {
+                what: format!("part `{}` quaternion (zero length)", p.name),
+            })?,
+        None => {
+            let [r, pi, y] = p.rpy_deg.map(f64::to_radians);
+            UnitQuaternion::from_euler_angles(r, pi, y)
+        }
+    };
     Ok(Pose::from_parts(
         Translation3::new(p.xyz_m[0], p.xyz_m[1], p.xyz_m[2]),
-        UnitQuaternion::from_euler_angles(r, pi, y),
+        rot,
+    ))
+}
+
+/// A bounding box in the robot frame as a box part standing at its bottom centre.
+fn box_part(name: &str, lo: [f64; 3], hi: [f64; 3]) -> PartSpec {
+    PartSpec {
+        name: name.to_string(),
+        shape: Shape::Box {
+            size_m: [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]],
+        },
+        mesh: None,
+        xyz_m: [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), lo[2]],
+        rpy_deg: [0.0; 3],
+        quat_xyzw: None,
+    }
+}
+
+/// Resolves mesh parts into boxes and moves every part from the cell frame into the robot base frame.
+fn resolve_parts(spec: &mut CellSpec, dir: &Path, scale: f64) -> Result<(), CadError> {
+    let base = robot_base(&spec.robot)?;
+    let to_robot = base.inverse();
+    let mut out = Vec::with_capacity(spec.part.len());
+    for p in &spec.part {
+        let pose = part_pose(p)?;
+        match &p.mesh {
+            Some(file) => {
+                let mut lo = [f64::MAX; 3];
+                let mut hi = [f64::MIN; 3];
+                for v in crate::mesh::vertices(&dir.join(file))? {
+                    let w = to_robot * pose * Point3::new(v[0] * scale, v[1] * scale, v[2] * scale);
+                    for i in 0..3 {
+                        lo[i] = lo[i].min(w[i]);
+                        hi[i] = hi[i].max(w[i]);
+                    }
+                }
+                out.push(box_part(&p.name, lo, hi));
+            }
+            None => {
+                let r = to_robot * pose;
+                let t = r.translation.vector;
+                let (a, b, c) = r.rotation.euler_angles();
+                out.push(PartSpec {
+                    xyz_m: [t.x, t.y, t.z],
+                    rpy_deg: [a.to_degrees(), b.to_degrees(), c.to_degrees()],
+                    quat_xyzw: None,
+                    ..p.clone()
+                });
+            }
+        }
+    }
+    spec.part = out;
+    Ok(())
+}
+
+/// Where the robot base is in the cell (assembly) frame.
+fn robot_base(r: &RobotSpec) -> Result<Pose, CadError> {
+    if r.base_xyz_m
+        .iter()
+        .chain(&r.base_rpy_deg)
+        .any(|v| !v.is_finite())
+    {
+        return Err(CadError::NonFinite {
+            what: "robot base pose".into(),
+        });
+    }
+    let [a, b, c] = r.base_rpy_deg.map(f64::to_radians);
+    Ok(Pose::from_parts(
+        Translation3::new(r.base_xyz_m[0], r.base_xyz_m[1], r.base_xyz_m[2]),
+        UnitQuaternion::from_euler_angles(a, b, c),
     ))
 }
 
@@ -337,8 +450,8 @@ pub fn plan_file(path: &Path) -> Result<Plan, CadError> {
 /// overrides the cell's URDF.
 pub fn plan_file_with_robot(path: &Path, robot_urdf: Option<&Path>) -> Result<Plan, CadError> {
     let (mut spec, dir) = read_spec(path)?;
+    let scale = if spec.unit == Unit::Mm { 1e-3 } else { 1.0 };
     if let Some(a) = &spec.assembly {
-        let scale = if spec.unit == Unit::Mm { 1e-3 } else { 1.0 };
         let file = if path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
@@ -352,6 +465,7 @@ pub fn plan_file_with_robot(path: &Path, robot_urdf: Option<&Path>) -> Result<Pl
         parts.append(&mut spec.part);
         spec.part = parts;
     }
+    resolve_parts(&mut spec, &dir, scale)?;
     let kin = load_kinematics(&spec, &dir, robot_urdf)?;
     plan(&spec, &kin)
 }
@@ -370,6 +484,24 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         .collect();
     picks.sort_by(|a, b| a.name.cmp(&b.name));
     places.sort_by(|a, b| a.name.cmp(&b.name));
+    if !spec.pairs.is_empty() {
+        let mut paired = Vec::with_capacity(picks.len());
+        for p in &picks {
+            let t = spec.pairs.get(&p.name).ok_or_else(|| CadError::Urdf {
+                source_name: "cell".into(),
+                message: format!("part `{}` has no entry in [pairs]", p.name),
+            })?;
+            let target = places
+                .iter()
+                .find(|x| &x.name == t)
+                .ok_or_else(|| CadError::Urdf {
+                    source_name: "cell".into(),
+                    message: format!("[pairs] {} = `{t}`: no place target of that name", p.name),
+                })?;
+            paired.push(*target);
+        }
+        places = paired;
+    }
     for p in &spec.part {
         let known = matches(&spec.roles.pick, &p.name)
             || matches(&spec.roles.place, &p.name)
@@ -529,6 +661,9 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         let at = tp * Point3::new(0.0, 0.0, h);
         let place = Pose::from_parts(Translation3::from(at.coords), tp.rotation * down);
         let up = |p: &Pose| p * Pose::translation(0.0, 0.0, -m.approach_mm * 1e-3);
+        let retreat = |p: &Pose| {
+            p * Pose::translation(0.0, 0.0, -m.retreat_mm.unwrap_or(m.approach_mm) * 1e-3)
+        };
         insts.push(Inst::Comment(
             format!("PICK {}", part.name.to_uppercase())
                 .chars()
@@ -567,7 +702,7 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         seg_located.push(located.clone());
         mv!(
             "linear",
-            up(&place),
+            retreat(&place),
             format!("retreat {}", target.name),
             false
         );

@@ -130,3 +130,78 @@ fn assembly_problems_name_the_file() {
         .to_string();
     assert!(e.contains("two nodes are named `cup1`"), "{e}");
 }
+
+#[test]
+fn stl_and_obj_parts_with_poses_pairs_and_a_moved_base() {
+    // A cup as a binary STL (a triangle fan is enough for its bounding box) and as an OBJ, placed by
+    // pose; the robot base 100 mm above the cell origin; explicit pairing.
+    let dir = std::env::temp_dir().join(format!("cadpath-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut stl = vec![0u8; 80];
+    let tris: Vec<[[f32; 3]; 3]> = (0..8)
+        .map(|k| {
+            let a = k as f32 / 8.0 * std::f32::consts::TAU;
+            let b = (k + 1) as f32 / 8.0 * std::f32::consts::TAU;
+            [
+                [35.0 * a.cos(), 35.0 * a.sin(), 0.0],
+                [35.0 * b.cos(), 35.0 * b.sin(), 0.0],
+                [0.0, 0.0, 90.0],
+            ]
+        })
+        .collect();
+    stl.extend_from_slice(&(tris.len() as u32).to_le_bytes());
+    for t in &tris {
+        stl.extend_from_slice(&[0u8; 12]);
+        for v in t {
+            for x in v {
+                stl.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        stl.extend_from_slice(&[0u8; 2]);
+    }
+    std::fs::write(dir.join("cup.stl"), &stl).unwrap();
+    let obj: String = tris
+        .iter()
+        .flatten()
+        .map(|v| format!("v {} {} {}\n", v[0], v[1], v[2]))
+        .collect();
+    std::fs::write(dir.join("cup.obj"), obj).unwrap();
+    let cell = r#"
+unit = "mm"
+[robot]
+base_xyz_m = [0.0, 0.0, 0.1]
+[pairs]
+cup_a = "target_2"
+cup_b = "target_1"
+[[part]]
+name = "cup_a"
+mesh = "cup.stl"
+xyz_m = [0.55, 0.25, 0.3]
+[[part]]
+name = "cup_b"
+mesh = "cup.obj"
+xyz_m = [0.65, 0.25, 0.3]
+quat_xyzw = [0.0, 0.0, 0.0, 1.0]
+[[part]]
+name = "target_1"
+xyz_m = [0.55, -0.25, 0.3]
+[[part]]
+name = "target_2"
+xyz_m = [0.65, -0.25, 0.3]
+"#;
+    std::fs::write(dir.join("cell.toml"), cell).unwrap();
+    let plan = plan_file(&dir.join("cell.toml")).unwrap();
+    let a = &plan.parts[0];
+    assert_eq!((a.name.as_str(), a.target.as_str()), ("cup_a", "target_2"));
+    // top of the cup: 0.3 + 0.09 m in the cell, 0.1 m lower in the robot frame
+    assert!((a.pick[2] - 290.0).abs() < 1e-3, "{:?}", a.pick);
+    assert!(
+        (a.place[0] - 650.0).abs() < 1e-6 && (a.place[2] - 290.0).abs() < 1e-3,
+        "{:?}",
+        a.place
+    );
+    let bad = cell.replace("cup_b = \"target_1\"", "cup_b = \"target_9\"");
+    std::fs::write(dir.join("bad.toml"), bad).unwrap();
+    let e = plan_file(&dir.join("bad.toml")).unwrap_err().to_string();
+    assert!(e.contains("target_9"), "{e}");
+}
