@@ -36,6 +36,8 @@ pub struct ExperimentSpec {
     pub base_error_mm: [f64; 3],
     /// Loop configuration (the controller kind above overrides its `controller.kind`).
     pub config: LoopConfig,
+    /// Build the scene from this CAD cell (cadpath) instead of the built-in one.
+    pub cell: Option<std::path::PathBuf>,
 }
 
 impl ExperimentSpec {
@@ -49,6 +51,7 @@ impl ExperimentSpec {
             offset_mm: -10.0,
             base_error_mm: [0.0; 3],
             config: LoopConfig::default(),
+            cell: None,
         }
     }
 
@@ -201,14 +204,25 @@ pub fn run_experiment(spec: &ExperimentSpec, record: Option<&Path>) -> Result<Ex
             Ok(summarise(spec, outcome, &log, wall, placed))
         }
         scenario => {
-            let built = crate::scenarios::build(
-                scenario,
-                k,
-                spec.offset_mm,
-                spec.base_error_mm,
-                spec.seed,
-                &spec.config,
-            )?;
+            let built = match &spec.cell {
+                Some(cell) => crate::scenarios::build_from_cell(
+                    scenario,
+                    cell,
+                    k,
+                    spec.offset_mm,
+                    spec.base_error_mm,
+                    spec.seed,
+                    &spec.config,
+                )?,
+                None => crate::scenarios::build(
+                    scenario,
+                    k,
+                    spec.offset_mm,
+                    spec.base_error_mm,
+                    spec.seed,
+                    &spec.config,
+                )?,
+            };
             let plant = cellsim::Plant::new(built.plant).map_err(|e| crate::Error::Cell {
                 message: e.to_string(),
             })?;

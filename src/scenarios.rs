@@ -228,3 +228,206 @@ pub fn build(
         place_check,
     })
 }
+
+/// Builds `scenario` from a CAD cell (`cell.toml` / glTF) planned by cadpath: the table, the other
+/// cups and the fixed obstacles come from the cell model; the part under the first place target
+/// becomes the compliant tray (stiffness `k` for free/offset); the CAD path is the first part's
+/// transfer from its lift point to above its target, sampled from cadpath's timed trajectory, followed
+/// by the guarded descent (the CAD job's own place move, at the guarded 20 mm/s). `hammer` lays the
+/// hammer on the first target. `stiff-wall` is not available from a cell.
+pub fn build_from_cell(
+    scenario: Scenario,
+    cell: &std::path::Path,
+    k: f64,
+    offset_mm: f64,
+    base_error_mm: [f64; 3],
+    seed: u64,
+    cfg: &LoopConfig,
+) -> Result<Built> {
+    use cadpath::plan::Shape;
+    let cad = |e: cadpath::CadError| crate::Error::Cell {
+        message: format!("{}: {e}", cell.display()),
+    };
+    if matches!(scenario, Scenario::StiffWall | Scenario::SpringContact) {
+        return Err(crate::Error::ConfigValue {
+            field: "scenario",
+            value: scenario.name().into(),
+            expected: "hammer, free or offset with --cell",
+        });
+    }
+    let plan = cadpath::plan::plan_file(cell).map_err(cad)?;
+    let kin = cadpath::plan::kinematics_for(cell, None).map_err(cad)?;
+    let (spec_parts, first) = cadpath::plan::resolved_parts(cell).map_err(cad)?;
+    let part = &plan.parts[0];
+    let segs = &plan.trajectory.segments;
+    let find = |label: String| {
+        segs.iter()
+            .position(|s| s.label == label)
+            .ok_or_else(|| crate::Error::Cell {
+                message: format!("{}: the plan has no move `{label}`", cell.display()),
+            })
+    };
+    let lift = find(format!("lift {}", part.name))?;
+    let above = find(format!("above {}", part.target))?;
+    let samples = plan.trajectory.sample(&kin, 100.0).map_err(cad)?;
+    let transfer: Vec<_> = samples
+        .iter()
+        .filter(|s| s.segment > lift && s.segment <= above)
+        .collect();
+    let (Some(first_s), Some(last_s)) = (transfer.first(), transfer.last()) else {
+        return Err(crate::Error::Cell {
+            message: format!("{}: empty transfer for {}", cell.display(), part.name),
+        });
+    };
+    let place_z = part.place[2] * 1e-3;
+    let (px, py) = (part.place[0] * 1e-3, part.place[1] * 1e-3);
+    let mut points: Vec<crate::path::Waypoint> = transfer
+        .iter()
+        .map(|s| crate::path::Waypoint {
+            t_s: s.t_s - first_s.t_s,
+            pose: s.tcp,
+            vacuum: true,
+            interp: Interp::Linear,
+        })
+        .collect();
+    let down = last_s.tcp.rotation;
+    let at = |z: f64| Pose::from_parts(Translation3::new(px, py, z), down);
+    let t_end = last_s.t_s - first_s.t_s;
+    let hover_z = last_s.tcp.translation.z;
+    let (from_z, to_z) = (place_z + 0.04, place_z - 0.02);
+    let t_slow = t_end + cadpath::trajectory::MIN_JERK_PEAK * (hover_z - from_z).abs() / 0.1;
+    points.push(crate::path::Waypoint {
+        t_s: t_slow,
+        pose: at(from_z),
+        vacuum: true,
+        interp: Interp::MinJerk,
+    });
+    points.push(crate::path::Waypoint {
+        t_s: t_slow + (from_z - to_z) / 0.02,
+        pose: at(to_z),
+        vacuum: true,
+        interp: Interp::Linear,
+    });
+    let path = Waypoints::new(points)?;
+
+    let mut plant = PlantConfig::default();
+    plant.sensor.seed = seed;
+    plant.robot_base = Pose::translation(
+        base_error_mm[0] * 1e-3,
+        base_error_mm[1] * 1e-3,
+        base_error_mm[2] * 1e-3,
+    );
+    plant.start_tcp = first_s.tcp;
+    let held = &spec_parts[first];
+    let held_h = match held.shape {
+        Shape::Box { size_m } => size_m[2],
+        Shape::Cylinder { height_m, .. } => height_m,
+        Shape::Frame => CUP_HEIGHT_M,
+    };
+    let start_world = plant.robot_base * plant.start_tcp;
+    let t = start_world.translation.vector;
+    let mut cup = CupSpec::at(&held.name, [t.x, t.y, t.z - held_h]);
+    cup.height_m = held_h;
+    plant.cups.push(cup);
+    let dz = if scenario == Scenario::Offset {
+        offset_mm * 1e-3
+    } else {
+        0.0
+    };
+    let target_z = place_z - held_h;
+    let mut tray_found = false;
+    let mut place_check = None;
+    for p in &spec_parts {
+        let Shape::Box { size_m } = p.shape else {
+            continue;
+        };
+        let [x, y, z] = p.xyz_m;
+        let top = z + size_m[2];
+        let is_pick = plan.parts.iter().any(|pp| pp.name == p.name);
+        if is_pick {
+            if p.name != held.name {
+                let mut c = CupSpec::at(&p.name, [x, y, z]);
+                c.radius_m = 0.5 * size_m[0].min(size_m[1]);
+                c.height_m = size_m[2];
+                plant.cups.push(c);
+            }
+            continue;
+        }
+        let under_target = (px - x).abs() <= 0.5 * size_m[0]
+            && (py - y).abs() <= 0.5 * size_m[1]
+            && (top - target_z).abs() < 1e-3;
+        if p.name.starts_with("table") && !under_target {
+            plant.table = cellsim::TableSpec {
+                top_centre_m: [x, y, top],
+                half_size_m: [0.5 * size_m[0], 0.5 * size_m[1]],
+                thickness_m: size_m[2],
+            };
+            continue;
+        }
+        let half = [0.5 * size_m[0], 0.5 * size_m[1], 0.5 * size_m[2]];
+        let tray_k = if scenario == Scenario::Hammer { 5e4 } else { k };
+        let (pose, mount, mass) = if under_target && !tray_found {
+            tray_found = true;
+            place_check = Some([px, py, target_z + dz]);
+            (
+                Pose::translation(x, y, z + dz + half[2]),
+                spring([0.0, 0.0, -1.0], tray_k, TRAY_MASS_KG),
+                TRAY_MASS_KG,
+            )
+        } else {
+            (
+                Pose::translation(x, y, z + half[2]),
+                cellsim::Mount::Fixed,
+                1.0,
+            )
+        };
+        plant.obstacles.push(ObstacleSpec {
+            name: p.name.clone(),
+            shape: ObstacleShape::Box {
+                half_extents_m: half,
+            },
+            pose,
+            mass_kg: mass,
+            mount,
+        });
+    }
+    if !tray_found {
+        return Err(crate::Error::Cell {
+            message: format!(
+                "{}: no box part under target `{}` to act as the place surface",
+                cell.display(),
+                part.target
+            ),
+        });
+    }
+    let mut config = cfg.clone();
+    config.conditioning.tool_mass_kg = plant.tool.mass_kg + plant.cups[0].mass_kg;
+    config.conditioning.tool_com_m = plant.tool.com_m();
+    config.contact.threshold_n = config.contact.threshold_n.max(2.0);
+    let mut selection = [false; 6];
+    selection[2] = true;
+    let mut setpoint = [0.0; 6];
+    setpoint[2] = 5.0;
+    config.controller.selection = selection;
+    config.controller.setpoint = setpoint;
+    if scenario == Scenario::Hammer {
+        plant.obstacles.push(ObstacleSpec {
+            name: "hammer".into(),
+            shape: ObstacleShape::HAMMER,
+            pose: Pose::translation(px - 0.15, py + 0.01, target_z + 0.001),
+            mass_kg: 0.6,
+            mount: spring([0.0, 0.0, -1.0], k, 0.6),
+        });
+        config.contact.after = AfterContact::HoldThenEnd;
+        place_check = None;
+    } else {
+        config.contact.after = AfterContact::HoldThenRelease;
+        config.contact.hold_s = config.contact.hold_s.min(1.0);
+    }
+    Ok(Built {
+        plant,
+        path,
+        config,
+        place_check,
+    })
+}

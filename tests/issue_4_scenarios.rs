@@ -114,3 +114,38 @@ fn hammer_digest_is_pinned() {
     let r = run(Scenario::Hammer, ControllerKind::Pi, |_| {});
     assert_eq!(r.digest, HAMMER_PI_SEED1);
 }
+
+fn cell() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/cell/cell.toml")
+}
+
+#[test]
+fn the_cad_cell_drives_the_hammer_experiment() {
+    // cadpath plans the example cell; its first transfer is the nominal path, its table, fixture and
+    // tray the plant; the hammer lies on the first target.
+    let r = run(Scenario::Hammer, ControllerKind::FuzzyPi, |s| {
+        s.cell = Some(cell())
+    });
+    assert_eq!(r.end, EndReason::ContactHeld, "{:?}", r.faults);
+    assert!(r.contact && !r.placed);
+    assert!(r.steady_state_error_n.unwrap().abs() < 0.5);
+}
+
+#[test]
+fn the_cad_cell_places_on_a_tray_10_mm_lower_than_drawn() {
+    let r = run(Scenario::Offset, ControllerKind::FuzzyPi, |s| {
+        s.cell = Some(cell())
+    });
+    assert_eq!(r.end, EndReason::Released, "{:?}", r.faults);
+    assert!(r.placed);
+    let e = run_experiment(
+        &ExperimentSpec {
+            cell: Some(cell()),
+            ..ExperimentSpec::new(Scenario::StiffWall, ControllerKind::Pi)
+        },
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("with --cell"), "{e}");
+}

@@ -68,6 +68,13 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
     }
     bar.inc(1);
 
+    bar.set_message("the hammer in the CAD cell (fuzzy-PI)");
+    let mut from_cad = ExperimentSpec::new(Scenario::Hammer, ControllerKind::FuzzyPi);
+    from_cad.config = cfg.clone();
+    from_cad.cell = Some(cell.to_path_buf());
+    let cad_log = a.out.join("hammer-cad-cell-fuzzy-pi.mcap");
+    let cad_run = run_experiment(&from_cad, Some(&cad_log))?;
+
     bar.set_message("the paper: hammer, fuzzy-PI vs PI, stiffness sweep");
     let paper = run_paper(&a.out.join("paper"), &cfg, None, 1)?;
     bar.inc(2);
@@ -91,6 +98,16 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
             &r.digest[..16]
         ));
     }
+    md.push_str(&format!(
+        "\n## The hammer in the CAD cell\n\nThe first part's CAD transfer from `{}` (cadpath) with a hammer on its target: end {:?}, peak Fz {:.2} N, overshoot {}, settling {}, faults {:?}; log `{}`.\n",
+        cell.display(),
+        cad_run.end,
+        cad_run.peak_force_n,
+        cad_run.overshoot_pct.map_or("—".into(), |v| format!("{v:.1} %")),
+        cad_run.settling_time_s.map_or("—".into(), |v| format!("{v:.3} s")),
+        cad_run.faults,
+        cad_log.display()
+    ));
     md.push_str("\n## The paper's experiment: the hammer\n\n");
     md.push_str(&paper.table_md);
     md.push_str("\n(the first table is the run shown in `paper/fig8_fuzzy_pi.png` and `paper/fig9_pi.png`)\n");
@@ -111,6 +128,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
     let code = free
         .iter()
         .chain(paper.results.iter())
+        .chain(std::iter::once(&cad_run))
         .map(|r| r.exit_code)
         .find(|&c| c != 0)
         .unwrap_or(cellctl::exit::OK);

@@ -27,6 +27,9 @@ pub struct ExperimentArgs {
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Build the scene from this CAD cell (cell.toml or glTF) instead of the built-in one.
+    #[arg(long)]
+    cell: Option<PathBuf>,
     /// Loop configuration (TOML); defaults for everything not given.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -91,6 +94,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
         offset_mm: a.offset_mm,
         base_error_mm: [base[0], base[1], base[2]],
         config: load_config(a.config.as_ref())?,
+        cell: a.cell.clone(),
     };
     let r = run_experiment(&spec, a.record.as_deref())?;
     print_result(&r, a.json);

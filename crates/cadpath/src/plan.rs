@@ -449,23 +449,7 @@ pub fn plan_file(path: &Path) -> Result<Plan, CadError> {
 /// Reads and plans a cell file (`.toml`, or a bare `.gltf`/`.glb` with default roles); `robot`
 /// overrides the cell's URDF.
 pub fn plan_file_with_robot(path: &Path, robot_urdf: Option<&Path>) -> Result<Plan, CadError> {
-    let (mut spec, dir) = read_spec(path)?;
-    let scale = if spec.unit == Unit::Mm { 1e-3 } else { 1.0 };
-    if let Some(a) = &spec.assembly {
-        let file = if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
-        {
-            path.to_path_buf()
-        } else {
-            dir.join(a)
-        };
-        let nodes = crate::assembly::load(&file, spec.up_axis, scale)?;
-        let mut parts = parts_from_assembly(&nodes);
-        parts.append(&mut spec.part);
-        spec.part = parts;
-    }
-    resolve_parts(&mut spec, &dir, scale)?;
+    let (spec, dir) = read_resolved(path)?;
     let kin = load_kinematics(&spec, &dir, robot_urdf)?;
     plan(&spec, &kin)
 }
@@ -862,5 +846,49 @@ fn read_spec(path: &Path) -> Result<(CellSpec, std::path::PathBuf), CadError> {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
+    Ok((spec, dir))
+}
+
+/// The parts of a cell file in the robot base frame (assembly, meshes and base pose resolved),
+/// and the index of the first part to pick (the one a plan's `parts[0]` describes).
+pub fn resolved_parts(path: &Path) -> Result<(Vec<PartSpec>, usize), CadError> {
+    let (spec, _) = read_resolved(path)?;
+    let mut picks: Vec<(usize, &PartSpec)> = spec
+        .part
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| matches(&spec.roles.pick, &p.name))
+        .collect();
+    picks.sort_by(|a, b| a.1.name.cmp(&b.1.name));
+    let first = picks
+        .first()
+        .map(|(i, _)| *i)
+        .ok_or_else(|| CadError::Urdf {
+            source_name: "cell".into(),
+            message: format!("no part matches the pick pattern `{}`", spec.roles.pick),
+        })?;
+    Ok((spec.part.clone(), first))
+}
+
+/// Reads a cell file and resolves its parts: the assembly's nodes, inline and mesh parts, all in the
+/// robot base frame.
+fn read_resolved(path: &Path) -> Result<(CellSpec, std::path::PathBuf), CadError> {
+    let (mut spec, dir) = read_spec(path)?;
+    let scale = if spec.unit == Unit::Mm { 1e-3 } else { 1.0 };
+    if let Some(a) = &spec.assembly {
+        let bare = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
+        let file = if bare {
+            path.to_path_buf()
+        } else {
+            dir.join(a)
+        };
+        let nodes = crate::assembly::load(&file, spec.up_axis, scale)?;
+        let mut parts = parts_from_assembly(&nodes);
+        parts.append(&mut spec.part);
+        spec.part = parts;
+    }
+    resolve_parts(&mut spec, &dir, scale)?;
     Ok((spec, dir))
 }
