@@ -75,6 +75,28 @@ pub struct Built {
     pub place_check: Option<[f64; 3]>,
 }
 
+/// The default plant with the sensor seed and a robot-base calibration error (mm).
+fn base_plant(seed: u64, base_error_mm: [f64; 3]) -> PlantConfig {
+    let mut plant = PlantConfig::default();
+    plant.sensor.seed = seed;
+    plant.robot_base = Pose::translation(
+        base_error_mm[0] * 1e-3,
+        base_error_mm[1] * 1e-3,
+        base_error_mm[2] * 1e-3,
+    );
+    plant
+}
+
+/// `cfg` for a tool carrying the plant's first cup: gravity compensation for tool + cup, and a
+/// contact threshold above the inertial loads of the transfer.
+fn carrying_cup(cfg: &LoopConfig, plant: &PlantConfig) -> LoopConfig {
+    let mut config = cfg.clone();
+    config.conditioning.tool_mass_kg = plant.tool.mass_kg + plant.cups[0].mass_kg;
+    config.conditioning.tool_com_m = plant.tool.com_m();
+    config.contact.threshold_n = config.contact.threshold_n.max(2.0);
+    config
+}
+
 fn spring(axis: [f64; 3], k: f64, mass_kg: f64) -> Mount {
     Mount::Spring {
         axis,
@@ -106,13 +128,7 @@ pub fn build(
     seed: u64,
     cfg: &LoopConfig,
 ) -> Result<Built> {
-    let mut plant = PlantConfig::default();
-    plant.sensor.seed = seed;
-    plant.robot_base = Pose::translation(
-        base_error_mm[0] * 1e-3,
-        base_error_mm[1] * 1e-3,
-        base_error_mm[2] * 1e-3,
-    );
+    let mut plant = base_plant(seed, base_error_mm);
     plant.start_tcp = Pose::from_parts(
         Translation3::new(START_M[0], START_M[1], START_M[2]),
         crate::path::tool_down(),
@@ -125,10 +141,7 @@ pub fn build(
         .cups
         .push(CupSpec::at("cup1", [t.x, t.y, t.z - CUP_HEIGHT_M]));
 
-    let mut config = cfg.clone();
-    config.conditioning.tool_mass_kg = plant.tool.mass_kg + plant.cups[0].mass_kg;
-    config.conditioning.tool_com_m = plant.tool.com_m();
-    config.contact.threshold_n = config.contact.threshold_n.max(2.0);
+    let mut config = carrying_cup(cfg, &plant);
 
     let place_tcp_z = PLACE_TARGET_M[2] + CUP_HEIGHT_M;
     let (x, y) = (PLACE_TARGET_M[0], PLACE_TARGET_M[1]);
@@ -310,13 +323,7 @@ pub fn build_from_cell(
     });
     let path = Waypoints::new(points)?;
 
-    let mut plant = PlantConfig::default();
-    plant.sensor.seed = seed;
-    plant.robot_base = Pose::translation(
-        base_error_mm[0] * 1e-3,
-        base_error_mm[1] * 1e-3,
-        base_error_mm[2] * 1e-3,
-    );
+    let mut plant = base_plant(seed, base_error_mm);
     plant.start_tcp = first_s.tcp;
     let held = &spec_parts[first];
     let held_h = match held.shape {
@@ -400,10 +407,7 @@ pub fn build_from_cell(
             ),
         });
     }
-    let mut config = cfg.clone();
-    config.conditioning.tool_mass_kg = plant.tool.mass_kg + plant.cups[0].mass_kg;
-    config.conditioning.tool_com_m = plant.tool.com_m();
-    config.contact.threshold_n = config.contact.threshold_n.max(2.0);
+    let mut config = carrying_cup(cfg, &plant);
     let mut selection = [false; 6];
     selection[2] = true;
     let mut setpoint = [0.0; 6];

@@ -64,6 +64,24 @@ fn defuzz(name: &str) -> PyResult<DefuzzName> {
     }
 }
 
+/// Steps a copy of `c` through `errors` with the GIL released; returns (u per sample, the controller
+/// after the last sample) so the caller keeps the state, as stepping one sample at a time would.
+fn run_signal<C: Controller + Send>(
+    py: Python<'_>,
+    mut c: C,
+    errors: &[f64],
+) -> PyResult<(Vec<f64>, C)> {
+    let e = errors.to_vec();
+    py.detach(move || -> Result<(Vec<f64>, C), String> {
+        let mut u = Vec::with_capacity(e.len());
+        for (i, &x) in e.iter().enumerate() {
+            u.push(c.step(x).map_err(|err| format!("sample {i}: {err}"))?.u);
+        }
+        Ok((u, c))
+    })
+    .map_err(value_err)
+}
+
 /// The paper's incremental fuzzy-PI controller on one axis.
 #[pyclass(module = "cellctl._native")]
 pub struct FuzzyPI {
@@ -113,16 +131,7 @@ impl FuzzyPI {
         py: Python<'py>,
         errors: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let e = errors.as_slice().map_err(value_err)?.to_vec();
-        let mut c = self.inner;
-        let out = py.detach(move || -> Result<(Vec<f64>, FuzzyPi<Mamdani>), String> {
-            let mut u = Vec::with_capacity(e.len());
-            for (i, &x) in e.iter().enumerate() {
-                u.push(c.step(x).map_err(|err| format!("sample {i}: {err}"))?.u);
-            }
-            Ok((u, c))
-        });
-        let (u, c) = out.map_err(value_err)?;
+        let (u, c) = run_signal(py, self.inner, errors.as_slice().map_err(value_err)?)?;
         self.inner = c;
         Ok(PyArray1::from_vec(py, u))
     }
@@ -164,17 +173,7 @@ impl PyPi {
         py: Python<'py>,
         errors: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let e = errors.as_slice().map_err(value_err)?.to_vec();
-        let mut c = self.inner;
-        let (u, c) = py
-            .detach(move || -> Result<(Vec<f64>, Pi), String> {
-                let mut u = Vec::with_capacity(e.len());
-                for (i, &x) in e.iter().enumerate() {
-                    u.push(c.step(x).map_err(|err| format!("sample {i}: {err}"))?.u);
-                }
-                Ok((u, c))
-            })
-            .map_err(value_err)?;
+        let (u, c) = run_signal(py, self.inner, errors.as_slice().map_err(value_err)?)?;
         self.inner = c;
         Ok(PyArray1::from_vec(py, u))
     }
