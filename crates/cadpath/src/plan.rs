@@ -616,6 +616,15 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
             label,
         });
     };
+    // A dwell (vacuum switching) at the current joints, with the carried part and the part
+    // locations it happens with.
+    macro_rules! stand {
+        ($vac:expr, $label:expr) => {{
+            dwell(&mut segments, &q, $vac, $label);
+            seg_held.push(held);
+            seg_located.push(located.clone());
+        }};
+    }
     macro_rules! mv {
         ($kind:expr, $tcp:expr, $label:expr, $vac:expr) => {{
             go(
@@ -662,9 +671,7 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         });
         insts.push(Inst::Timer { t_s: m.dwell_s });
         held = Some(pi);
-        dwell(&mut segments, &q, true, format!("grip {}", part.name));
-        seg_held.push(held);
-        seg_located.push(located.clone());
+        stand!(true, format!("grip {}", part.name));
         mv!("linear", up(&pick), format!("lift {}", part.name), true);
         insts.push(Inst::Comment(
             format!("PLACE ON {}", target.name.to_uppercase())
@@ -681,9 +688,7 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         insts.push(Inst::Timer { t_s: m.dwell_s });
         held = None;
         located[pi] = tp;
-        dwell(&mut segments, &q, false, format!("release {}", part.name));
-        seg_held.push(held);
-        seg_located.push(located.clone());
+        stand!(false, format!("release {}", part.name));
         mv!(
             "linear",
             retreat(&place),

@@ -605,6 +605,15 @@ impl Request {
         let word = |i: usize| -> u32 {
             u32::from_le_bytes([d[4 * i], d[4 * i + 1], d[4 * i + 2], d[4 * i + 3]])
         };
+        // Move requests: speed class and value in words 2 and 3 (call only after the size check).
+        let speed = || {
+            Speed::from_wire(word(2), word(3)).ok_or(CodecError::Field {
+                field: "speed class",
+                offset: 40,
+                value: word(2),
+                expected: "0 joint %, 1 V, 2 VR",
+            })
+        };
         let read = service == GET_ALL || service == GET_SINGLE;
         let write = service == SET_ALL || service == SET_SINGLE;
         Ok(match command {
@@ -714,12 +723,7 @@ impl Request {
                     "68 to 104 bytes, a multiple of 4",
                     (68..=104).contains(&d.len()) && d.len().is_multiple_of(4),
                 )?;
-                let speed = Speed::from_wire(word(2), word(3)).ok_or(CodecError::Field {
-                    field: "speed class",
-                    offset: 40,
-                    value: word(2),
-                    expected: "0 joint %, 1 V, 2 VR",
-                })?;
+                let speed = speed()?;
                 Request::MoveCartesian(MoveCartesian {
                     kind: instance,
                     robot_group: word(0),
@@ -735,12 +739,7 @@ impl Request {
             }
             0x8B if service == SET_ALL => {
                 size("88 bytes", d.len() == 88)?;
-                let speed = Speed::from_wire(word(2), word(3)).ok_or(CodecError::Field {
-                    field: "speed class",
-                    offset: 40,
-                    value: word(2),
-                    expected: "0 joint %, 1 V, 2 VR",
-                })?;
+                let speed = speed()?;
                 Request::MovePulse(MovePulse {
                     kind: instance,
                     robot_group: word(0),

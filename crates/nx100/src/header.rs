@@ -117,6 +117,16 @@ fn common(b: &[u8]) -> Result<(Division, u8, u8, u32, &[u8]), CodecError> {
     Ok((division, b[10], b[11], u32_at(b, 12), &b[HEADER_LEN..]))
 }
 
+fn check_len(what: &'static str, data: &[u8]) -> Result<(), CodecError> {
+    if data.len() > MAX_DATA {
+        return Err(CodecError::Encode {
+            what,
+            reason: format!("{} data bytes; at most {MAX_DATA}", data.len()),
+        });
+    }
+    Ok(())
+}
+
 fn put_common(
     out: &mut Vec<u8>,
     division: Division,
@@ -136,12 +146,7 @@ fn put_common(
 impl RequestHeader {
     /// Encodes the header followed by `data` (at most 479 bytes).
     pub fn encode(&self, data: &[u8]) -> Result<Vec<u8>, CodecError> {
-        if data.len() > MAX_DATA {
-            return Err(CodecError::Encode {
-                what: "request",
-                reason: format!("{} data bytes; at most {MAX_DATA}", data.len()),
-            });
-        }
+        check_len("request", data)?;
         let mut out = Vec::with_capacity(HEADER_LEN + data.len());
         put_common(
             &mut out,
@@ -208,12 +213,7 @@ impl ReplyHeader {
 
     /// Encodes the reply header followed by `data`.
     pub fn encode(&self, data: &[u8]) -> Result<Vec<u8>, CodecError> {
-        if data.len() > MAX_DATA {
-            return Err(CodecError::Encode {
-                what: "reply",
-                reason: format!("{} data bytes; at most {MAX_DATA}", data.len()),
-            });
-        }
+        check_len("reply", data)?;
         let mut out = Vec::with_capacity(HEADER_LEN + data.len());
         put_common(
             &mut out,
