@@ -63,8 +63,9 @@ fn u32_at(b: &[u8], o: usize) -> u32 {
     u32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]])
 }
 
-/// Checks the common part and returns (division, ack, request id, block, data).
-fn common(b: &[u8]) -> Result<(Division, u8, u8, u32, &[u8]), CodecError> {
+/// Checks the common part (with the ACK byte a request (0) or reply (1) must carry) and returns
+/// (division, request id, block, data).
+fn common(b: &[u8], want_ack: u8) -> Result<(Division, u8, u32, &[u8]), CodecError> {
     if b.len() < HEADER_LEN {
         return Err(CodecError::Short { len: b.len() });
     }
@@ -104,17 +105,21 @@ fn common(b: &[u8]) -> Result<(Division, u8, u8, u32, &[u8]), CodecError> {
             })
         }
     };
-    if b[10] > 1 {
+    if b[10] != want_ack {
         return Err(CodecError::Field {
             field: "ACK",
             offset: 10,
             value: b[10] as u32,
-            expected: "0 (request) or 1 (reply / transfer packet)",
+            expected: if want_ack == 0 {
+                "0 in a request"
+            } else {
+                "1 in a reply"
+            },
         });
     }
     // reserve 2 (offset 16) is "99999999" by the spec; tolerated when different (lenient in what
     // we accept), never written differently.
-    Ok((division, b[10], b[11], u32_at(b, 12), &b[HEADER_LEN..]))
+    Ok((division, b[11], u32_at(b, 12), &b[HEADER_LEN..]))
 }
 
 fn check_len(what: &'static str, data: &[u8]) -> Result<(), CodecError> {
@@ -165,15 +170,7 @@ impl RequestHeader {
 
     /// Decodes a request datagram into its header and data part.
     pub fn decode(b: &[u8]) -> Result<(RequestHeader, &[u8]), CodecError> {
-        let (division, ack, request_id, block, data) = common(b)?;
-        if ack != 0 {
-            return Err(CodecError::Field {
-                field: "ACK",
-                offset: 10,
-                value: ack as u32,
-                expected: "0 in a request",
-            });
-        }
+        let (division, request_id, block, data) = common(b, 0)?;
         Ok((
             RequestHeader {
                 division,
@@ -233,15 +230,7 @@ impl ReplyHeader {
 
     /// Decodes a reply datagram into its header and data part.
     pub fn decode(b: &[u8]) -> Result<(ReplyHeader, &[u8]), CodecError> {
-        let (division, ack, request_id, block, data) = common(b)?;
-        if ack != 1 {
-            return Err(CodecError::Field {
-                field: "ACK",
-                offset: 10,
-                value: ack as u32,
-                expected: "1 in a reply",
-            });
-        }
+        let (division, request_id, block, data) = common(b, 1)?;
         let n = b[26];
         if n > 2 {
             return Err(CodecError::Field {
