@@ -22,62 +22,167 @@ pub mod service {
 }
 use service::*;
 
-/// A variable kind and its natural wire size (§4.6).
+/// A variable, register or I/O kind and its natural wire size (§4.6): everything a single
+/// read/write (0x78-0x81, 0x8C) and a plural read/write (0x300-0x30C) address by number.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Var {
-    /// B: u8.
+    /// B: u8 (0x7A / 0x302).
     B,
-    /// I: i16.
+    /// I: i16 (0x7B / 0x303).
     I,
-    /// D: i32.
+    /// D: i32 (0x7C / 0x304).
     D,
-    /// R: f32.
+    /// R: f32 (0x7D / 0x305).
     R,
-    /// S: 16-byte string.
+    /// S: 16-byte string (0x7E / 0x306).
     S,
+    /// S: 32-byte string, DX200 and later (0x8C / 0x30C).
+    S32,
+    /// P: robot position, 52 bytes (0x7F / 0x307).
+    P,
+    /// BP: base position, 36 bytes (0x80 / 0x308).
+    Bp,
+    /// EX: station position, 36 bytes (0x81 / 0x309).
+    Ex,
+    /// One I/O byte (0x78 / 0x300); the number is the I/O byte number (§4.7).
+    Io,
+    /// Register M: u16 (0x79 / 0x301).
+    M,
 }
 
+const ALL_VARS: [Var; 11] = [
+    Var::B,
+    Var::I,
+    Var::D,
+    Var::R,
+    Var::S,
+    Var::S32,
+    Var::P,
+    Var::Bp,
+    Var::Ex,
+    Var::Io,
+    Var::M,
+];
+
 impl Var {
-    fn command(self) -> u16 {
+    /// The single-element command.
+    pub fn command(self) -> u16 {
         match self {
             Var::B => 0x7A,
             Var::I => 0x7B,
             Var::D => 0x7C,
             Var::R => 0x7D,
             Var::S => 0x7E,
+            Var::S32 => 0x8C,
+            Var::P => 0x7F,
+            Var::Bp => 0x80,
+            Var::Ex => 0x81,
+            Var::Io => 0x78,
+            Var::M => 0x79,
         }
     }
-    fn plural(self) -> u16 {
+    /// The plural command.
+    pub fn plural(self) -> u16 {
         match self {
             Var::B => 0x302,
             Var::I => 0x303,
             Var::D => 0x304,
             Var::R => 0x305,
             Var::S => 0x306,
+            Var::S32 => 0x30C,
+            Var::P => 0x307,
+            Var::Bp => 0x308,
+            Var::Ex => 0x309,
+            Var::Io => 0x300,
+            Var::M => 0x301,
         }
     }
     /// Bytes per value.
     pub fn size(self) -> usize {
         match self {
-            Var::B => 1,
-            Var::I => 2,
+            Var::B | Var::Io => 1,
+            Var::I | Var::M => 2,
             Var::D | Var::R => 4,
             Var::S => 16,
+            Var::S32 => 32,
+            Var::P => Position::SIZE,
+            Var::Bp | Var::Ex => AxisRecord::SIZE,
+        }
+    }
+    /// A record (P, BP, EX) is read and written whole with services 0x01/0x02 and attribute 0;
+    /// scalars with 0x0E/0x10 and attribute 1.
+    pub fn is_record(self) -> bool {
+        matches!(self, Var::P | Var::Bp | Var::Ex)
+    }
+    /// Plural counts must be even (§4.8).
+    pub fn even_counts(self) -> bool {
+        matches!(self, Var::B | Var::Io)
+    }
+    /// The largest plural count that fits the 479-byte data part.
+    pub fn max_plural(self) -> usize {
+        let max = (crate::MAX_DATA - 4) / self.size();
+        if self.even_counts() {
+            max - max % 2
+        } else {
+            max
+        }
+    }
+    /// Pendant letter(s), for messages (`D`, `BP`, `IO`, `M`).
+    pub fn letter(self) -> &'static str {
+        match self {
+            Var::B => "B",
+            Var::I => "I",
+            Var::D => "D",
+            Var::R => "R",
+            Var::S => "S",
+            Var::S32 => "S32",
+            Var::P => "P",
+            Var::Bp => "BP",
+            Var::Ex => "EX",
+            Var::Io => "IO",
+            Var::M => "M",
         }
     }
     fn from_command(c: u16) -> Option<Var> {
-        [Var::B, Var::I, Var::D, Var::R, Var::S]
-            .into_iter()
-            .find(|v| v.command() == c)
+        ALL_VARS.into_iter().find(|v| v.command() == c)
     }
     fn from_plural(c: u16) -> Option<Var> {
-        [Var::B, Var::I, Var::D, Var::R, Var::S]
-            .into_iter()
-            .find(|v| v.plural() == c)
+        ALL_VARS.into_iter().find(|v| v.plural() == c)
     }
 }
 
-/// A variable value.
+/// A BP or EX record (§4.5): data type, then 8 axes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct AxisRecord {
+    /// 0 pulse, 16 base-frame value (BP only).
+    pub data_type: u32,
+    /// Axis values (pulses, or µm for BP cartesian).
+    pub axes: [i32; 8],
+}
+
+impl AxisRecord {
+    /// Size on the wire.
+    pub const SIZE: usize = 36;
+    fn encode(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.data_type.to_le_bytes());
+        for a in self.axes {
+            out.extend_from_slice(&a.to_le_bytes());
+        }
+    }
+    /// Decodes exactly 36 bytes.
+    pub fn decode(b: &[u8]) -> Option<AxisRecord> {
+        if b.len() != Self::SIZE {
+            return None;
+        }
+        let w = |i: usize| u32::from_le_bytes([b[4 * i], b[4 * i + 1], b[4 * i + 2], b[4 * i + 3]]);
+        Some(AxisRecord {
+            data_type: w(0),
+            axes: std::array::from_fn(|k| w(1 + k) as i32),
+        })
+    }
+}
+
+/// A variable, register or I/O value.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
     /// B.
@@ -90,6 +195,45 @@ pub enum Value {
     R(f32),
     /// S (up to 16 bytes, NUL-padded on the wire).
     S(Vec<u8>),
+    /// 32-byte S (up to 32 bytes, NUL-padded).
+    S32(Vec<u8>),
+    /// P.
+    P(Position),
+    /// BP.
+    Bp(AxisRecord),
+    /// EX.
+    Ex(AxisRecord),
+    /// One I/O byte, bit 0 = lowest signal.
+    Io(u8),
+    /// Register.
+    M(u16),
+}
+
+fn padded(what: &'static str, s: &[u8], n: usize, out: &mut Vec<u8>) -> Result<(), CodecError> {
+    if s.len() > n || s.contains(&0) {
+        return Err(CodecError::Encode {
+            what,
+            reason: format!("{} bytes (NUL not allowed); at most {n}", s.len()),
+        });
+    }
+    out.extend_from_slice(s);
+    out.resize(out.len() + n - s.len(), 0);
+    Ok(())
+}
+
+/// Up to the first NUL.
+pub(crate) fn until_nul(b: &[u8]) -> &[u8] {
+    &b[..b.iter().position(|&c| c == 0).unwrap_or(b.len())]
+}
+
+/// Little-endian value of 1..=4 bytes, missing high bytes zero (§9 rule 7).
+fn low_bytes(b: &[u8]) -> Option<u32> {
+    if b.is_empty() || b.len() > 4 {
+        return None;
+    }
+    let mut w = [0u8; 4];
+    w[..b.len()].copy_from_slice(b);
+    Some(u32::from_le_bytes(w))
 }
 
 impl Value {
@@ -101,49 +245,179 @@ impl Value {
             Value::D(_) => Var::D,
             Value::R(_) => Var::R,
             Value::S(_) => Var::S,
+            Value::S32(_) => Var::S32,
+            Value::P(_) => Var::P,
+            Value::Bp(_) => Var::Bp,
+            Value::Ex(_) => Var::Ex,
+            Value::Io(_) => Var::Io,
+            Value::M(_) => Var::M,
         }
     }
-    fn encode(&self, out: &mut Vec<u8>) -> Result<(), CodecError> {
+    /// Appends the natural wire form.
+    pub fn encode(&self, out: &mut Vec<u8>) -> Result<(), CodecError> {
         match self {
-            Value::B(v) => out.push(*v),
+            Value::B(v) | Value::Io(v) => out.push(*v),
             Value::I(v) => out.extend_from_slice(&v.to_le_bytes()),
+            Value::M(v) => out.extend_from_slice(&v.to_le_bytes()),
             Value::D(v) => out.extend_from_slice(&v.to_le_bytes()),
             Value::R(v) => out.extend_from_slice(&v.to_le_bytes()),
-            Value::S(s) => {
-                if s.len() > 16 {
-                    return Err(CodecError::Encode {
-                        what: "S variable",
-                        reason: format!("{} bytes; at most 16", s.len()),
-                    });
-                }
-                let mut f = [0u8; 16];
-                f[..s.len()].copy_from_slice(s);
-                out.extend_from_slice(&f);
-            }
+            Value::S(s) => padded("S variable", s, 16, out)?,
+            Value::S32(s) => padded("32-byte S variable", s, 32, out)?,
+            Value::P(p) => p.encode(out),
+            Value::Bp(r) | Value::Ex(r) => r.encode(out),
         }
         Ok(())
     }
-    /// Decodes one value of `var` from exactly `var.size()` bytes (B/I/M writes of 4 bytes are
-    /// accepted too, §4.6: the low bytes count).
+    /// Decodes one value of `var` from its natural size. B, I/O, I and register values are
+    /// accepted with 1 to 4 bytes (§9 rule 7: the low bytes count, missing ones are zero).
     pub fn decode(var: Var, b: &[u8]) -> Option<Value> {
         Some(match var {
-            Var::B => Value::B(*b.first().filter(|_| b.len() == 1 || b.len() == 4)?),
-            Var::I => {
-                if b.len() != 2 && b.len() != 4 {
-                    return None;
-                }
-                Value::I(i16::from_le_bytes([b[0], b[1]]))
-            }
+            Var::B => Value::B(low_bytes(b)? as u8),
+            Var::Io => Value::Io(low_bytes(b)? as u8),
+            Var::I => Value::I(low_bytes(b)? as u16 as i16),
+            Var::M => Value::M(low_bytes(b)? as u16),
             Var::D => Value::D(i32::from_le_bytes(b.try_into().ok()?)),
             Var::R => Value::R(f32::from_le_bytes(b.try_into().ok()?)),
-            Var::S => {
-                if b.len() != 16 {
+            Var::S | Var::S32 => {
+                if b.len() != var.size() {
                     return None;
                 }
-                let end = b.iter().position(|&c| c == 0).unwrap_or(16);
-                Value::S(b[..end].to_vec())
+                let s = until_nul(b).to_vec();
+                if var == Var::S {
+                    Value::S(s)
+                } else {
+                    Value::S32(s)
+                }
             }
+            Var::P => Value::P(Position::decode(b)?),
+            Var::Bp => Value::Bp(AxisRecord::decode(b)?),
+            Var::Ex => Value::Ex(AxisRecord::decode(b)?),
         })
+    }
+    /// Decodes exactly the natural size (what a reply must carry, §10 rule 5).
+    pub fn decode_exact(var: Var, b: &[u8]) -> Option<Value> {
+        if b.len() != var.size() {
+            return None;
+        }
+        Value::decode(var, b)
+    }
+}
+
+/// A read-only record: status, alarms, job, axes, times, system information (§4.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Record {
+    /// 0x70 current alarm (instance 1-4), 60 B.
+    Alarm,
+    /// 0x71 alarm history, 60 B.
+    AlarmHistory,
+    /// 0x72 status, 8 B.
+    Status,
+    /// 0x73 executing job (instance = task), 44 B.
+    ExecutingJob,
+    /// 0x74 axis configuration, 32 B.
+    AxisConfig,
+    /// 0x75 robot position (1-8 pulse, 101-108 cartesian), 52 B.
+    Position,
+    /// 0x76 position error, 8 × i32 pulses.
+    PositionError,
+    /// 0x77 torque, 8 × i32 (ratio to rated).
+    Torque,
+    /// 0x88 management time, 28 B.
+    ManagementTime,
+    /// 0x89 system information, 48 B.
+    SystemInfo,
+    /// 0x30A alarm with sub-code strings, 268 B.
+    AlarmDetailed,
+    /// 0x30B alarm history with sub-code strings, 268 B.
+    AlarmHistoryDetailed,
+    /// 0x411 encoder temperature, 8 × i32 °C.
+    EncoderTemperature,
+    /// 0x412 regenerative power, 104 B (layout unknown).
+    RegenerativePower,
+    /// 0x413 converter temperature, 24 B.
+    ConverterTemperature,
+}
+
+const ALL_RECORDS: [Record; 15] = [
+    Record::Alarm,
+    Record::AlarmHistory,
+    Record::Status,
+    Record::ExecutingJob,
+    Record::AxisConfig,
+    Record::Position,
+    Record::PositionError,
+    Record::Torque,
+    Record::ManagementTime,
+    Record::SystemInfo,
+    Record::AlarmDetailed,
+    Record::AlarmHistoryDetailed,
+    Record::EncoderTemperature,
+    Record::RegenerativePower,
+    Record::ConverterTemperature,
+];
+
+impl Record {
+    /// The command number.
+    pub fn command(self) -> u16 {
+        match self {
+            Record::Alarm => 0x70,
+            Record::AlarmHistory => 0x71,
+            Record::Status => 0x72,
+            Record::ExecutingJob => 0x73,
+            Record::AxisConfig => 0x74,
+            Record::Position => 0x75,
+            Record::PositionError => 0x76,
+            Record::Torque => 0x77,
+            Record::ManagementTime => 0x88,
+            Record::SystemInfo => 0x89,
+            Record::AlarmDetailed => 0x30A,
+            Record::AlarmHistoryDetailed => 0x30B,
+            Record::EncoderTemperature => 0x411,
+            Record::RegenerativePower => 0x412,
+            Record::ConverterTemperature => 0x413,
+        }
+    }
+    fn from_command(c: u16) -> Option<Record> {
+        ALL_RECORDS.into_iter().find(|r| r.command() == c)
+    }
+    /// Field widths of elements 1..=n; the whole record is their concatenation.
+    pub fn elements(self) -> &'static [usize] {
+        match self {
+            Record::Alarm | Record::AlarmHistory => &[4, 4, 4, 16, 32],
+            Record::Status => &[4, 4],
+            Record::ExecutingJob => &[32, 4, 4, 4],
+            Record::Position => &[4; 13],
+            Record::AxisConfig
+            | Record::PositionError
+            | Record::Torque
+            | Record::EncoderTemperature => &[4; 8],
+            Record::ManagementTime => &[16, 12],
+            Record::SystemInfo => &[24, 16, 8],
+            Record::AlarmDetailed | Record::AlarmHistoryDetailed => &[4, 4, 4, 16, 32, 16, 96, 96],
+            // Read whole only (attribute 1 or 0).
+            Record::RegenerativePower => &[104],
+            Record::ConverterTemperature => &[24],
+        }
+    }
+    /// The reply size for `element` (0 = whole record); `None` for an element that does not exist.
+    pub fn reply_size(self, element: u8) -> Option<usize> {
+        let e = self.elements();
+        match element {
+            0 => Some(e.iter().sum()),
+            n if e.len() == 1 && n == 1 => Some(e[0]),
+            n => e.get(n as usize - 1).copied(),
+        }
+    }
+    /// Byte range of `element` inside the whole record.
+    pub fn element_range(self, element: u8) -> Option<core::ops::Range<usize>> {
+        let e = self.elements();
+        if element == 0 || (e.len() == 1 && element == 1) {
+            return Some(0..e.iter().sum());
+        }
+        let i = element as usize - 1;
+        let len = *e.get(i)?;
+        let start: usize = e[..i].iter().sum();
+        Some(start..start + len)
     }
 }
 
@@ -277,74 +551,31 @@ pub enum Cycle {
 /// A typed robot-control request.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Request {
-    /// 0x70 (current, instance 1-4) or 0x71 (history) alarm, whole record.
-    ReadAlarm {
-        /// History (0x71) rather than current (0x70).
-        history: bool,
-        /// Instance.
+    /// Read a record (0x70-0x77, 0x88, 0x89, 0x30A, 0x30B, 0x411-0x413); element 0 = whole.
+    Read {
+        /// Which record.
+        record: Record,
+        /// Instance (alarm slot, task, control group, …).
         instance: u16,
+        /// Element (0 = all).
+        element: u8,
     },
-    /// 0x72 status words.
-    ReadStatus,
-    /// 0x73 executing job of a task (1 = master).
-    ReadExecutingJob {
-        /// Task instance.
-        task: u16,
-    },
-    /// 0x75 robot position (1-8 pulse, 101-108 cartesian base frame).
-    ReadPosition {
-        /// Instance.
-        instance: u16,
-    },
-    /// 0x78 read one I/O byte.
-    ReadIo {
-        /// I/O byte number.
-        byte: u16,
-    },
-    /// 0x78 write one I/O byte (network inputs only on a real controller).
-    WriteIo {
-        /// I/O byte number.
-        byte: u16,
-        /// Value.
-        value: u8,
-    },
-    /// 0x79 read a register.
-    ReadRegister {
-        /// Register number.
-        number: u16,
-    },
-    /// 0x79 write a register.
-    WriteRegister {
-        /// Register number.
-        number: u16,
-        /// Value.
-        value: u16,
-    },
-    /// 0x7A-0x7E read a variable.
+    /// Read one variable, register or I/O byte (0x78-0x81, 0x8C). `element` selects one word of a
+    /// P/BP/EX record (0 = whole); it is always 0 for scalars.
     ReadVar {
         /// Kind.
         var: Var,
-        /// Index.
+        /// Number.
         index: u16,
+        /// Element of a record (0 = whole).
+        element: u8,
     },
-    /// 0x7A-0x7E write a variable.
+    /// Write one variable, register or I/O byte.
     WriteVar {
-        /// Index.
+        /// Number.
         index: u16,
         /// Value (its kind selects the command).
         value: Value,
-    },
-    /// 0x7F read a P variable.
-    ReadPVar {
-        /// Index.
-        index: u16,
-    },
-    /// 0x7F write a P variable.
-    WritePVar {
-        /// Index.
-        index: u16,
-        /// Position.
-        position: Position,
     },
     /// 0x82 instance 1: alarm reset.
     ResetAlarm,
@@ -375,42 +606,23 @@ pub enum Request {
     MoveCartesian(MoveCartesian),
     /// 0x8B pulse move.
     MovePulse(MovePulse),
-    /// 0x302-0x306 plural variable read.
+    /// 0x300-0x30C plural read.
     ReadVars {
         /// Kind.
         var: Var,
-        /// First index.
+        /// First number.
         first: u16,
-        /// Count.
+        /// Count (elements, not bytes).
         count: u32,
     },
-    /// 0x302-0x306 plural variable write.
+    /// 0x300-0x30C plural write.
     WriteVars {
-        /// First index.
+        /// First number.
         first: u16,
         /// Values (all of one kind).
         values: Vec<Value>,
     },
-    /// A command of the spec this codec does not type yet (kept verbatim).
-    Other {
-        /// Command.
-        command: u16,
-        /// Instance.
-        instance: u16,
-        /// Attribute.
-        attribute: u8,
-        /// Service.
-        service: u8,
-        /// Data part.
-        data: Vec<u8>,
-    },
 }
-
-/// Commands in the spec that decode to [`Request::Other`] (not typed yet).
-const UNTYPED: &[u16] = &[
-    0x74, 0x76, 0x77, 0x80, 0x81, 0x88, 0x89, 0x8C, 0x300, 0x301, 0x307, 0x308, 0x309, 0x30A,
-    0x30B, 0x30C, 0x411, 0x412, 0x413,
-];
 
 fn on_off(on: bool) -> u32 {
     if on {
@@ -420,53 +632,71 @@ fn on_off(on: bool) -> u32 {
     }
 }
 
-fn fixed(what: &'static str, s: &[u8], n: usize) -> Result<Vec<u8>, CodecError> {
-    if s.len() > n || s.contains(&0) {
-        return Err(CodecError::Encode {
-            what,
-            reason: format!("{} bytes (NUL not allowed); at most {n}", s.len()),
-        });
-    }
-    let mut f = vec![0u8; n];
-    f[..s.len()].copy_from_slice(s);
-    Ok(f)
-}
-
 fn u32s(words: &[u32]) -> Vec<u8> {
     words.iter().flat_map(|w| w.to_le_bytes()).collect()
 }
 
 impl Request {
+    /// Reads the status words (0x72).
+    pub const STATUS: Request = Request::Read {
+        record: Record::Status,
+        instance: 1,
+        element: 0,
+    };
+
+    /// Whether repeating the request cannot change the controller (§10 rule 2: only these are
+    /// retried after a timeout).
+    pub fn is_idempotent_read(&self) -> bool {
+        matches!(
+            self,
+            Request::Read { .. } | Request::ReadVar { .. } | Request::ReadVars { .. }
+        )
+    }
+
     /// (command, instance, attribute, service, data).
     pub fn wire(&self) -> Result<(u16, u16, u8, u8, Vec<u8>), CodecError> {
         Ok(match self {
-            Request::ReadAlarm { history, instance } => (
-                if *history { 0x71 } else { 0x70 },
-                *instance,
-                0,
-                GET_ALL,
-                vec![],
-            ),
-            Request::ReadStatus => (0x72, 1, 0, GET_ALL, vec![]),
-            Request::ReadExecutingJob { task } => (0x73, *task, 0, GET_ALL, vec![]),
-            Request::ReadPosition { instance } => (0x75, *instance, 0, GET_ALL, vec![]),
-            Request::ReadIo { byte } => (0x78, *byte, 1, GET_SINGLE, vec![]),
-            Request::WriteIo { byte, value } => (0x78, *byte, 1, SET_SINGLE, vec![*value]),
-            Request::ReadRegister { number } => (0x79, *number, 1, GET_SINGLE, vec![]),
-            Request::WriteRegister { number, value } => {
-                (0x79, *number, 1, SET_SINGLE, value.to_le_bytes().to_vec())
+            Request::Read {
+                record,
+                instance,
+                element,
+            } => {
+                if record.reply_size(*element).is_none() {
+                    return Err(CodecError::Encode {
+                        what: "record read",
+                        reason: format!("{record:?} has no element {element}"),
+                    });
+                }
+                let svc = if *element == 0 { GET_ALL } else { GET_SINGLE };
+                (record.command(), *instance, *element, svc, vec![])
             }
-            Request::ReadVar { var, index } => (var.command(), *index, 1, GET_SINGLE, vec![]),
+            Request::ReadVar {
+                var,
+                index,
+                element,
+            } => {
+                if var.is_record() {
+                    if *element as usize > var.size() / 4 {
+                        return Err(CodecError::Encode {
+                            what: "record variable read",
+                            reason: format!("{} has no element {element}", var.letter()),
+                        });
+                    }
+                    let svc = if *element == 0 { GET_ALL } else { GET_SINGLE };
+                    (var.command(), *index, *element, svc, vec![])
+                } else {
+                    (var.command(), *index, 1, GET_SINGLE, vec![])
+                }
+            }
             Request::WriteVar { index, value } => {
-                let mut d = Vec::new();
+                let mut d = Vec::with_capacity(value.var().size());
                 value.encode(&mut d)?;
-                (value.var().command(), *index, 1, SET_SINGLE, d)
-            }
-            Request::ReadPVar { index } => (0x7F, *index, 0, GET_ALL, vec![]),
-            Request::WritePVar { index, position } => {
-                let mut d = Vec::with_capacity(Position::SIZE);
-                position.encode(&mut d);
-                (0x7F, *index, 0, SET_ALL, d)
+                let var = value.var();
+                if var.is_record() {
+                    (var.command(), *index, 0, SET_ALL, d)
+                } else {
+                    (var.command(), *index, 1, SET_SINGLE, d)
+                }
             }
             Request::ResetAlarm => (0x82, 1, 1, SET_SINGLE, u32s(&[1])),
             Request::CancelError => (0x82, 2, 1, SET_SINGLE, u32s(&[1])),
@@ -475,7 +705,9 @@ impl Request {
             Request::HLock(on) => (0x83, 3, 1, SET_SINGLE, u32s(&[on_off(*on)])),
             Request::SelectCycle(c) => (0x84, 2, 1, SET_SINGLE, u32s(&[*c as u32])),
             Request::DisplayMessage(m) => {
-                (0x85, 1, 1, SET_SINGLE, fixed("pendant message", m, 32)?)
+                let mut d = Vec::with_capacity(32);
+                padded("pendant message", m, 32, &mut d)?;
+                (0x85, 1, 1, SET_SINGLE, d)
             }
             Request::StartJob => (0x86, 1, 1, SET_SINGLE, u32s(&[1])),
             Request::SelectJob {
@@ -489,7 +721,8 @@ impl Request {
                         reason: format!("line {line}; expected 0-9999"),
                     });
                 }
-                let mut d = fixed("job name", name, 32)?;
+                let mut d = Vec::with_capacity(36);
+                padded("job name", name, 32, &mut d)?;
                 d.extend_from_slice(&line.to_le_bytes());
                 (0x87, *instance, 0, SET_ALL, d)
             }
@@ -535,13 +768,6 @@ impl Request {
                 }
                 (var.plural(), *first, 0, WRITE_PLURAL, d)
             }
-            Request::Other {
-                command,
-                instance,
-                attribute,
-                service,
-                data,
-            } => (*command, *instance, *attribute, *service, data.clone()),
         })
     }
 
@@ -577,7 +803,9 @@ impl Request {
         ))
     }
 
-    /// The typed request for (command, instance, attribute, service, data).
+    /// The typed request for (command, instance, attribute, service, data). The errors say which
+    /// check failed, in the order of §9 (command, service, attribute, data presence, data size);
+    /// instance ranges are the controller's business, not the codec's.
     pub fn from_wire(
         command: u16,
         instance: u16,
@@ -588,6 +816,8 @@ impl Request {
         let size = |expected: &'static str, ok: bool| {
             if ok {
                 Ok(())
+            } else if d.is_empty() {
+                Err(CodecError::MissingData { command })
             } else {
                 Err(CodecError::PayloadSize {
                     command,
@@ -602,6 +832,8 @@ impl Request {
             attribute,
             service,
         };
+        let bad_service = || CodecError::Service { command, service };
+        let bad_attribute = || CodecError::Attribute { command, attribute };
         let word = |i: usize| -> u32 {
             u32::from_le_bytes([d[4 * i], d[4 * i + 1], d[4 * i + 2], d[4 * i + 3]])
         };
@@ -616,68 +848,123 @@ impl Request {
         };
         let read = service == GET_ALL || service == GET_SINGLE;
         let write = service == SET_ALL || service == SET_SINGLE;
-        Ok(match command {
-            0x70 | 0x71 if read => {
-                size("no data", d.is_empty())?;
-                Request::ReadAlarm {
-                    history: command == 0x71,
-                    instance,
-                }
+        if let Some(record) = Record::from_command(command) {
+            if !read {
+                return Err(bad_service());
             }
-            0x72 if read => Request::ReadStatus,
-            0x73 if read => Request::ReadExecutingJob { task: instance },
-            0x75 if read => Request::ReadPosition { instance },
-            0x78 if read => Request::ReadIo { byte: instance },
-            0x78 if write => {
-                size("1 byte (or 4)", d.len() == 1 || d.len() == 4)?;
-                Request::WriteIo {
-                    byte: instance,
-                    value: d[0],
-                }
+            // Whole-record reads use service 0x01 (attribute 0 or, leniently, any element the
+            // record has); single reads 0x0E with attribute n.
+            let element = if service == GET_ALL { 0 } else { attribute };
+            if record.reply_size(attribute).is_none() {
+                return Err(bad_attribute());
             }
-            0x79 if read => Request::ReadRegister { number: instance },
-            0x79 if write => {
-                size("2 bytes (or 4)", d.len() == 2 || d.len() == 4)?;
-                Request::WriteRegister {
-                    number: instance,
-                    value: u16::from_le_bytes([d[0], d[1]]),
-                }
-            }
-            0x7A..=0x7E => {
-                let var = Var::from_command(command).ok_or_else(unknown)?;
-                if read {
-                    Request::ReadVar {
-                        var,
-                        index: instance,
-                    }
-                } else if write {
-                    let value = Value::decode(var, d).ok_or(CodecError::PayloadSize {
-                        command,
-                        actual: d.len(),
-                        expected: "the variable's natural size",
-                    })?;
-                    Request::WriteVar {
-                        index: instance,
-                        value,
-                    }
-                } else {
-                    return Err(unknown());
-                }
-            }
-            0x7F if read => Request::ReadPVar { index: instance },
-            0x7F if write => Request::WritePVar {
-                index: instance,
-                position: Position::decode(d).ok_or(CodecError::PayloadSize {
+            if !d.is_empty() {
+                return Err(CodecError::PayloadSize {
                     command,
                     actual: d.len(),
-                    expected: "52 bytes",
-                })?,
-            },
-            0x82..=0x86 if service == SET_SINGLE || service == SET_ALL => {
+                    expected: "no data",
+                });
+            }
+            return Ok(Request::Read {
+                record,
+                instance,
+                element,
+            });
+        }
+        if let Some(var) = Var::from_command(command) {
+            if var.is_record() {
+                let max = (var.size() / 4) as u8;
+                if attribute > max {
+                    return Err(bad_attribute());
+                }
+                if read {
+                    return Ok(Request::ReadVar {
+                        var,
+                        index: instance,
+                        element: if service == GET_ALL { 0 } else { attribute },
+                    });
+                }
+            } else {
+                // §9 rule 8a: attribute 0 is accepted for scalars as well as 1.
+                if attribute > 1 {
+                    return Err(bad_attribute());
+                }
+                if read {
+                    return Ok(Request::ReadVar {
+                        var,
+                        index: instance,
+                        element: 0,
+                    });
+                }
+            }
+            if !write {
+                return Err(bad_service());
+            }
+            size("the variable's natural size", !d.is_empty())?;
+            let value = Value::decode(var, d).ok_or(CodecError::PayloadSize {
+                command,
+                actual: d.len(),
+                expected: "the variable's natural size",
+            })?;
+            return Ok(Request::WriteVar {
+                index: instance,
+                value,
+            });
+        }
+        if let Some(var) = Var::from_plural(command) {
+            if service != READ_PLURAL && service != WRITE_PLURAL {
+                return Err(bad_service());
+            }
+            if attribute != 0 {
+                return Err(bad_attribute());
+            }
+            size("at least the 4-byte count", d.len() >= 4)?;
+            let count = word(0) as usize;
+            if check_plural(var, count).is_err() {
+                return Err(CodecError::PayloadSize {
+                    command,
+                    actual: d.len(),
+                    expected: "a count within the 479-byte limit (and even for B and I/O)",
+                });
+            }
+            return Ok(if service == READ_PLURAL {
+                size("4 bytes (the count)", d.len() == 4)?;
+                Request::ReadVars {
+                    var,
+                    first: instance,
+                    count: count as u32,
+                }
+            } else {
+                size(
+                    "4 + count × element size",
+                    d.len() == 4 + count * var.size(),
+                )?;
+                let values = d[4..]
+                    .chunks_exact(var.size())
+                    .map(|c| Value::decode(var, c))
+                    .collect::<Option<Vec<_>>>()
+                    .ok_or(CodecError::PayloadSize {
+                        command,
+                        actual: d.len(),
+                        expected: "whole elements",
+                    })?;
+                Request::WriteVars {
+                    first: instance,
+                    values,
+                }
+            });
+        }
+        Ok(match command {
+            0x82..=0x86 => {
+                if !write {
+                    return Err(bad_service());
+                }
+                if attribute > 1 {
+                    return Err(bad_attribute());
+                }
                 if command == 0x85 {
-                    size("up to 32 bytes", d.len() <= 32)?;
-                    let end = d.iter().position(|&c| c == 0).unwrap_or(d.len());
-                    return Ok(Request::DisplayMessage(d[..end].to_vec()));
+                    size("up to 32 bytes", !d.is_empty() && d.len() <= 32)?;
+                    return Ok(Request::DisplayMessage(until_nul(d).to_vec()));
                 }
                 size("4 bytes", d.len() == 4)?;
                 let v = word(0);
@@ -698,27 +985,40 @@ impl Request {
                     (0x83, 1) => Request::Hold(flag()?),
                     (0x83, 2) => Request::Servo(flag()?),
                     (0x83, 3) => Request::HLock(flag()?),
-                    (0x84, _) => Request::SelectCycle(match v {
+                    (0x84, 2) => Request::SelectCycle(match v {
                         1 => Cycle::Step,
                         2 => Cycle::OneCycle,
                         3 => Cycle::Continuous,
                         _ => return Err(bad("1 step, 2 one cycle, 3 continuous")),
                     }),
-                    (0x86, _) => Request::StartJob,
-                    _ => return Err(unknown()),
+                    (0x86, 1) => Request::StartJob,
+                    _ => return Err(CodecError::Instance { command, instance }),
                 }
             }
-            0x87 if service == SET_ALL => {
+            0x87 => {
+                if service != SET_ALL {
+                    return Err(bad_service());
+                }
+                // Real controllers answer a non-zero attribute with A002 (§3.2).
+                if attribute != 0 {
+                    return Err(bad_attribute());
+                }
                 size("36 bytes (name[32], line)", d.len() == 36)?;
-                let end = d[..32].iter().position(|&c| c == 0).unwrap_or(32);
                 Request::SelectJob {
                     instance,
-                    name: d[..end].to_vec(),
+                    name: until_nul(&d[..32]).to_vec(),
                     line: word(8),
                 }
             }
-            0x8A if service == SET_ALL => {
-                // The FS100 manual documents only the first 17 words: accept 68..=104 bytes.
+            0x8A => {
+                if service != SET_ALL {
+                    return Err(bad_service());
+                }
+                if attribute > 1 {
+                    return Err(bad_attribute());
+                }
+                // The FS100 manual documents only the first 17 words: accept 68..=104 bytes,
+                // the missing words taken as 0 (§9 rule 8).
                 size(
                     "68 to 104 bytes, a multiple of 4",
                     (68..=104).contains(&d.len()) && d.len().is_multiple_of(4),
@@ -737,7 +1037,13 @@ impl Request {
                     user_frame: word(16),
                 })
             }
-            0x8B if service == SET_ALL => {
+            0x8B => {
+                if service != SET_ALL {
+                    return Err(bad_service());
+                }
+                if attribute > 1 {
+                    return Err(bad_attribute());
+                }
                 size("88 bytes", d.len() == 88)?;
                 let speed = speed()?;
                 Request::MovePulse(MovePulse {
@@ -748,69 +1054,21 @@ impl Request {
                     tool: word(12),
                 })
             }
-            0x302..=0x306 => {
-                let var = Var::from_plural(command).ok_or_else(unknown)?;
-                size("at least the 4-byte count", d.len() >= 4)?;
-                let count = word(0) as usize;
-                check_plural(var, count).map_err(|_| CodecError::Field {
-                    field: "plural count",
-                    offset: 32,
-                    value: count as u32,
-                    expected: "within the 479-byte limit (and even for B)",
-                })?;
-                match service {
-                    READ_PLURAL => {
-                        size("4 bytes (the count)", d.len() == 4)?;
-                        Request::ReadVars {
-                            var,
-                            first: instance,
-                            count: count as u32,
-                        }
-                    }
-                    WRITE_PLURAL => {
-                        size(
-                            "4 + count × element size",
-                            d.len() == 4 + count * var.size(),
-                        )?;
-                        let values = d[4..]
-                            .chunks_exact(var.size())
-                            .map(|c| Value::decode(var, c))
-                            .collect::<Option<Vec<_>>>()
-                            .ok_or(CodecError::PayloadSize {
-                                command,
-                                actual: d.len(),
-                                expected: "whole elements",
-                            })?;
-                        Request::WriteVars {
-                            first: instance,
-                            values,
-                        }
-                    }
-                    _ => return Err(unknown()),
-                }
-            }
-            c if UNTYPED.contains(&c) => Request::Other {
-                command,
-                instance,
-                attribute,
-                service,
-                data: d.to_vec(),
-            },
             _ => return Err(unknown()),
         })
     }
 }
 
-/// Plural limits (§4.1): counts fit the 479-byte data part; B counts are even.
+/// Plural limits (§4.1): counts fit the 479-byte data part; B and I/O counts are even.
 fn check_plural(var: Var, count: usize) -> Result<(), CodecError> {
-    let max = (crate::MAX_DATA - 4) / var.size();
-    let max = if var == Var::B { max - max % 2 } else { max };
-    if count == 0 || count > max || (var == Var::B && !count.is_multiple_of(2)) {
+    let max = var.max_plural();
+    if count == 0 || count > max || (var.even_counts() && !count.is_multiple_of(2)) {
         return Err(CodecError::Encode {
             what: "plural request",
             reason: format!(
-                "{count} {var:?} values; expected 1..={max}{}",
-                if var == Var::B { ", even" } else { "" }
+                "{count} {} values; expected 1..={max}{}",
+                var.letter(),
+                if var.even_counts() { ", even" } else { "" }
             ),
         });
     }

@@ -56,6 +56,36 @@ pub enum CodecError {
         /// Service.
         service: u8,
     },
+    /// The command does not support this service.
+    #[error("command {command:#06x} does not support service {service:#04x}")]
+    Service {
+        /// Command.
+        command: u16,
+        /// Service.
+        service: u8,
+    },
+    /// The attribute (element) does not exist for the command.
+    #[error("command {command:#06x} has no attribute {attribute}")]
+    Attribute {
+        /// Command.
+        command: u16,
+        /// Attribute.
+        attribute: u8,
+    },
+    /// The instance does not exist for the command.
+    #[error("command {command:#06x} has no instance {instance}")]
+    Instance {
+        /// Command.
+        command: u16,
+        /// Instance.
+        instance: u16,
+    },
+    /// The command needs data but the data part is empty.
+    #[error("command {command:#06x} needs data but the data part is empty")]
+    MissingData {
+        /// Command.
+        command: u16,
+    },
     /// The data part has the wrong size for the command.
     #[error("command {command:#06x}: {actual} data bytes; expected {expected}")]
     PayloadSize {
@@ -74,6 +104,50 @@ pub enum CodecError {
         /// Why.
         reason: String,
     },
+}
+
+impl CodecError {
+    /// The added-status code an emulated controller answers this error with (§9 header-validation
+    /// table; §3.2 codes). `None` for errors that only arise when encoding.
+    pub fn added_status(&self) -> Option<u16> {
+        Some(match self {
+            CodecError::Short { .. } => 0xE4A7,
+            CodecError::Identifier { .. } => 0xE4A6,
+            CodecError::HeaderSize { .. } => 0xE4A5,
+            CodecError::DataSize { declared, actual } => {
+                if *declared as usize > crate::MAX_DATA || *actual > crate::MAX_DATA {
+                    0xE49E
+                } else {
+                    0xE4A7
+                }
+            }
+            CodecError::Field { offset: 9, .. } => 0xE4A3,
+            CodecError::Field { offset: 10, .. } => 0xE4A2,
+            CodecError::Field { offset: 12, .. } => 0xE4A1,
+            CodecError::Field {
+                field: "speed class",
+                ..
+            } => 0xB009,
+            CodecError::Field { offset, .. } if *offset >= crate::HEADER_LEN => 0xB004,
+            CodecError::Field { .. } => 0xE4A7,
+            CodecError::UnknownCommand { .. } | CodecError::Service { .. } => 0xA000,
+            CodecError::Instance { .. } => 0xA001,
+            CodecError::Attribute { .. } => 0xA002,
+            CodecError::MissingData { .. } => 0xE49D,
+            CodecError::PayloadSize { .. } => 0xB003,
+            CodecError::Encode { .. } => return None,
+        })
+    }
+
+    /// The bare status byte a strict emulator uses instead of 0x1F + added code (§3.1).
+    pub fn strict_status(&self) -> u8 {
+        match self {
+            CodecError::UnknownCommand { .. } | CodecError::Service { .. } => 0x08,
+            CodecError::Attribute { .. } => 0x09,
+            CodecError::Instance { .. } => 0x28,
+            _ => 0x1F,
+        }
+    }
 }
 
 /// The meaning of a non-zero status byte (reply offset 25).

@@ -65,7 +65,7 @@ fn u32_at(b: &[u8], o: usize) -> u32 {
 
 /// Checks the common part (with the ACK byte a request (0) or reply (1) must carry) and returns
 /// (division, request id, block, data).
-fn common(b: &[u8], want_ack: u8) -> Result<(Division, u8, u32, &[u8]), CodecError> {
+fn common(b: &[u8], want_ack: Option<u8>) -> Result<(Division, u8, u8, u32, &[u8]), CodecError> {
     if b.len() < HEADER_LEN {
         return Err(CodecError::Short { len: b.len() });
     }
@@ -105,21 +105,22 @@ fn common(b: &[u8], want_ack: u8) -> Result<(Division, u8, u32, &[u8]), CodecErr
             })
         }
     };
-    if b[10] != want_ack {
+    let ack = b[10];
+    if ack > 1 || want_ack.is_some_and(|w| w != ack) {
         return Err(CodecError::Field {
             field: "ACK",
             offset: 10,
-            value: b[10] as u32,
-            expected: if want_ack == 0 {
-                "0 in a request"
-            } else {
-                "1 in a reply"
+            value: ack as u32,
+            expected: match want_ack {
+                Some(0) => "0 in a request",
+                Some(_) => "1 in a reply",
+                None => "0 (request) or 1",
             },
         });
     }
     // reserve 2 (offset 16) is "99999999" by the spec; tolerated when different (lenient in what
     // we accept), never written differently.
-    Ok((division, b[11], u32_at(b, 12), &b[HEADER_LEN..]))
+    Ok((division, ack, b[11], u32_at(b, 12), &b[HEADER_LEN..]))
 }
 
 fn check_len(what: &'static str, data: &[u8]) -> Result<(), CodecError> {
@@ -168,9 +169,27 @@ impl RequestHeader {
         Ok(out)
     }
 
-    /// Decodes a request datagram into its header and data part.
+    /// Encodes a packet in the request layout with ACK = 1: the PC's data blocks and ACKs inside a
+    /// file transfer (§6.2).
+    pub fn encode_ack(&self, data: &[u8]) -> Result<Vec<u8>, CodecError> {
+        let mut out = self.encode(data)?;
+        out[10] = 1;
+        Ok(out)
+    }
+
+    /// Decodes a request datagram (ACK = 0) into its header and data part.
     pub fn decode(b: &[u8]) -> Result<(RequestHeader, &[u8]), CodecError> {
-        let (division, request_id, block, data) = common(b, 0)?;
+        let (h, _, data) = Self::decode_any(b, Some(0))?;
+        Ok((h, data))
+    }
+
+    /// Decodes a datagram in the request layout with ACK 0 or 1 (what a server receives on the
+    /// file port): (header, ACK, data).
+    pub fn decode_any(
+        b: &[u8],
+        want_ack: Option<u8>,
+    ) -> Result<(RequestHeader, u8, &[u8]), CodecError> {
+        let (division, ack, request_id, block, data) = common(b, want_ack)?;
         Ok((
             RequestHeader {
                 division,
@@ -181,6 +200,7 @@ impl RequestHeader {
                 attribute: b[28],
                 service: b[29],
             },
+            ack,
             data,
         ))
     }
@@ -230,7 +250,7 @@ impl ReplyHeader {
 
     /// Decodes a reply datagram into its header and data part.
     pub fn decode(b: &[u8]) -> Result<(ReplyHeader, &[u8]), CodecError> {
-        let (division, request_id, block, data) = common(b, 1)?;
+        let (division, _, request_id, block, data) = common(b, Some(1))?;
         let n = b[26];
         if n > 2 {
             return Err(CodecError::Field {

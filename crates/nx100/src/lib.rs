@@ -12,6 +12,7 @@
 
 pub mod command;
 mod error;
+pub mod file;
 pub mod header;
 pub mod reply;
 pub mod units;

@@ -1,7 +1,7 @@
 //! HSES codec: the reference's example packets byte for byte, round trips of generated requests,
 //! and decoders that never panic on any byte sequence.
 
-use nx100::command::{MoveCartesian, MovePulse, Position, Value, Var};
+use nx100::command::{AxisRecord, MoveCartesian, MovePulse, Position, Record, Value, Var};
 use nx100::header::{Division, ReplyHeader, RequestHeader};
 use nx100::reply::{check, Status};
 use nx100::units::{Micrometres, Speed, TenThousandthDeg};
@@ -18,10 +18,7 @@ const HDR_REQ_STATUS: &str = "59 45 52 43 20 00 00 00 03 01 00 2a 00 00 00 00 39
 
 #[test]
 fn status_read_request_and_reply_match_the_reference() {
-    assert_eq!(
-        Request::ReadStatus.encode(0x2A).unwrap(),
-        hex(HDR_REQ_STATUS)
-    );
+    assert_eq!(Request::STATUS.encode(0x2A).unwrap(), hex(HDR_REQ_STATUS));
     let reply = hex(
         "59 45 52 43 20 00 08 00 03 01 01 2a 00 00 00 80 39 39 39 39 39 39 39 39 81 00 00 00 00 00 00 00 \
          c4 00 00 00 40 00 00 00",
@@ -153,10 +150,7 @@ fn malformed_datagrams_are_typed_errors() {
     .unwrap();
     assert!(matches!(
         Request::decode(&odd),
-        Err(CodecError::Field {
-            field: "plural count",
-            ..
-        })
+        Err(CodecError::PayloadSize { command: 0x302, .. })
     ));
     // encoding refuses what does not fit
     assert!(Request::SelectJob {
@@ -183,40 +177,129 @@ fn speed() -> impl Strategy<Value = Speed> {
     ]
 }
 
-fn value() -> impl Strategy<Value = Value> {
-    prop_oneof![
-        any::<u8>().prop_map(Value::B),
-        any::<i16>().prop_map(Value::I),
-        any::<i32>().prop_map(Value::D),
-        any::<f32>()
+fn position() -> impl Strategy<Value = Position> {
+    (any::<[u32; 5]>(), any::<[i32; 8]>()).prop_map(|(w, axes)| Position {
+        data_type: w[0],
+        figure: w[1],
+        tool: w[2],
+        user_frame: w[3],
+        extended_figure: w[4],
+        axes,
+    })
+}
+
+fn axis_record() -> impl Strategy<Value = AxisRecord> {
+    (any::<u32>(), any::<[i32; 8]>()).prop_map(|(data_type, axes)| AxisRecord { data_type, axes })
+}
+
+fn value_of(var: Var) -> BoxedStrategy<Value> {
+    match var {
+        Var::B => any::<u8>().prop_map(Value::B).boxed(),
+        Var::Io => any::<u8>().prop_map(Value::Io).boxed(),
+        Var::I => any::<i16>().prop_map(Value::I).boxed(),
+        Var::M => any::<u16>().prop_map(Value::M).boxed(),
+        Var::D => any::<i32>().prop_map(Value::D).boxed(),
+        Var::R => any::<f32>()
             .prop_filter("NaN != NaN", |f| !f.is_nan())
-            .prop_map(Value::R),
-        proptest::collection::vec(1u8..=255, 0..=16).prop_map(Value::S),
-    ]
+            .prop_map(Value::R)
+            .boxed(),
+        Var::S => proptest::collection::vec(1u8..=255, 0..=16)
+            .prop_map(Value::S)
+            .boxed(),
+        Var::S32 => proptest::collection::vec(1u8..=255, 0..=32)
+            .prop_map(Value::S32)
+            .boxed(),
+        Var::P => position().prop_map(Value::P).boxed(),
+        Var::Bp => axis_record().prop_map(Value::Bp).boxed(),
+        Var::Ex => axis_record().prop_map(Value::Ex).boxed(),
+    }
+}
+
+const VARS: [Var; 11] = [
+    Var::B,
+    Var::I,
+    Var::D,
+    Var::R,
+    Var::S,
+    Var::S32,
+    Var::P,
+    Var::Bp,
+    Var::Ex,
+    Var::Io,
+    Var::M,
+];
+const RECORDS: [Record; 15] = [
+    Record::Alarm,
+    Record::AlarmHistory,
+    Record::Status,
+    Record::ExecutingJob,
+    Record::AxisConfig,
+    Record::Position,
+    Record::PositionError,
+    Record::Torque,
+    Record::ManagementTime,
+    Record::SystemInfo,
+    Record::AlarmDetailed,
+    Record::AlarmHistoryDetailed,
+    Record::EncoderTemperature,
+    Record::RegenerativePower,
+    Record::ConverterTemperature,
+];
+
+fn var() -> impl Strategy<Value = Var> {
+    proptest::sample::select(&VARS[..])
 }
 
 fn request() -> impl Strategy<Value = Request> {
     prop_oneof![
-        (any::<bool>(), any::<u16>())
-            .prop_map(|(history, instance)| Request::ReadAlarm { history, instance }),
-        Just(Request::ReadStatus),
-        any::<u16>().prop_map(|instance| Request::ReadPosition { instance }),
-        (any::<u16>(), any::<u8>()).prop_map(|(byte, value)| Request::WriteIo { byte, value }),
-        (any::<u16>(), any::<u16>())
-            .prop_map(|(number, value)| Request::WriteRegister { number, value }),
-        (any::<u16>(), value()).prop_map(|(index, value)| Request::WriteVar { index, value }),
-        (any::<u16>(), any::<[i32; 8]>(), any::<u32>()).prop_map(|(index, axes, figure)| {
-            Request::WritePVar {
+        (
+            proptest::sample::select(&RECORDS[..]),
+            any::<u16>(),
+            0u8..=13
+        )
+            .prop_filter_map("element exists", |(record, instance, element)| {
+                record.reply_size(element).map(|_| Request::Read {
+                    record,
+                    instance,
+                    // A whole-only record read as element 1 is the same request as element 0.
+                    element: if record.elements().len() == 1 {
+                        0
+                    } else {
+                        element
+                    },
+                })
+            }),
+        (var(), any::<u16>(), 0u8..=13).prop_filter_map("element exists", |(var, index, e)| {
+            let element = if var.is_record() { e } else { 0 };
+            (element as usize <= var.size() / 4).then_some(Request::ReadVar {
+                var,
                 index,
-                position: Position {
-                    data_type: 16,
-                    figure,
-                    tool: 1,
-                    user_frame: 0,
-                    extended_figure: 0,
-                    axes,
-                },
+                element,
+            })
+        }),
+        (var(), any::<u16>()).prop_flat_map(
+            |(v, index)| value_of(v).prop_map(move |value| Request::WriteVar { index, value })
+        ),
+        (var(), any::<u16>(), any::<u32>()).prop_map(|(var, first, c)| Request::ReadVars {
+            var,
+            first,
+            count: {
+                let max = var.max_plural() as u32;
+                let c = 1 + c % max;
+                if var.even_counts() {
+                    (c + 1).min(max) & !1
+                } else {
+                    c
+                }
             }
+        }),
+        (var(), any::<u16>(), any::<usize>()).prop_flat_map(|(v, first, n)| {
+            let mut n = 1 + n % v.max_plural();
+            if v.even_counts() {
+                n = (n + 1).min(v.max_plural()) & !1;
+            }
+            proptest::collection::vec(value_of(v), n)
+                .prop_map(move |values| Request::WriteVars { first, values })
         }),
         any::<bool>().prop_map(Request::Hold),
         any::<bool>().prop_map(Request::Servo),
@@ -256,19 +339,6 @@ fn request() -> impl Strategy<Value = Request> {
             axes,
             tool: 0
         })),
-        (1u32..=118, any::<u16>()).prop_map(|(count, first)| Request::ReadVars {
-            var: Var::D,
-            first,
-            count
-        }),
-        (
-            proptest::collection::vec(any::<i32>(), 1..=118),
-            any::<u16>()
-        )
-            .prop_map(|(v, first)| Request::WriteVars {
-                first,
-                values: v.into_iter().map(Value::D).collect()
-            }),
     ]
 }
 
@@ -287,11 +357,14 @@ proptest! {
         let _ = Status::decode(&b);
         let _ = Position::decode(&b);
         let _ = nx100::reply::Alarm::decode(&b);
+        for v in VARS {
+            let _ = Value::decode(v, &b);
+        }
     }
 
     #[test]
     fn decoders_never_panic_on_valid_headers_with_any_payload(
-        cmd in prop_oneof![0x70u16..=0x8C, 0x300u16..=0x30C, Just(0x411u16)],
+        cmd in prop_oneof![0x70u16..=0x8C, 0x300u16..=0x30C, 0x411u16..=0x413, any::<u16>()],
         inst in any::<u16>(), attr in any::<u8>(),
         svc in prop_oneof![Just(0x01u8), Just(0x02), Just(0x0E), Just(0x10), Just(0x33), Just(0x34), any::<u8>()],
         data in proptest::collection::vec(any::<u8>(), 0..=479),
