@@ -10,7 +10,9 @@
 //!
 //! Units cross the wire as integers and are converted to mm / degrees in [`units`] only.
 
+pub mod client;
 pub mod command;
+pub mod emulator;
 mod error;
 pub mod file;
 pub mod header;

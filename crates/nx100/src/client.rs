@@ -1,0 +1,763 @@
+//! A blocking HSES client over UDP (§10 of the reference): per-request timeouts, retries for
+//! idempotent reads only, request IDs per request, replies matched by ID and sender, sizes
+//! validated, errors with the status and added-status meanings.
+
+use std::io;
+use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
+use std::time::{Duration, Instant};
+
+use crate::command::{Cycle, MoveCartesian, MovePulse, Position, Record, Request, Value, Var};
+use crate::file::{self, FileService, LAST_BLOCK};
+use crate::header::{Division, ReplyHeader, HEADER_LEN, MAX_DATA};
+use crate::reply::{
+    self, check, Alarm, AlarmDetailed, ExecutingJob, ManagementTime, Refused, Status, SystemInfo,
+};
+use crate::CodecError;
+
+/// The default robot-control port.
+pub const ROBOT_PORT: u16 = 10040;
+/// The default file-control port.
+pub const FILE_PORT: u16 = 10041;
+
+/// Busy added-status codes: the command was not executed and may be sent again (§10 rule 2).
+pub const BUSY_CODES: [u16; 4] = [0xE444, 0xD8F1, 0xD8FA, 0xFFF6];
+
+/// Client errors.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ClientError {
+    /// A socket operation failed.
+    #[error("{what}: {source}")]
+    Io {
+        /// What was being done.
+        what: String,
+        /// The OS error.
+        #[source]
+        source: io::Error,
+    },
+    /// No valid reply in time.
+    #[error("{what}: no reply from {peer} after {attempts} attempt(s) of {timeout_ms} ms")]
+    Timeout {
+        /// The request.
+        what: String,
+        /// The controller address.
+        peer: SocketAddr,
+        /// Attempts made.
+        attempts: u32,
+        /// Timeout per attempt.
+        timeout_ms: u64,
+    },
+    /// The controller answered with a non-zero status.
+    #[error("{what}: {refused}")]
+    Refused {
+        /// The request.
+        what: String,
+        /// Status and added status with their meanings.
+        #[source]
+        refused: Refused,
+    },
+    /// The request could not be encoded.
+    #[error(transparent)]
+    Codec(#[from] CodecError),
+    /// A reply had the wrong size or content.
+    #[error("{what}: bad reply: {detail}")]
+    BadReply {
+        /// The request.
+        what: String,
+        /// What was wrong.
+        detail: String,
+    },
+    /// The controller is not in a state to accept motion (§10 rule 9).
+    #[error("controller not ready to move: {0}")]
+    NotReady(String),
+}
+
+impl ClientError {
+    /// The added-status code, if the controller refused the request.
+    pub fn added_status(&self) -> Option<u16> {
+        match self {
+            ClientError::Refused { refused, .. } => Some(refused.added),
+            _ => None,
+        }
+    }
+}
+
+/// Timeouts and retries.
+#[derive(Debug, Clone, Copy)]
+pub struct ClientConfig {
+    /// Reply timeout on the robot port.
+    pub timeout: Duration,
+    /// Timeout per block on the file port.
+    pub file_timeout: Duration,
+    /// Extra attempts for idempotent reads (each with a new request ID).
+    pub retries: u32,
+    /// Attempts after a busy answer (any command: busy means "not executed").
+    pub busy_retries: u32,
+    /// Back-off after a busy answer (multiplied by the attempt number).
+    pub busy_backoff: Duration,
+    /// File chunk size (≤ 479).
+    pub chunk: usize,
+}
+
+impl Default for ClientConfig {
+    fn default() -> Self {
+        ClientConfig {
+            timeout: Duration::from_millis(500),
+            file_timeout: Duration::from_secs(3),
+            retries: 2,
+            busy_retries: 5,
+            busy_backoff: Duration::from_millis(10),
+            chunk: MAX_DATA,
+        }
+    }
+}
+
+/// What the client saw (for tests and reports).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ClientStats {
+    /// Requests sent (including retries).
+    pub sent: u64,
+    /// Retries after a timeout.
+    pub retries: u64,
+    /// Busy answers waited out.
+    pub busy: u64,
+    /// Replies dropped because their ID was not the outstanding one (stale or duplicate).
+    pub stale: u64,
+    /// Datagrams from an unexpected address.
+    pub foreign: u64,
+    /// Datagrams that did not decode.
+    pub malformed: u64,
+}
+
+/// A blocking HSES client.
+pub struct Client {
+    sock: UdpSocket,
+    robot: SocketAddr,
+    file: SocketAddr,
+    cfg: ClientConfig,
+    next_id: u8,
+    /// Counters.
+    pub stats: ClientStats,
+}
+
+fn io_err(what: impl Into<String>) -> impl FnOnce(io::Error) -> ClientError {
+    move |source| ClientError::Io {
+        what: what.into(),
+        source,
+    }
+}
+
+impl Client {
+    /// Connects (UDP: binds an ephemeral port) to `host` with the default ports.
+    pub fn connect(host: &str) -> Result<Client, ClientError> {
+        Self::connect_ports(host, ROBOT_PORT, FILE_PORT, ClientConfig::default())
+    }
+
+    /// Connects to `host` (name or address) on the given robot and file ports.
+    pub fn connect_ports(
+        host: &str,
+        robot_port: u16,
+        file_port: u16,
+        cfg: ClientConfig,
+    ) -> Result<Client, ClientError> {
+        let resolve = |port: u16| -> Result<SocketAddr, ClientError> {
+            (host, port)
+                .to_socket_addrs()
+                .map_err(io_err(format!("resolving {host}")))?
+                .next()
+                .ok_or_else(|| ClientError::Io {
+                    what: format!("resolving {host}"),
+                    source: io::Error::new(io::ErrorKind::NotFound, "no address"),
+                })
+        };
+        Self::with_addrs(resolve(robot_port)?, resolve(file_port)?, cfg)
+    }
+
+    /// A client for explicit socket addresses.
+    pub fn with_addrs(
+        robot: SocketAddr,
+        file: SocketAddr,
+        cfg: ClientConfig,
+    ) -> Result<Client, ClientError> {
+        let local: SocketAddr = if robot.is_ipv4() {
+            "0.0.0.0:0".parse().expect("literal")
+        } else {
+            "[::]:0".parse().expect("literal")
+        };
+        let sock = UdpSocket::bind(local).map_err(io_err("binding the client socket"))?;
+        Ok(Client {
+            sock,
+            robot,
+            file,
+            cfg,
+            next_id: 1,
+            stats: ClientStats::default(),
+        })
+    }
+
+    /// The robot-control address.
+    pub fn robot_addr(&self) -> SocketAddr {
+        self.robot
+    }
+
+    fn id(&mut self) -> u8 {
+        let id = self.next_id;
+        self.next_id = self.next_id.wrapping_add(1);
+        id
+    }
+
+    fn send(&mut self, pkt: &[u8], to: SocketAddr, what: &str) -> Result<(), ClientError> {
+        self.stats.sent += 1;
+        self.sock
+            .send_to(pkt, to)
+            .map_err(io_err(format!("{what}: sending to {to}")))?;
+        Ok(())
+    }
+
+    /// Waits for a reply from `from` in `division` with `id`; everything else is dropped.
+    fn await_reply(
+        &mut self,
+        from: SocketAddr,
+        division: Division,
+        id: u8,
+        timeout: Duration,
+        what: &str,
+    ) -> Result<Option<(ReplyHeader, Vec<u8>)>, ClientError> {
+        let deadline = Instant::now() + timeout;
+        let mut buf = [0u8; 2048];
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Ok(None);
+            }
+            self.sock
+                .set_read_timeout(Some(left.max(Duration::from_micros(100))))
+                .map_err(io_err("setting the read timeout"))?;
+            let (n, peer) = match self.sock.recv_from(&mut buf) {
+                Ok(x) => x,
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                    ) =>
+                {
+                    return Ok(None)
+                }
+                // ICMP "port unreachable" from an earlier send: keep waiting until the deadline.
+                Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => continue,
+                Err(e) => return Err(io_err(format!("{what}: receiving"))(e)),
+            };
+            if peer != from {
+                self.stats.foreign += 1;
+                continue;
+            }
+            let Ok((h, data)) = ReplyHeader::decode(&buf[..n]) else {
+                self.stats.malformed += 1;
+                continue;
+            };
+            if h.division != division || h.request_id != id {
+                self.stats.stale += 1;
+                continue;
+            }
+            return Ok(Some((h, data.to_vec())));
+        }
+    }
+
+    /// Sends `req` and returns the reply's data part (status checked). Idempotent reads are retried
+    /// after a timeout with a new ID; busy answers are waited out for any command.
+    pub fn request(&mut self, req: &Request) -> Result<Vec<u8>, ClientError> {
+        let what = describe(req);
+        let attempts = if req.is_idempotent_read() {
+            1 + self.cfg.retries
+        } else {
+            1
+        };
+        let mut attempt = 0;
+        let mut busy = 0;
+        loop {
+            attempt += 1;
+            let id = self.id();
+            let pkt = req.encode(id)?;
+            let robot = self.robot;
+            self.send(&pkt, robot, &what)?;
+            let timeout = self.cfg.timeout;
+            match self.await_reply(robot, Division::Robot, id, timeout, &what)? {
+                Some((h, data)) => {
+                    if h.status != 0
+                        && h.added[0].is_some_and(|a| BUSY_CODES.contains(&a))
+                        && busy < self.cfg.busy_retries
+                    {
+                        busy += 1;
+                        self.stats.busy += 1;
+                        std::thread::sleep(self.cfg.busy_backoff * busy);
+                        attempt -= 1;
+                        continue;
+                    }
+                    check(&h).map_err(|refused| ClientError::Refused {
+                        what: what.clone(),
+                        refused,
+                    })?;
+                    return Ok(data);
+                }
+                None if attempt < attempts => {
+                    self.stats.retries += 1;
+                }
+                None => {
+                    return Err(ClientError::Timeout {
+                        what,
+                        peer: robot,
+                        attempts: attempt,
+                        timeout_ms: timeout.as_millis() as u64,
+                    })
+                }
+            }
+        }
+    }
+
+    fn sized(&mut self, req: &Request, size: usize) -> Result<Vec<u8>, ClientError> {
+        let d = self.request(req)?;
+        if d.len() != size {
+            return Err(ClientError::BadReply {
+                what: describe(req),
+                detail: format!("{} data bytes; expected {size}", d.len()),
+            });
+        }
+        Ok(d)
+    }
+
+    fn empty(&mut self, req: &Request) -> Result<(), ClientError> {
+        self.sized(req, 0).map(|_| ())
+    }
+
+    /// Reads a record (element 0 = whole), size-checked.
+    pub fn read(
+        &mut self,
+        record: Record,
+        instance: u16,
+        element: u8,
+    ) -> Result<Vec<u8>, ClientError> {
+        let size = record
+            .reply_size(element)
+            .ok_or_else(|| ClientError::BadReply {
+                what: format!("{record:?}"),
+                detail: format!("no element {element}"),
+            })?;
+        self.sized(
+            &Request::Read {
+                record,
+                instance,
+                element,
+            },
+            size,
+        )
+    }
+
+    /// The status words.
+    pub fn status(&mut self) -> Result<Status, ClientError> {
+        let d = self.read(Record::Status, 1, 0)?;
+        Ok(Status::decode(&d).expect("size checked"))
+    }
+
+    /// Robot 1's position: base-frame cartesian (instance 101) or pulses (instance 1).
+    pub fn position(&mut self, cartesian: bool) -> Result<Position, ClientError> {
+        let d = self.read(Record::Position, if cartesian { 101 } else { 1 }, 0)?;
+        Ok(reply::position(&d)?)
+    }
+
+    /// Reads one variable, register or I/O byte.
+    pub fn read_var(&mut self, var: Var, index: u16) -> Result<Value, ClientError> {
+        let req = Request::ReadVar {
+            var,
+            index,
+            element: 0,
+        };
+        let d = self.sized(&req, var.size())?;
+        Ok(reply::variable(var, &d)?)
+    }
+
+    /// Writes one variable, register or I/O byte (natural size, §10 rule 7).
+    pub fn write_var(&mut self, index: u16, value: Value) -> Result<(), ClientError> {
+        self.empty(&Request::WriteVar { index, value })
+    }
+
+    /// Reads `count` consecutive values.
+    pub fn read_vars(
+        &mut self,
+        var: Var,
+        first: u16,
+        count: u32,
+    ) -> Result<Vec<Value>, ClientError> {
+        let req = Request::ReadVars { var, first, count };
+        let d = self.request(&req)?;
+        Ok(reply::plural(var, count, &d)?)
+    }
+
+    /// Writes consecutive values (the reply may be empty or carry the count, §4.8).
+    pub fn write_vars(&mut self, first: u16, values: Vec<Value>) -> Result<(), ClientError> {
+        let n = values.len() as u32;
+        let req = Request::WriteVars { first, values };
+        let d = self.request(&req)?;
+        if !(d.is_empty() || d == n.to_le_bytes()) {
+            return Err(ClientError::BadReply {
+                what: describe(&req),
+                detail: format!("{} data bytes; expected none or the 4-byte count", d.len()),
+            });
+        }
+        Ok(())
+    }
+
+    /// The current alarms (slots 1-4 that hold one).
+    pub fn alarms(&mut self) -> Result<Vec<Alarm>, ClientError> {
+        let mut out = Vec::new();
+        for i in 1..=4 {
+            let d = self.read(Record::Alarm, i, 0)?;
+            let a = Alarm::decode(&d).expect("size checked");
+            if a.code != 0 {
+                out.push(a);
+            }
+        }
+        Ok(out)
+    }
+
+    /// One alarm-history slot (1-100 major, 1001-… minor, …), `None` if empty.
+    pub fn alarm_history(&mut self, instance: u16) -> Result<Option<Alarm>, ClientError> {
+        let d = self.read(Record::AlarmHistory, instance, 0)?;
+        let a = Alarm::decode(&d).expect("size checked");
+        Ok((a.code != 0).then_some(a))
+    }
+
+    /// A current alarm with its sub-code strings.
+    pub fn alarm_detailed(&mut self, instance: u16) -> Result<AlarmDetailed, ClientError> {
+        let d = self.read(Record::AlarmDetailed, instance, 0)?;
+        Ok(AlarmDetailed::decode(&d)?)
+    }
+
+    /// Alarm reset.
+    pub fn reset_alarm(&mut self) -> Result<(), ClientError> {
+        self.empty(&Request::ResetAlarm)
+    }
+    /// Error cancel.
+    pub fn cancel_error(&mut self) -> Result<(), ClientError> {
+        self.empty(&Request::CancelError)
+    }
+    /// HOLD on/off.
+    pub fn hold(&mut self, on: bool) -> Result<(), ClientError> {
+        self.empty(&Request::Hold(on))
+    }
+    /// Servo power on/off.
+    pub fn servo(&mut self, on: bool) -> Result<(), ClientError> {
+        self.empty(&Request::Servo(on))
+    }
+    /// HLOCK on/off.
+    pub fn hlock(&mut self, on: bool) -> Result<(), ClientError> {
+        self.empty(&Request::HLock(on))
+    }
+    /// Cycle mode.
+    pub fn cycle(&mut self, c: Cycle) -> Result<(), ClientError> {
+        self.empty(&Request::SelectCycle(c))
+    }
+    /// Pendant message.
+    pub fn message(&mut self, text: &str) -> Result<(), ClientError> {
+        self.empty(&Request::DisplayMessage(text.as_bytes().to_vec()))
+    }
+    /// Selects a job (name with or without `.JBI`) at line 0 as the executing job.
+    pub fn select_job(&mut self, name: &str) -> Result<(), ClientError> {
+        let stem = job_stem(name);
+        self.empty(&Request::SelectJob {
+            instance: 1,
+            name: stem.as_bytes().to_vec(),
+            line: 0,
+        })
+    }
+    /// Starts the selected job.
+    pub fn start_job(&mut self) -> Result<(), ClientError> {
+        self.empty(&Request::StartJob)
+    }
+    /// The executing job of the master task.
+    pub fn executing_job(&mut self) -> Result<ExecutingJob, ClientError> {
+        let d = self.read(Record::ExecutingJob, 1, 0)?;
+        Ok(ExecutingJob::decode(&d)?)
+    }
+    /// System information (instance 11 = robot 1).
+    pub fn system_info(&mut self, instance: u16) -> Result<SystemInfo, ClientError> {
+        let d = self.read(Record::SystemInfo, instance, 0)?;
+        Ok(SystemInfo::decode(&d)?)
+    }
+    /// Management time (instance 1 = control power on).
+    pub fn management_time(&mut self, instance: u16) -> Result<ManagementTime, ClientError> {
+        let d = self.read(Record::ManagementTime, instance, 0)?;
+        Ok(ManagementTime::decode(&d)?)
+    }
+    /// Axis names of a group (1 = R1 pulse, 101 = R1 cartesian).
+    pub fn axis_names(&mut self, instance: u16) -> Result<[Option<String>; 8], ClientError> {
+        let d = self.read(Record::AxisConfig, instance, 0)?;
+        Ok(reply::axis_names(&d)?)
+    }
+    /// Reads one I/O byte.
+    pub fn read_io(&mut self, byte: u16) -> Result<u8, ClientError> {
+        match self.read_var(Var::Io, byte)? {
+            Value::Io(v) => Ok(v),
+            _ => unreachable!("read_var returns the asked kind"),
+        }
+    }
+    /// Writes one I/O byte (network inputs 2701-2956 on a real controller).
+    pub fn write_io(&mut self, byte: u16, value: u8) -> Result<(), ClientError> {
+        self.write_var(byte, Value::Io(value))
+    }
+
+    /// Checks 0x72 before a move (§10 rule 9): play, command remote, servo on, no hold or alarm.
+    pub fn check_ready(&mut self) -> Result<Status, ClientError> {
+        let s = self.status()?;
+        let mut why = Vec::new();
+        if !s.play() {
+            why.push("not in play mode");
+        }
+        if !s.remote() {
+            why.push("command remote off");
+        }
+        if !s.servo_on() {
+            why.push("servo off");
+        }
+        if s.hold_pendant() || s.hold_external() || s.hold_command() {
+            why.push("hold");
+        }
+        if s.alarm() || s.error() {
+            why.push("alarm or error");
+        }
+        if why.is_empty() {
+            Ok(s)
+        } else {
+            Err(ClientError::NotReady(why.join(", ")))
+        }
+    }
+
+    /// Sends a cartesian move (it returns when the controller has accepted it).
+    pub fn move_cartesian(&mut self, m: MoveCartesian) -> Result<(), ClientError> {
+        self.empty(&Request::MoveCartesian(m))
+    }
+    /// Sends a pulse move.
+    pub fn move_pulse(&mut self, m: MovePulse) -> Result<(), ClientError> {
+        self.empty(&Request::MovePulse(m))
+    }
+
+    /// Polls "running" every `poll` until it clears; `Ok(false)` if `timeout` passed first.
+    pub fn wait_idle(&mut self, timeout: Duration, poll: Duration) -> Result<bool, ClientError> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            if !self.status()?.running() {
+                return Ok(true);
+            }
+            if Instant::now() >= deadline {
+                return Ok(false);
+            }
+            std::thread::sleep(poll);
+        }
+    }
+
+    // ----- files ----------------------------------------------------------------------------
+
+    /// Receives a controller → PC transfer (list or save), ACKing every block.
+    fn receive(&mut self, service: FileService, name: &str) -> Result<Vec<u8>, ClientError> {
+        let what = format!("{service:?} {name}");
+        let id = self.id();
+        let request = file::request(service, id, name.as_bytes())?;
+        let to = self.file;
+        self.send(&request, to, &what)?;
+        let mut data = Vec::new();
+        let mut expect = 1u32;
+        // What to send again when a block does not come: the request, then the last ACK.
+        let mut last_sent = request;
+        let mut resends = 0;
+        loop {
+            let timeout = self.cfg.file_timeout;
+            let Some((h, d)) = self.await_reply(to, Division::File, id, timeout, &what)? else {
+                if resends >= self.cfg.retries {
+                    return Err(ClientError::Timeout {
+                        what,
+                        peer: to,
+                        attempts: resends + 1,
+                        timeout_ms: timeout.as_millis() as u64,
+                    });
+                }
+                resends += 1;
+                self.stats.retries += 1;
+                let pkt = last_sent.clone();
+                self.send(&pkt, to, &what)?;
+                continue;
+            };
+            check(&h).map_err(|refused| ClientError::Refused {
+                what: what.clone(),
+                refused,
+            })?;
+            let number = h.block & !LAST_BLOCK;
+            if number < expect {
+                // A block we already have (duplicate): ACK it again, keep it once.
+                self.stats.stale += 1;
+                let ack = file::pc_packet(service, id, h.block, &[])?;
+                self.send(&ack, to, &what)?;
+                continue;
+            }
+            if number != expect {
+                return Err(ClientError::BadReply {
+                    what,
+                    detail: format!("block {number}; expected {expect}"),
+                });
+            }
+            data.extend_from_slice(&d);
+            let ack = file::pc_packet(service, id, h.block, &[])?;
+            self.send(&ack, to, &what)?;
+            if h.block & LAST_BLOCK != 0 {
+                return Ok(data);
+            }
+            last_sent = ack;
+            resends = 0;
+            expect += 1;
+        }
+    }
+
+    /// File names matching `pattern` (`*.JBI` when empty), list blocks concatenated before
+    /// splitting on CR LF.
+    pub fn files(&mut self, pattern: &str) -> Result<Vec<String>, ClientError> {
+        let p = if pattern.is_empty() { "*.JBI" } else { pattern };
+        Ok(file::parse_list(&self.receive(FileService::List, p)?))
+    }
+
+    /// Downloads a file from the controller (file save, 0x16).
+    pub fn download(&mut self, name: &str) -> Result<Vec<u8>, ClientError> {
+        self.receive(FileService::Save, name)
+    }
+
+    /// Uploads a file to the controller (file load, 0x15). Success is reported only when the
+    /// controller has ACKed the last block, i.e. after it parsed the job.
+    pub fn upload(&mut self, name: &str, data: &[u8]) -> Result<(), ClientError> {
+        let what = format!("upload {name}");
+        if data.is_empty() {
+            return Err(ClientError::Codec(CodecError::Encode {
+                what: "file load",
+                reason: format!("{name} is empty; the controller refuses empty files"),
+            }));
+        }
+        let id = self.id();
+        let to = self.file;
+        let timeout = self.cfg.file_timeout;
+        let request = file::request(FileService::Load, id, name.as_bytes())?;
+        self.send(&request, to, &what)?;
+        // The load request is not repeated: the first may have been executed (§10 rule 2).
+        let (h, _) = self
+            .await_reply(to, Division::File, id, timeout, &what)?
+            .ok_or(ClientError::Timeout {
+                what: what.clone(),
+                peer: to,
+                attempts: 1,
+                timeout_ms: timeout.as_millis() as u64,
+            })?;
+        check(&h).map_err(|refused| ClientError::Refused {
+            what: what.clone(),
+            refused,
+        })?;
+        for (block, chunk) in file::blocks(data, self.cfg.chunk) {
+            let pkt = file::pc_packet(FileService::Load, id, block, chunk)?;
+            let mut resends = 0;
+            loop {
+                self.send(&pkt, to, &what)?;
+                let deadline = Instant::now() + timeout;
+                let mut acked = false;
+                while let Some((h, _)) = self.await_reply(
+                    to,
+                    Division::File,
+                    id,
+                    deadline.saturating_duration_since(Instant::now()),
+                    &what,
+                )? {
+                    check(&h).map_err(|refused| ClientError::Refused {
+                        what: what.clone(),
+                        refused,
+                    })?;
+                    if h.block == block {
+                        acked = true;
+                        break;
+                    }
+                    // A repeated ACK of an earlier block: keep waiting for ours.
+                    self.stats.stale += 1;
+                }
+                if acked {
+                    break;
+                }
+                // The controller stores a repeated block once (§9 rule 15), so resending is safe.
+                if resends >= self.cfg.retries {
+                    return Err(ClientError::Timeout {
+                        what,
+                        peer: to,
+                        attempts: resends + 1,
+                        timeout_ms: timeout.as_millis() as u64,
+                    });
+                }
+                resends += 1;
+                self.stats.retries += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// Deletes a file (name sent without a NUL).
+    pub fn delete(&mut self, name: &str) -> Result<(), ClientError> {
+        let what = format!("delete {name}");
+        let id = self.id();
+        let to = self.file;
+        let pkt = file::request(FileService::Delete, id, name.as_bytes())?;
+        self.send(&pkt, to, &what)?;
+        let timeout = self.cfg.file_timeout;
+        let (h, _) = self
+            .await_reply(to, Division::File, id, timeout, &what)?
+            .ok_or(ClientError::Timeout {
+                what: what.clone(),
+                peer: to,
+                attempts: 1,
+                timeout_ms: timeout.as_millis() as u64,
+            })?;
+        check(&h).map_err(|refused| ClientError::Refused { what, refused })
+    }
+}
+
+/// `NAME` from `NAME.JBI` / `name.jbi` / a path.
+pub fn job_stem(name: &str) -> String {
+    let base = name.rsplit(['/', '\\']).next().unwrap_or(name);
+    let upper = base.to_ascii_uppercase();
+    upper
+        .strip_suffix(".JBI")
+        .map(str::to_string)
+        .unwrap_or(upper)
+}
+
+fn describe(req: &Request) -> String {
+    match req.wire() {
+        Ok((c, i, a, s, _)) => format!(
+            "{} (command {c:#06x}, instance {i}, attribute {a}, service {s:#04x})",
+            short(req)
+        ),
+        Err(_) => short(req).to_string(),
+    }
+}
+
+fn short(req: &Request) -> &'static str {
+    match req {
+        Request::Read { .. } => "read",
+        Request::ReadVar { .. } => "variable read",
+        Request::WriteVar { .. } => "variable write",
+        Request::ReadVars { .. } => "plural read",
+        Request::WriteVars { .. } => "plural write",
+        Request::ResetAlarm => "alarm reset",
+        Request::CancelError => "error cancel",
+        Request::Hold(_) => "hold",
+        Request::Servo(_) => "servo",
+        Request::HLock(_) => "hlock",
+        Request::SelectCycle(_) => "cycle select",
+        Request::DisplayMessage(_) => "pendant message",
+        Request::StartJob => "start job",
+        Request::SelectJob { .. } => "job select",
+        Request::MoveCartesian(_) => "cartesian move",
+        Request::MovePulse(_) => "pulse move",
+    }
+}
+
+const _: () = assert!(HEADER_LEN + MAX_DATA == 511);

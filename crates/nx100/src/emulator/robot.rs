@@ -1,0 +1,421 @@
+//! The emulator's robot: a trait so that any motion model (a point, the cadpath arm, the rapier
+//! plant of the root crate) can stand behind the HSES state machine.
+
+use cadpath::{Joints, Kinematics, Pose};
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+
+use crate::units::Speed;
+
+/// How the tool moves to the target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MoveKind {
+    /// Joint interpolation (MOVJ, 0x8A/0x8B instance 1).
+    Joint,
+    /// Straight line of the TCP (MOVL, instance 2/3).
+    Linear,
+}
+
+/// A motion target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MoveTarget {
+    /// Flange pose in the robot base frame: X Y Z (mm), Rx Ry Rz (degrees, fixed axes X, Y, Z).
+    Cartesian([f64; 6]),
+    /// Axis positions in encoder pulses.
+    Pulse([i32; 8]),
+}
+
+/// One commanded motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoveSpec {
+    /// Interpolation.
+    pub kind: MoveKind,
+    /// Target.
+    pub target: MoveTarget,
+    /// Speed as commanded.
+    pub speed: Speed,
+}
+
+/// Why a motion cannot be done.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MotionError {
+    /// No joint solution within the limits.
+    #[error("target unreachable: {0}")]
+    Unreachable(String),
+    /// The speed is zero or not usable for this move.
+    #[error("speed not usable: {0}")]
+    Speed(String),
+}
+
+/// A robot the emulator drives. `step` advances simulated time; the emulator calls it from one
+/// thread at a time (it holds the controller lock).
+pub trait RobotModel: Send {
+    /// A short description for logs.
+    fn describe(&self) -> String;
+    /// Axis names of the pulse (`cartesian = false`) or cartesian group, as 0x74 reports them.
+    fn axis_names(&self, cartesian: bool) -> [&'static str; 8] {
+        if cartesian {
+            ["X", "Y", "Z", "Rx", "Ry", "Rz", "", ""]
+        } else {
+            ["S", "L", "U", "R", "B", "T", "", ""]
+        }
+    }
+    /// Flange pose in the base frame: mm and degrees.
+    fn cartesian(&self) -> [f64; 6];
+    /// Axis positions in pulses.
+    fn pulses(&self) -> [i32; 8];
+    /// Starts (or replaces) a motion.
+    fn start(&mut self, m: &MoveSpec) -> Result<(), MotionError>;
+    /// Advances by `dt_s` seconds.
+    fn step(&mut self, dt_s: f64);
+    /// Whether a motion is in progress.
+    fn moving(&self) -> bool;
+    /// Stops where it is (hold, servo off, alarm).
+    fn stop(&mut self);
+    /// A fault that arose during motion (e.g. the path left the workspace), taken once.
+    fn take_fault(&mut self) -> Option<String> {
+        None
+    }
+}
+
+/// Nominal maximum TCP speed used for joint-percent speeds on the point robot (mm/s).
+pub const POINT_MAX_MM_S: f64 = 1000.0;
+
+fn wrap_deg(a: f64) -> f64 {
+    (a + 180.0).rem_euclid(360.0) - 180.0
+}
+
+/// A Cartesian point robot: the flange pose moves straight to the target at the commanded
+/// speed. Its "pulses" are the pose in 1 µm / 0.0001° steps, so pulse and cartesian reads agree.
+#[derive(Debug, Clone)]
+pub struct PointRobot {
+    pose: [f64; 6],
+    from: [f64; 6],
+    delta: [f64; 6],
+    duration_s: f64,
+    t_s: f64,
+}
+
+impl PointRobot {
+    /// A point robot at `pose` (mm, degrees).
+    pub fn new(pose: [f64; 6]) -> PointRobot {
+        PointRobot {
+            pose,
+            from: pose,
+            delta: [0.0; 6],
+            duration_s: 0.0,
+            t_s: 0.0,
+        }
+    }
+}
+
+fn linear_speed_mm_s(speed: Speed) -> Result<f64, MotionError> {
+    let v = match speed {
+        Speed::LinearTenthMmS(v) => v as f64 / 10.0,
+        Speed::JointHundredthPct(p) => p as f64 / 10_000.0 * POINT_MAX_MM_S,
+        // Orientation speed: the translation follows at the nominal maximum.
+        Speed::RotationTenthDegS(_) => POINT_MAX_MM_S,
+    };
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(MotionError::Speed("speed 0".into()))
+    }
+}
+
+fn rotation_speed_deg_s(speed: Speed) -> f64 {
+    match speed {
+        Speed::RotationTenthDegS(v) if v > 0 => v as f64 / 10.0,
+        Speed::JointHundredthPct(p) => (p as f64 / 10_000.0 * 180.0).max(1e-3),
+        _ => 180.0,
+    }
+}
+
+impl RobotModel for PointRobot {
+    fn describe(&self) -> String {
+        "cartesian point robot".into()
+    }
+    fn cartesian(&self) -> [f64; 6] {
+        self.pose
+    }
+    fn pulses(&self) -> [i32; 8] {
+        std::array::from_fn(|i| match i {
+            0..3 => (self.pose[i] * 1000.0).round() as i32,
+            3..6 => (self.pose[i] * 10_000.0).round() as i32,
+            _ => 0,
+        })
+    }
+    fn start(&mut self, m: &MoveSpec) -> Result<(), MotionError> {
+        let target = match m.target {
+            MoveTarget::Cartesian(t) => t,
+            MoveTarget::Pulse(p) => {
+                std::array::from_fn(|i| p[i] as f64 / if i < 3 { 1000.0 } else { 10_000.0 })
+            }
+        };
+        let v = linear_speed_mm_s(m.speed)?;
+        let vr = rotation_speed_deg_s(m.speed);
+        let mut delta = [0.0; 6];
+        for i in 0..6 {
+            delta[i] = if i < 3 {
+                target[i] - self.pose[i]
+            } else {
+                wrap_deg(target[i] - self.pose[i])
+            };
+        }
+        let dist = (delta[0].powi(2) + delta[1].powi(2) + delta[2].powi(2)).sqrt();
+        let ang = delta[3..].iter().fold(0.0f64, |a, d| a.max(d.abs()));
+        self.from = self.pose;
+        self.delta = delta;
+        self.duration_s = (dist / v).max(ang / vr);
+        self.t_s = 0.0;
+        if self.duration_s == 0.0 {
+            self.pose = target;
+        }
+        Ok(())
+    }
+    fn step(&mut self, dt_s: f64) {
+        if !self.moving() {
+            return;
+        }
+        self.t_s = (self.t_s + dt_s).min(self.duration_s);
+        let s = self.t_s / self.duration_s;
+        for i in 0..6 {
+            self.pose[i] = self.from[i] + self.delta[i] * s;
+            if i >= 3 {
+                self.pose[i] = wrap_deg(self.pose[i]);
+            }
+        }
+    }
+    fn moving(&self) -> bool {
+        self.t_s < self.duration_s
+    }
+    fn stop(&mut self) {
+        self.duration_s = self.t_s;
+    }
+}
+
+/// Flange pose from mm / degrees (fixed axes X, Y, Z).
+pub fn pose_from_mm_deg(v: &[f64; 6]) -> Pose {
+    Pose::from_parts(
+        Translation3::new(v[0] / 1000.0, v[1] / 1000.0, v[2] / 1000.0),
+        UnitQuaternion::from_euler_angles(v[3].to_radians(), v[4].to_radians(), v[5].to_radians()),
+    )
+}
+
+/// mm / degrees from a flange pose.
+pub fn mm_deg_from_pose(p: &Pose) -> [f64; 6] {
+    let t = p.translation.vector * 1000.0;
+    let (r, pi, y) = p.rotation.euler_angles();
+    [
+        t.x,
+        t.y,
+        t.z,
+        r.to_degrees(),
+        pi.to_degrees(),
+        y.to_degrees(),
+    ]
+}
+
+enum ArmMotion {
+    Idle,
+    Joint {
+        from: Joints,
+        to: Joints,
+        duration_s: f64,
+        t_s: f64,
+    },
+    Linear {
+        from: Pose,
+        to: Pose,
+        duration_s: f64,
+        t_s: f64,
+    },
+}
+
+/// A six-axis arm (the cadpath kinematics of a URDF): joint moves interpolate the joints, linear
+/// moves interpolate the flange pose and solve IK every step. Pulses are joint angles times
+/// `pulses_per_deg` (controller parameters that are not public: the default of 1000 pulses per
+/// degree is a stand-in, documented as such).
+pub struct ArmRobot {
+    kin: Kinematics,
+    q: Joints,
+    /// Pulses per degree of each axis.
+    pub pulses_per_deg: [f64; 6],
+    motion: ArmMotion,
+    fault: Option<String>,
+}
+
+impl ArmRobot {
+    /// Default pulses per degree (a stand-in; real values come from the controller).
+    pub const DEFAULT_PULSES_PER_DEG: f64 = 1000.0;
+
+    /// An arm at joints `q` (radians).
+    pub fn new(kin: Kinematics, q: Joints) -> ArmRobot {
+        ArmRobot {
+            kin,
+            q,
+            pulses_per_deg: [Self::DEFAULT_PULSES_PER_DEG; 6],
+            motion: ArmMotion::Idle,
+            fault: None,
+        }
+    }
+    /// Current joints (radians).
+    pub fn joints(&self) -> Joints {
+        self.q
+    }
+    fn joint_speeds(&self) -> [f64; 6] {
+        std::array::from_fn(|i| self.kin.robot.joints[i].velocity)
+    }
+}
+
+impl RobotModel for ArmRobot {
+    fn describe(&self) -> String {
+        format!("6-axis arm `{}`", self.kin.robot.name)
+    }
+    fn cartesian(&self) -> [f64; 6] {
+        mm_deg_from_pose(&self.kin.fk(&self.q))
+    }
+    fn pulses(&self) -> [i32; 8] {
+        std::array::from_fn(|i| {
+            if i < 6 {
+                (self.q[i].to_degrees() * self.pulses_per_deg[i]).round() as i32
+            } else {
+                0
+            }
+        })
+    }
+    fn start(&mut self, m: &MoveSpec) -> Result<(), MotionError> {
+        let (target_q, target_pose) = match m.target {
+            MoveTarget::Cartesian(c) => {
+                let pose = pose_from_mm_deg(&c);
+                let q = self
+                    .kin
+                    .ik(&pose, &self.q)
+                    .map_err(|e| MotionError::Unreachable(e.to_string()))?;
+                (q, pose)
+            }
+            MoveTarget::Pulse(p) => {
+                let q: Joints =
+                    std::array::from_fn(|i| (p[i] as f64 / self.pulses_per_deg[i]).to_radians());
+                for (i, j) in self.kin.robot.joints.iter().enumerate() {
+                    if q[i] < j.lower - 1e-9 || q[i] > j.upper + 1e-9 {
+                        return Err(MotionError::Unreachable(format!(
+                            "axis {} at {:.3}° is outside [{:.3}°, {:.3}°]",
+                            i + 1,
+                            q[i].to_degrees(),
+                            j.lower.to_degrees(),
+                            j.upper.to_degrees()
+                        )));
+                    }
+                }
+                (q, self.kin.fk(&q))
+            }
+        };
+        let vmax = self.joint_speeds();
+        let joint_time = |frac: f64| -> f64 {
+            (0..6).fold(0.0f64, |t, i| {
+                t.max((target_q[i] - self.q[i]).abs() / (vmax[i] * frac))
+            })
+        };
+        let here = self.kin.fk(&self.q);
+        let dist_mm = (target_pose.translation.vector - here.translation.vector).norm() * 1000.0;
+        let ang_deg = here.rotation.angle_to(&target_pose.rotation).to_degrees();
+        self.motion = match m.kind {
+            MoveKind::Joint => {
+                let duration_s = match m.speed {
+                    Speed::JointHundredthPct(p) if p > 0 => joint_time(p as f64 / 10_000.0),
+                    Speed::JointHundredthPct(_) => {
+                        return Err(MotionError::Speed("joint speed 0".into()))
+                    }
+                    s => (dist_mm / linear_speed_mm_s(s)?)
+                        .max(ang_deg / rotation_speed_deg_s(s))
+                        .max(joint_time(1.0)),
+                };
+                ArmMotion::Joint {
+                    from: self.q,
+                    to: target_q,
+                    duration_s,
+                    t_s: 0.0,
+                }
+            }
+            MoveKind::Linear => {
+                let v = match m.speed {
+                    Speed::JointHundredthPct(p) => p as f64 / 10_000.0 * 1500.0,
+                    s => linear_speed_mm_s(s)?,
+                };
+                if v <= 0.0 {
+                    return Err(MotionError::Speed("speed 0".into()));
+                }
+                ArmMotion::Linear {
+                    from: here,
+                    to: target_pose,
+                    duration_s: (dist_mm / v)
+                        .max(ang_deg / rotation_speed_deg_s(m.speed))
+                        .max(joint_time(1.0)),
+                    t_s: 0.0,
+                }
+            }
+        };
+        Ok(())
+    }
+    fn step(&mut self, dt_s: f64) {
+        match &mut self.motion {
+            ArmMotion::Idle => {}
+            ArmMotion::Joint {
+                from,
+                to,
+                duration_s,
+                t_s,
+            } => {
+                *t_s = (*t_s + dt_s).min(*duration_s);
+                let s = if *duration_s > 0.0 {
+                    *t_s / *duration_s
+                } else {
+                    1.0
+                };
+                self.q = std::array::from_fn(|i| from[i] + (to[i] - from[i]) * s);
+                if s >= 1.0 {
+                    self.motion = ArmMotion::Idle;
+                }
+            }
+            ArmMotion::Linear {
+                from,
+                to,
+                duration_s,
+                t_s,
+            } => {
+                *t_s = (*t_s + dt_s).min(*duration_s);
+                let s = if *duration_s > 0.0 {
+                    *t_s / *duration_s
+                } else {
+                    1.0
+                };
+                let tr: Vector3<f64> =
+                    from.translation.vector + (to.translation.vector - from.translation.vector) * s;
+                let rot = from.rotation.slerp(&to.rotation, s);
+                let p = Pose::from_parts(Translation3::from(tr), rot);
+                let done = s >= 1.0;
+                match self.kin.ik(&p, &self.q) {
+                    Ok(q) => self.q = q,
+                    Err(e) => {
+                        self.fault = Some(format!("linear move left the workspace: {e}"));
+                        self.motion = ArmMotion::Idle;
+                        return;
+                    }
+                }
+                if done {
+                    self.motion = ArmMotion::Idle;
+                }
+            }
+        }
+    }
+    fn moving(&self) -> bool {
+        !matches!(self.motion, ArmMotion::Idle)
+    }
+    fn stop(&mut self) {
+        self.motion = ArmMotion::Idle;
+    }
+    fn take_fault(&mut self) -> Option<String> {
+        self.fault.take()
+    }
+}

@@ -1,0 +1,267 @@
+//! The emulated controller on UDP: one socket per port (robot control, file control), a ticker that
+//! advances simulated time with the wall clock, and optional fault injection on replies.
+
+use std::io;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use super::Controller;
+use crate::header::{HEADER_LEN, MAX_DATA};
+
+/// Faults injected on the replies, for client tests (§9: drop, delay, duplicate, reorder).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Faults {
+    /// Percentage of replies dropped.
+    pub drop_pct: f64,
+    /// Percentage of replies sent twice.
+    pub duplicate_pct: f64,
+    /// Percentage of replies held back and sent after the next one.
+    pub reorder_pct: f64,
+    /// Delay before every reply.
+    pub delay_ms: u64,
+    /// Seed of the fault generator.
+    pub seed: u64,
+}
+
+impl Faults {
+    /// Whether any fault is enabled.
+    pub fn any(&self) -> bool {
+        self.drop_pct > 0.0
+            || self.duplicate_pct > 0.0
+            || self.reorder_pct > 0.0
+            || self.delay_ms > 0
+    }
+}
+
+/// Where the emulator listens.
+#[derive(Debug, Clone)]
+pub struct ServerConfig {
+    /// Robot-control address (port 10040 on a controller; 0 = any free port).
+    pub robot: SocketAddr,
+    /// File-control address (port 10041; 0 = any free port).
+    pub file: SocketAddr,
+    /// Faults.
+    pub faults: Faults,
+    /// Simulated-time step of the ticker.
+    pub tick: Duration,
+    /// Simulated seconds per wall-clock second (1 = real time; tests run jobs faster).
+    pub time_scale: f64,
+}
+
+impl ServerConfig {
+    /// Loopback, the given ports (0 = any free port), no faults, real time.
+    pub fn loopback(robot_port: u16, file_port: u16) -> ServerConfig {
+        let ip = std::net::IpAddr::from([127, 0, 0, 1]);
+        ServerConfig {
+            robot: SocketAddr::new(ip, robot_port),
+            file: SocketAddr::new(ip, file_port),
+            faults: Faults::default(),
+            tick: Duration::from_millis(2),
+            time_scale: 1.0,
+        }
+    }
+}
+
+struct Shared {
+    ctl: Controller,
+    last: Instant,
+    scale: f64,
+}
+
+impl Shared {
+    fn catch_up(&mut self) {
+        let now = Instant::now();
+        let dt = now.duration_since(self.last).as_secs_f64();
+        self.last = now;
+        self.ctl.advance(dt * self.scale);
+    }
+}
+
+/// A running emulator. Dropping it stops the threads.
+pub struct Emulator {
+    /// The robot-control socket's address.
+    pub robot_addr: SocketAddr,
+    /// The file-control socket's address.
+    pub file_addr: SocketAddr,
+    shared: Arc<Mutex<Shared>>,
+    stop: Arc<AtomicBool>,
+    threads: Vec<JoinHandle<()>>,
+}
+
+/// A guard on the controller (time is brought up to date first).
+pub struct ControllerGuard<'a>(MutexGuard<'a, Shared>);
+
+impl std::ops::Deref for ControllerGuard<'_> {
+    type Target = Controller;
+    fn deref(&self) -> &Controller {
+        &self.0.ctl
+    }
+}
+impl std::ops::DerefMut for ControllerGuard<'_> {
+    fn deref_mut(&mut self) -> &mut Controller {
+        &mut self.0.ctl
+    }
+}
+
+fn lock(shared: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
+    // A panic in another thread must not take the emulator down with it.
+    shared.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+struct FaultState {
+    faults: Faults,
+    rng: u64,
+    held: Option<(Vec<u8>, SocketAddr)>,
+}
+
+impl FaultState {
+    fn roll(&mut self, pct: f64) -> bool {
+        if pct <= 0.0 {
+            return false;
+        }
+        // SplitMix64.
+        self.rng = self.rng.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.rng;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64 * 100.0 < pct
+    }
+
+    fn send(&mut self, sock: &UdpSocket, reply: Vec<u8>, to: SocketAddr) {
+        if self.faults.delay_ms > 0 {
+            std::thread::sleep(Duration::from_millis(self.faults.delay_ms));
+        }
+        if self.roll(self.faults.drop_pct) {
+            return;
+        }
+        if self.held.is_none() && self.roll(self.faults.reorder_pct) {
+            self.held = Some((reply, to));
+            return;
+        }
+        let dup = self.roll(self.faults.duplicate_pct);
+        let _ = sock.send_to(&reply, to);
+        if dup {
+            let _ = sock.send_to(&reply, to);
+        }
+        if let Some((r, a)) = self.held.take() {
+            let _ = sock.send_to(&r, a);
+        }
+    }
+}
+
+impl Emulator {
+    /// Binds both sockets and starts serving `ctl`.
+    pub fn spawn(ctl: Controller, cfg: ServerConfig) -> io::Result<Emulator> {
+        let robot = UdpSocket::bind(cfg.robot)?;
+        let file = UdpSocket::bind(cfg.file)?;
+        let poll = Some(Duration::from_millis(20));
+        robot.set_read_timeout(poll)?;
+        file.set_read_timeout(poll)?;
+        let shared = Arc::new(Mutex::new(Shared {
+            ctl,
+            last: Instant::now(),
+            scale: if cfg.time_scale > 0.0 {
+                cfg.time_scale
+            } else {
+                1.0
+            },
+        }));
+        let stop = Arc::new(AtomicBool::new(false));
+        let robot_addr = robot.local_addr()?;
+        let file_addr = file.local_addr()?;
+        let mut threads = Vec::new();
+        for (sock, is_file, seed) in [
+            (robot, false, cfg.faults.seed),
+            (file, true, cfg.faults.seed ^ 0xF11E),
+        ] {
+            let shared = shared.clone();
+            let stop = stop.clone();
+            let mut faults = FaultState {
+                faults: cfg.faults,
+                rng: seed,
+                held: None,
+            };
+            threads.push(std::thread::spawn(move || {
+                let mut buf = [0u8; 2048];
+                while !stop.load(Ordering::Relaxed) {
+                    let (n, peer) = match sock.recv_from(&mut buf) {
+                        Ok(x) => x,
+                        Err(e)
+                            if matches!(
+                                e.kind(),
+                                io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                            ) =>
+                        {
+                            continue
+                        }
+                        // ICMP port-unreachable from an earlier reply surfaces here on some
+                        // systems: not our problem, keep serving.
+                        Err(_) => continue,
+                    };
+                    // A datagram longer than 511 bytes is passed on truncated to 512 so that the
+                    // length check answers E49E.
+                    let b = &buf[..n.min(HEADER_LEN + MAX_DATA + 1)];
+                    let reply = {
+                        let mut g = lock(&shared);
+                        g.catch_up();
+                        if is_file {
+                            g.ctl.handle_file(peer, b)
+                        } else {
+                            g.ctl.handle_robot(b)
+                        }
+                    };
+                    if let Some(r) = reply {
+                        faults.send(&sock, r, peer);
+                    }
+                }
+            }));
+        }
+        {
+            let shared = shared.clone();
+            let stop = stop.clone();
+            let tick = cfg.tick.max(Duration::from_micros(200));
+            threads.push(std::thread::spawn(move || {
+                while !stop.load(Ordering::Relaxed) {
+                    std::thread::sleep(tick);
+                    lock(&shared).catch_up();
+                }
+            }));
+        }
+        Ok(Emulator {
+            robot_addr,
+            file_addr,
+            shared,
+            stop,
+            threads,
+        })
+    }
+
+    /// The controller, with simulated time brought up to now.
+    pub fn controller(&self) -> ControllerGuard<'_> {
+        let mut g = lock(&self.shared);
+        g.catch_up();
+        ControllerGuard(g)
+    }
+
+    /// Stops the threads and waits for them.
+    pub fn shutdown(mut self) {
+        self.stop_threads();
+    }
+
+    fn stop_threads(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        self.stop_threads();
+    }
+}
