@@ -35,6 +35,10 @@ enum Cmd {
     Tune(cli::tune::TuneArgs),
     /// Plot and summarise a recorded run (MCAP).
     Report(cli::report::ReportArgs),
+    /// Talk to a robot controller over HSES (or to `cellctl emulate`).
+    Robot(cli::robot::RobotArgs),
+    /// Run an emulated HSES controller that real clients can drive.
+    Emulate(cli::emulate::EmulateArgs),
 }
 
 fn main() {
@@ -48,6 +52,8 @@ fn main() {
         Cmd::Paper(a) => cli::paper::run(a),
         Cmd::Tune(a) => cli::tune::run(a),
         Cmd::Plan(a) => cli::plan::run(a),
+        Cmd::Robot(a) => cli::robot::run(a),
+        Cmd::Emulate(a) => cli::emulate::run(a),
     };
     match code {
         Ok(code) => std::process::exit(code),

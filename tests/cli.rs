@@ -43,6 +43,8 @@ fn plan_writes_a_job_that_parses_and_a_summary() {
     let text = std::fs::read_to_string(&job).unwrap();
     let parsed = cadpath::jbi::Job::parse(&text, "PICK.JBI").unwrap();
     assert_eq!(parsed.positions.len(), 26);
+    // G2: the job is named after its file, or the controller refuses it (4190).
+    assert_eq!(parsed.name, "PICK");
     let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
     let expect = (v["cycle_time_s"].as_f64().unwrap() * 50.0).ceil() as usize + 1;
     assert_eq!(rows, expect);

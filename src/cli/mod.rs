@@ -1,9 +1,11 @@
 //! The command line: one module per area.
 
 pub mod demo;
+pub mod emulate;
 pub mod experiment;
 pub mod fuzzy;
 pub mod paper;
 pub mod plan;
 pub mod report;
+pub mod robot;
 pub mod tune;

@@ -56,6 +56,24 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
     } else {
         Target::Dx100
     };
+    // G2: the job's //NAME must equal its file name, so `-o DIR/NAME.JBI` names the job.
+    let mut plan = plan;
+    if let Some(out) = &a.out {
+        let stem = out
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_ascii_uppercase())
+            .unwrap_or_default();
+        let ext_ok = out
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("jbi"));
+        if !ext_ok {
+            anyhow::bail!(
+                "-o {}: a job file is NAME.JBI (the controller takes the job name from it)",
+                out.display()
+            );
+        }
+        plan.job.name = stem;
+    }
     let text = plan.job.write(target)?;
     if let Some(out) = &a.out {
         if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {

@@ -52,8 +52,7 @@ pub enum ClientError {
     Refused {
         /// The request.
         what: String,
-        /// Status and added status with their meanings.
-        #[source]
+        /// Status and added status with their meanings (in the message, so not a `source`).
         refused: Refused,
     },
     /// The request could not be encoded.

@@ -1,0 +1,224 @@
+//! `cellctl emulate`: an emulated HSES controller on loopback (by default) that real clients drive.
+
+use std::net::{IpAddr, SocketAddr};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context};
+use clap::{Args, ValueEnum};
+use nx100::emulator::server::{Emulator, Faults, ServerConfig};
+use nx100::emulator::{ArmRobot, Controller, EmulatorConfig, Family, PointRobot, RobotModel};
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum FamilyArg {
+    Dx100,
+    Dx200,
+}
+
+#[derive(Debug, Args)]
+pub struct EmulateArgs {
+    /// Address to bind. HSES has no authentication: anything but loopback must be explicit and
+    /// is warned about.
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: IpAddr,
+    /// Robot-control port (0 = any free port; the chosen ports are printed).
+    #[arg(long, default_value_t = 10040)]
+    port: u16,
+    /// File-control port (0 = any free port).
+    #[arg(long, default_value_t = 10041)]
+    file_port: u16,
+    /// The robot behind the controller: `point` (a Cartesian point), `hp6` (the shipped HP6
+    /// kinematics) or a URDF file of an ortho-parallel 6R arm.
+    #[arg(long, default_value = "hp6")]
+    robot: String,
+    /// Controller family (DX100: no 32-byte S variables).
+    #[arg(long, value_enum, default_value_t = FamilyArg::Dx200)]
+    family: FamilyArg,
+    /// Start in teach mode (default: play, as left in remote playback).
+    #[arg(long)]
+    teach: bool,
+    /// Start with command remote off.
+    #[arg(long)]
+    remote_off: bool,
+    /// Start with the servo on.
+    #[arg(long)]
+    servo_on: bool,
+    /// Start with a command hold.
+    #[arg(long)]
+    hold: bool,
+    /// Start with this alarm active.
+    #[arg(long)]
+    alarm: Option<u32>,
+    /// Safety circuit open: servo on is refused (3450).
+    #[arg(long)]
+    estop: bool,
+    /// Bare status bytes 0x08/0x09/0x28 instead of 0x1F + A000/A002/A001.
+    #[arg(long)]
+    strict: bool,
+    /// Refuse B/I/register/I/O writes whose size is not the natural one (B003).
+    #[arg(long)]
+    strict_sizes: bool,
+    /// Refuse a load over an existing job (E28C) instead of overwriting it.
+    #[arg(long)]
+    strict_overwrite: bool,
+    /// Let HSES write general inputs (so job WAITs can be satisfied in tests).
+    #[arg(long)]
+    writable_inputs: bool,
+    /// Load every `*.JBI` in this directory at start (checked as an HSES load would be).
+    #[arg(long)]
+    jobs: Option<PathBuf>,
+    /// Fault injection: percentage of replies dropped.
+    #[arg(long, default_value_t = 0.0)]
+    drop_pct: f64,
+    /// Fault injection: percentage of replies sent twice.
+    #[arg(long, default_value_t = 0.0)]
+    duplicate_pct: f64,
+    /// Fault injection: percentage of replies held back and sent after the next one.
+    #[arg(long, default_value_t = 0.0)]
+    reorder_pct: f64,
+    /// Fault injection: delay before every reply (ms).
+    #[arg(long, default_value_t = 0)]
+    delay_ms: u64,
+    /// Seed of the fault generator.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Simulated seconds per wall-clock second.
+    #[arg(long, default_value_t = 1.0)]
+    time_scale: f64,
+    /// Stop after this many seconds (default: run until killed).
+    #[arg(long)]
+    duration_s: Option<f64>,
+}
+
+fn robot_model(spec: &str) -> anyhow::Result<Box<dyn RobotModel>> {
+    Ok(match spec {
+        "point" => Box::new(PointRobot::new([400.0, 0.0, 300.0, 180.0, 0.0, 0.0])),
+        "hp6" => Box::new(ArmRobot::new(cadpath::hp6()?, [0.0; 6])),
+        path => {
+            let text =
+                std::fs::read_to_string(path).with_context(|| format!("reading robot {path}"))?;
+            let robot = cadpath::Robot::from_urdf_str(&text, path, None)?;
+            Box::new(ArmRobot::new(
+                cadpath::Kinematics::from_urdf(robot)?,
+                [0.0; 6],
+            ))
+        }
+    })
+}
+
+pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
+    for (name, v) in [
+        ("--drop-pct", a.drop_pct),
+        ("--duplicate-pct", a.duplicate_pct),
+        ("--reorder-pct", a.reorder_pct),
+    ] {
+        if !(0.0..=100.0).contains(&v) {
+            bail!("{name} {v}: expected 0..=100");
+        }
+    }
+    if !(a.time_scale.is_finite() && a.time_scale > 0.0) {
+        bail!("--time-scale {}: expected > 0", a.time_scale);
+    }
+    if !a.bind.is_loopback() {
+        eprintln!(
+            "warning: binding {} — HSES has no authentication; anyone who can reach this address can \
+             move the emulated robot and change its files",
+            a.bind
+        );
+    }
+    let cfg = EmulatorConfig {
+        family: match a.family {
+            FamilyArg::Dx100 => Family::Dx100,
+            FamilyArg::Dx200 => Family::Dx200,
+        },
+        teach: a.teach,
+        remote: !a.remote_off,
+        servo: a.servo_on,
+        hold: a.hold,
+        alarm: a.alarm,
+        estop: a.estop,
+        strict_status: a.strict,
+        strict_sizes: a.strict_sizes,
+        strict_overwrite: a.strict_overwrite,
+        writable_inputs: a.writable_inputs,
+        start_unix_s: std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0),
+        ..EmulatorConfig::default()
+    };
+    let robot = robot_model(&a.robot)?;
+    let described = robot.describe();
+    let mut ctl = Controller::new(cfg, robot);
+    if let Some(dir) = &a.jobs {
+        let entries =
+            std::fs::read_dir(dir).with_context(|| format!("reading --jobs {}", dir.display()))?;
+        for e in entries {
+            let path = e?.path();
+            let is_job = path
+                .extension()
+                .is_some_and(|x| x.eq_ignore_ascii_case("jbi"));
+            if !is_job {
+                continue;
+            }
+            let text =
+                std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
+            let name = path
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default();
+            ctl.install_job(&name, &text).map_err(|(code, why)| {
+                anyhow::anyhow!("{}: refused with {code:#06x}: {why}", path.display())
+            })?;
+        }
+    }
+    let server = ServerConfig {
+        robot: SocketAddr::new(a.bind, a.port),
+        file: SocketAddr::new(a.bind, a.file_port),
+        faults: Faults {
+            drop_pct: a.drop_pct,
+            duplicate_pct: a.duplicate_pct,
+            reorder_pct: a.reorder_pct,
+            delay_ms: a.delay_ms,
+            seed: a.seed,
+        },
+        tick: Duration::from_millis(2),
+        time_scale: a.time_scale,
+    };
+    let emu = Emulator::spawn(ctl, server.clone()).with_context(|| {
+        format!(
+            "binding {} and {} (is another emulator running? use --port 0 --file-port 0)",
+            server.robot, server.file
+        )
+    })?;
+    // One parseable line first: scripts and tests read the ports from it.
+    println!(
+        "cellctl emulate: robot-control {} file-control {} robot {described}",
+        emu.robot_addr, emu.file_addr
+    );
+    if server.faults.any() {
+        println!("fault injection: {:?}", server.faults);
+    }
+    use std::io::Write;
+    let _ = std::io::stdout().flush();
+    let start = Instant::now();
+    loop {
+        std::thread::sleep(Duration::from_millis(100));
+        if a.duration_s
+            .is_some_and(|d| start.elapsed().as_secs_f64() >= d)
+        {
+            break;
+        }
+    }
+    let counters = emu.controller().counters;
+    emu.shutdown();
+    println!(
+        "served {} requests ({} refused, {} dropped), {} files loaded, {} jobs finished",
+        counters.ok + counters.refused,
+        counters.refused,
+        counters.dropped,
+        counters.loads,
+        counters.jobs_finished
+    );
+    Ok(cellctl::exit::OK)
+}

@@ -1,0 +1,599 @@
+//! `cellctl robot --host H <command>`: the human front end of the HSES client, `--json` for scripts.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{bail, Context};
+use clap::{Args, Subcommand, ValueEnum};
+use nx100::client::{job_stem, Client, ClientConfig, ClientError, FILE_PORT, ROBOT_PORT};
+use nx100::command::{Cycle, MoveCartesian, MovePulse, Value, Var};
+use nx100::reply::Status;
+use nx100::units::{Micrometres, Speed, TenThousandthDeg};
+use serde_json::json;
+
+#[derive(Debug, Args)]
+pub struct RobotArgs {
+    /// Controller address (name or IP).
+    #[arg(long)]
+    host: String,
+    /// Robot-control port.
+    #[arg(long, default_value_t = ROBOT_PORT)]
+    port: u16,
+    /// File-control port.
+    #[arg(long, default_value_t = FILE_PORT)]
+    file_port: u16,
+    /// Reply timeout (ms).
+    #[arg(long, default_value_t = 500)]
+    timeout_ms: u64,
+    /// Print JSON.
+    #[arg(long, global = true)]
+    json: bool,
+    #[command(subcommand)]
+    cmd: RobotCmd,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum OnOff {
+    On,
+    Off,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum CycleArg {
+    Step,
+    Once,
+    Continuous,
+}
+
+#[derive(Debug, Subcommand)]
+enum RobotCmd {
+    /// Status words, decoded.
+    Status,
+    /// Cartesian (base frame) and pulse position of robot 1.
+    Position,
+    /// Servo power.
+    Servo { state: OnOff },
+    /// Command hold.
+    Hold { state: OnOff },
+    /// Alarm reset and error cancel.
+    Reset,
+    /// Current alarms.
+    Alarms,
+    /// Variables: `var get D5 [--count N]`, `var set D5 123`.
+    Var {
+        #[command(subcommand)]
+        op: VarOp,
+    },
+    /// I/O bytes: `io get 2701`, `io set 2701 5` (network inputs 2701-2956 are writable).
+    Io {
+        #[command(subcommand)]
+        op: IoOp,
+    },
+    /// Move the TCP to X Y Z (mm) RX RY RZ (degrees) in the base frame.
+    MoveCartesian {
+        #[arg(allow_negative_numbers = true, num_args = 6)]
+        pose: Vec<f64>,
+        /// Linear speed (mm/s).
+        #[arg(long, default_value_t = 50.0)]
+        speed: f64,
+        /// Joint interpolation (speed in % of maximum then).
+        #[arg(long)]
+        joint: bool,
+        /// The values are an offset from the current pose.
+        #[arg(long)]
+        incremental: bool,
+        /// Return once the move is accepted instead of waiting until it ends.
+        #[arg(long)]
+        no_wait: bool,
+    },
+    /// Move to axis positions in pulses (joint interpolation).
+    MovePulse {
+        #[arg(allow_negative_numbers = true, num_args = 6)]
+        pulses: Vec<i32>,
+        /// Joint speed (% of maximum).
+        #[arg(long, default_value_t = 10.0)]
+        speed_pct: f64,
+        /// Return once the move is accepted.
+        #[arg(long)]
+        no_wait: bool,
+    },
+    /// File names on the controller (pattern, default `*.JBI`).
+    Files { pattern: Option<String> },
+    /// Upload a file (job) to the controller.
+    Upload {
+        file: PathBuf,
+        /// Name on the controller (default: the file's name).
+        #[arg(long = "as")]
+        name: Option<String>,
+        /// Delete an existing file of that name first (a real controller may refuse to overwrite).
+        #[arg(long)]
+        replace: bool,
+    },
+    /// Download a file from the controller.
+    Download {
+        name: String,
+        /// Output path (default: the name, in the current directory).
+        #[arg(short = 'o', long)]
+        out: Option<PathBuf>,
+    },
+    /// Delete a file on the controller.
+    Delete { name: String },
+    /// Select a job and start it.
+    Start {
+        job: String,
+        /// Wait until it has finished.
+        #[arg(long)]
+        wait: bool,
+        /// Give up waiting after this many seconds.
+        #[arg(long, default_value_t = 600.0)]
+        wait_timeout_s: f64,
+    },
+    /// Cycle mode.
+    Cycle { mode: CycleArg },
+    /// The executing job.
+    Job,
+    /// System information and power-on time.
+    Info,
+}
+
+#[derive(Debug, Subcommand)]
+enum VarOp {
+    /// Read `D5`, `B0`, `R3`, `S1`, `P2`, `M10` …
+    Get {
+        var: String,
+        /// Read this many consecutive values.
+        #[arg(long, default_value_t = 1)]
+        count: u32,
+    },
+    /// Write a scalar variable.
+    Set {
+        var: String,
+        #[arg(allow_negative_numbers = true)]
+        value: String,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum IoOp {
+    /// Read one I/O byte.
+    Get { byte: u16 },
+    /// Write one I/O byte.
+    Set { byte: u16, value: u8 },
+}
+
+fn parse_var(s: &str) -> anyhow::Result<(Var, u16)> {
+    let split = s
+        .find(|c: char| c.is_ascii_digit())
+        .with_context(|| format!("variable `{s}`: expected a letter and a number, e.g. D5"))?;
+    let (letter, number) = s.split_at(split);
+    let var = match letter.to_ascii_uppercase().as_str() {
+        "B" => Var::B,
+        "I" => Var::I,
+        "D" => Var::D,
+        "R" => Var::R,
+        "S" => Var::S,
+        "S32" => Var::S32,
+        "P" => Var::P,
+        "BP" => Var::Bp,
+        "EX" => Var::Ex,
+        "M" => Var::M,
+        other => bail!("variable `{s}`: unknown kind `{other}`; expected B I D R S S32 P BP EX M"),
+    };
+    let n: u16 = number
+        .parse()
+        .with_context(|| format!("variable `{s}`: `{number}` is not a number"))?;
+    Ok((var, n))
+}
+
+fn parse_value(var: Var, s: &str) -> anyhow::Result<Value> {
+    let int = |what: &str| -> anyhow::Result<i64> {
+        s.parse::<i64>()
+            .with_context(|| format!("value `{s}`: expected an integer for {what}"))
+    };
+    let ranged = |what: &str, lo: i64, hi: i64| -> anyhow::Result<i64> {
+        let v = int(what)?;
+        if !(lo..=hi).contains(&v) {
+            bail!("value {v}: {what} holds {lo}..={hi}");
+        }
+        Ok(v)
+    };
+    Ok(match var {
+        Var::B => Value::B(ranged("B", 0, 255)? as u8),
+        Var::I => Value::I(ranged("I", i16::MIN as i64, i16::MAX as i64)? as i16),
+        Var::D => Value::D(ranged("D", i32::MIN as i64, i32::MAX as i64)? as i32),
+        Var::M => Value::M(ranged("M", 0, 65535)? as u16),
+        Var::R => Value::R(
+            s.parse::<f32>()
+                .with_context(|| format!("value `{s}`: expected a number for R"))?,
+        ),
+        Var::S => Value::S(s.as_bytes().to_vec()),
+        Var::S32 => Value::S32(s.as_bytes().to_vec()),
+        Var::Io => Value::Io(ranged("I/O", 0, 255)? as u8),
+        Var::P | Var::Bp | Var::Ex => {
+            bail!("position variables are written through the library API, not the command line")
+        }
+    })
+}
+
+fn value_json(v: &Value) -> serde_json::Value {
+    match v {
+        Value::B(x) | Value::Io(x) => json!(x),
+        Value::I(x) => json!(x),
+        Value::D(x) => json!(x),
+        Value::M(x) => json!(x),
+        Value::R(x) => json!(x),
+        Value::S(s) | Value::S32(s) => json!(String::from_utf8_lossy(s)),
+        Value::P(p) => json!({"data_type": p.data_type, "figure": p.figure, "tool": p.tool,
+            "user_frame": p.user_frame, "axes": p.axes}),
+        Value::Bp(r) | Value::Ex(r) => json!({"data_type": r.data_type, "axes": r.axes}),
+    }
+}
+
+fn status_json(s: &Status) -> serde_json::Value {
+    json!({
+        "data1": s.data1, "data2": s.data2,
+        "cycle": if s.step() { "step" } else if s.one_cycle() { "one-cycle" } else { "continuous" },
+        "running": s.running(), "mode": if s.teach() { "teach" } else { "play" },
+        "remote": s.remote(), "servo_on": s.servo_on(),
+        "hold": {"pendant": s.hold_pendant(), "external": s.hold_external(), "command": s.hold_command()},
+        "alarm": s.alarm(), "error": s.error(),
+    })
+}
+
+fn status_text(s: &Status) -> String {
+    let flag = |b: bool, t: &str| if b { t.to_string() } else { String::new() };
+    let mut parts = vec![
+        if s.teach() { "teach" } else { "play" }.to_string(),
+        if s.step() {
+            "step"
+        } else if s.one_cycle() {
+            "one-cycle"
+        } else {
+            "continuous"
+        }
+        .to_string(),
+        if s.servo_on() {
+            "servo on"
+        } else {
+            "servo off"
+        }
+        .to_string(),
+        flag(s.remote(), "command remote"),
+        flag(s.running(), "RUNNING"),
+        flag(s.hold_pendant(), "hold (pendant)"),
+        flag(s.hold_external(), "hold (external)"),
+        flag(s.hold_command(), "hold (command)"),
+        flag(s.alarm(), "ALARM"),
+        flag(s.error(), "ERROR"),
+    ];
+    parts.retain(|p| !p.is_empty());
+    format!(
+        "{}  (data1 {:#04x}, data2 {:#04x})",
+        parts.join(", "),
+        s.data1,
+        s.data2
+    )
+}
+
+struct Out {
+    json: bool,
+}
+
+impl Out {
+    fn emit(&self, j: serde_json::Value, text: impl FnOnce() -> String) {
+        if self.json {
+            println!("{j}");
+        } else {
+            println!("{}", text());
+        }
+    }
+}
+
+fn wait_motion(c: &mut Client, timeout: Duration) -> anyhow::Result<()> {
+    if !c.wait_idle(timeout, Duration::from_millis(20))? {
+        bail!("motion still running after {:.0} s", timeout.as_secs_f64());
+    }
+    let s = c.status()?;
+    if s.alarm() {
+        let alarms = c.alarms()?;
+        let list: Vec<String> = alarms
+            .iter()
+            .map(|a| format!("{} {}", a.code, a.name))
+            .collect();
+        bail!("the controller raised an alarm: {}", list.join("; "));
+    }
+    Ok(())
+}
+
+pub fn run(a: RobotArgs) -> anyhow::Result<i32> {
+    let cfg = ClientConfig {
+        timeout: Duration::from_millis(a.timeout_ms.max(1)),
+        ..ClientConfig::default()
+    };
+    let mut c = Client::connect_ports(&a.host, a.port, a.file_port, cfg)?;
+    match execute(&mut c, a.cmd, &Out { json: a.json }) {
+        Ok(()) => Ok(cellctl::exit::OK),
+        Err(e) => {
+            // Refusals, timeouts and bad replies are the robot link's errors (exit 3); bad
+            // arguments are input errors (exit 1).
+            let link = e.chain().any(|c| c.downcast_ref::<ClientError>().is_some());
+            if a.json {
+                println!("{}", json!({"error": format!("{e:#}")}));
+            }
+            eprintln!("error: {e:#}");
+            Ok(if link {
+                cellctl::exit::CELL_ERROR
+            } else {
+                cellctl::exit::INPUT_ERROR
+            })
+        }
+    }
+}
+
+fn execute(c: &mut Client, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
+    match cmd {
+        RobotCmd::Status => {
+            let s = c.status()?;
+            out.emit(status_json(&s), || status_text(&s));
+        }
+        RobotCmd::Position => {
+            let cart = c.position(true)?;
+            let pulse = c.position(false)?;
+            let (xyz, rxyz) = cart.mm_deg();
+            out.emit(
+                json!({"xyz_mm": xyz, "rxyz_deg": rxyz, "tool": cart.tool, "figure": cart.figure,
+                       "pulses": pulse.axes}),
+                || {
+                    format!(
+                        "X {:.3} Y {:.3} Z {:.3} mm  Rx {:.4} Ry {:.4} Rz {:.4} deg  (tool {})\npulses {:?}",
+                        xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2], cart.tool, pulse.axes
+                    )
+                },
+            );
+        }
+        RobotCmd::Servo { state } => {
+            c.servo(matches!(state, OnOff::On))?;
+            let s = c.status()?;
+            out.emit(status_json(&s), || status_text(&s));
+        }
+        RobotCmd::Hold { state } => {
+            c.hold(matches!(state, OnOff::On))?;
+            let s = c.status()?;
+            out.emit(status_json(&s), || status_text(&s));
+        }
+        RobotCmd::Reset => {
+            c.reset_alarm()?;
+            c.cancel_error()?;
+            let s = c.status()?;
+            out.emit(status_json(&s), || status_text(&s));
+        }
+        RobotCmd::Alarms => {
+            let alarms = c.alarms()?;
+            let j: Vec<_> = alarms
+                .iter()
+                .map(|a| json!({"code": a.code, "data": a.data, "type": a.data_type, "time": a.time, "name": a.name}))
+                .collect();
+            out.emit(json!(j), || {
+                if alarms.is_empty() {
+                    "no alarm".into()
+                } else {
+                    alarms
+                        .iter()
+                        .map(|a| format!("{:4} {}  {} (data {})", a.code, a.time, a.name, a.data))
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                }
+            });
+        }
+        RobotCmd::Var { op } => match op {
+            VarOp::Get { var, count } => {
+                let (kind, n) = parse_var(&var)?;
+                let values = if count == 1 {
+                    vec![c.read_var(kind, n)?]
+                } else {
+                    c.read_vars(kind, n, count)?
+                };
+                let j: Vec<_> = values.iter().map(value_json).collect();
+                out.emit(if count == 1 { j[0].clone() } else { json!(j) }, || {
+                    values
+                        .iter()
+                        .enumerate()
+                        .map(|(i, v)| {
+                            format!(
+                                "{}{} = {}",
+                                kind.letter(),
+                                n as u32 + i as u32,
+                                value_json(v)
+                            )
+                        })
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                });
+            }
+            VarOp::Set { var, value } => {
+                let (kind, n) = parse_var(&var)?;
+                let v = parse_value(kind, &value)?;
+                c.write_var(n, v.clone())?;
+                out.emit(json!({"var": var, "value": value_json(&v)}), || {
+                    format!("{}{n} = {}", kind.letter(), value_json(&v))
+                });
+            }
+        },
+        RobotCmd::Io { op } => match op {
+            IoOp::Get { byte } => {
+                let v = c.read_io(byte)?;
+                out.emit(json!({"byte": byte, "value": v}), || {
+                    format!("I/O byte {byte} = {v:#010b}")
+                });
+            }
+            IoOp::Set { byte, value } => {
+                c.write_io(byte, value)?;
+                out.emit(json!({"byte": byte, "value": value}), || {
+                    format!("I/O byte {byte} = {value:#010b}")
+                });
+            }
+        },
+        RobotCmd::MoveCartesian {
+            pose,
+            speed,
+            joint,
+            incremental,
+            no_wait,
+        } => {
+            if pose.iter().any(|v| !v.is_finite()) || !(speed.is_finite() && speed > 0.0) {
+                bail!("move-cartesian: pose values and --speed must be finite, speed > 0");
+            }
+            if joint && incremental {
+                bail!("move-cartesian: --joint and --incremental cannot be combined (HSES has no incremental joint move)");
+            }
+            let um = |v: f64| Micrometres::from_mm(v).context("position out of range");
+            let deg = |v: f64| TenThousandthDeg::from_deg(v).context("angle out of range");
+            let m = MoveCartesian {
+                kind: if incremental {
+                    3
+                } else if joint {
+                    1
+                } else {
+                    2
+                },
+                robot_group: 1,
+                speed: if joint {
+                    Speed::joint_pct(speed.min(100.0))
+                } else {
+                    Speed::linear_mm_s(speed)
+                },
+                frame: 16,
+                xyz: [um(pose[0])?, um(pose[1])?, um(pose[2])?],
+                rxyz: [deg(pose[3])?, deg(pose[4])?, deg(pose[5])?],
+                figure: 0,
+                extended_figure: 0,
+                tool: 0,
+                user_frame: 0,
+            };
+            c.check_ready()?;
+            c.move_cartesian(m)?;
+            if !no_wait {
+                wait_motion(c, Duration::from_secs(600))?;
+            }
+            let (xyz, rxyz) = c.position(true)?.mm_deg();
+            out.emit(json!({"xyz_mm": xyz, "rxyz_deg": rxyz}), || {
+                format!(
+                    "at X {:.3} Y {:.3} Z {:.3} mm  Rx {:.4} Ry {:.4} Rz {:.4} deg",
+                    xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2]
+                )
+            });
+        }
+        RobotCmd::MovePulse {
+            pulses,
+            speed_pct,
+            no_wait,
+        } => {
+            if !(speed_pct > 0.0 && speed_pct <= 100.0) {
+                bail!("move-pulse: --speed-pct {speed_pct}: expected 0 < pct <= 100");
+            }
+            let mut axes = [0i32; 8];
+            axes[..6].copy_from_slice(&pulses);
+            c.check_ready()?;
+            c.move_pulse(MovePulse {
+                kind: 1,
+                robot_group: 1,
+                speed: Speed::joint_pct(speed_pct),
+                axes,
+                tool: 0,
+            })?;
+            if !no_wait {
+                wait_motion(c, Duration::from_secs(600))?;
+            }
+            let p = c.position(false)?;
+            out.emit(json!({"pulses": p.axes}), || {
+                format!("at pulses {:?}", p.axes)
+            });
+        }
+        RobotCmd::Files { pattern } => {
+            let names = c.files(pattern.as_deref().unwrap_or(""))?;
+            out.emit(json!(names), || names.join("\n"));
+        }
+        RobotCmd::Upload {
+            file,
+            name,
+            replace,
+        } => {
+            let data =
+                std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
+            let name = name.unwrap_or_else(|| {
+                file.file_name()
+                    .map(|n| n.to_string_lossy().to_ascii_uppercase())
+                    .unwrap_or_default()
+            });
+            if replace && c.files("")?.iter().any(|f| f.eq_ignore_ascii_case(&name)) {
+                c.delete(&name)?;
+            }
+            c.upload(&name, &data)?;
+            out.emit(json!({"uploaded": name, "bytes": data.len()}), || {
+                format!("uploaded {name} ({} bytes)", data.len())
+            });
+        }
+        RobotCmd::Download { name, out: path } => {
+            let data = c.download(&name)?;
+            let path = path.unwrap_or_else(|| PathBuf::from(&name));
+            std::fs::write(&path, &data).with_context(|| format!("writing {}", path.display()))?;
+            out.emit(
+                json!({"downloaded": name, "bytes": data.len(), "path": path}),
+                || format!("{name}: {} bytes → {}", data.len(), path.display()),
+            );
+        }
+        RobotCmd::Delete { name } => {
+            c.delete(&name)?;
+            out.emit(json!({"deleted": name}), || format!("deleted {name}"));
+        }
+        RobotCmd::Start {
+            job,
+            wait,
+            wait_timeout_s,
+        } => {
+            c.select_job(&job)?;
+            c.start_job()?;
+            if wait {
+                wait_motion(c, Duration::from_secs_f64(wait_timeout_s.max(0.1)))?;
+            }
+            let j = c.executing_job()?;
+            let stem = job_stem(&job);
+            out.emit(
+                json!({"job": stem, "finished": wait, "line": j.line, "step": j.step}),
+                || {
+                    if wait {
+                        format!("{stem} finished")
+                    } else {
+                        format!("{stem} started")
+                    }
+                },
+            );
+        }
+        RobotCmd::Cycle { mode } => {
+            c.cycle(match mode {
+                CycleArg::Step => Cycle::Step,
+                CycleArg::Once => Cycle::OneCycle,
+                CycleArg::Continuous => Cycle::Continuous,
+            })?;
+            let s = c.status()?;
+            out.emit(status_json(&s), || status_text(&s));
+        }
+        RobotCmd::Job => {
+            let j = c.executing_job()?;
+            out.emit(
+                json!({"name": j.name, "line": j.line, "step": j.step, "speed_override_pct": j.speed_override as f64 / 100.0}),
+                || format!("{} line {} step {} override {:.2} %", j.name, j.line, j.step, j.speed_override as f64 / 100.0),
+            );
+        }
+        RobotCmd::Info => {
+            let i = c.system_info(11)?;
+            let t = c.management_time(1)?;
+            out.emit(
+                json!({"version": i.version, "model": i.model, "parameter_version": i.parameter_version,
+                       "power_on_since": t.start, "power_on_elapsed": t.elapsed}),
+                || format!("{} {} (parameters {}), powered on since {} ({})", i.model, i.version, i.parameter_version, t.start, t.elapsed),
+            );
+        }
+    }
+    Ok(())
+}

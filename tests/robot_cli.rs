@@ -1,0 +1,147 @@
+//! `cellctl robot` against `cellctl emulate`, both as processes on loopback: a planned job is
+//! uploaded, listed, run, and its motion is visible in position reads; refusals exit with 3.
+
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+
+struct Emulate(Child, String, String);
+
+impl Drop for Emulate {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn emulate(extra: &[&str]) -> Emulate {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cellctl"))
+        .args([
+            "emulate",
+            "--port",
+            "0",
+            "--file-port",
+            "0",
+            "--duration-s",
+            "120",
+        ])
+        .args(extra)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start cellctl emulate");
+    let mut line = String::new();
+    BufReader::new(child.stdout.as_mut().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    // "cellctl emulate: robot-control 127.0.0.1:P file-control 127.0.0.1:Q robot …"
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let port = |key: &str| {
+        let i = words.iter().position(|w| *w == key).expect(&line);
+        words[i + 1].rsplit(':').next().unwrap().to_string()
+    };
+    let (r, f) = (port("robot-control"), port("file-control"));
+    Emulate(child, r, f)
+}
+
+fn robot(e: &Emulate, args: &[&str]) -> (i32, serde_json::Value) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cellctl"))
+        .args([
+            "robot",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            &e.1,
+            "--file-port",
+            &e.2,
+            "--json",
+        ])
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let v = serde_json::from_str(text.trim()).unwrap_or_else(|_| panic!("not JSON: {text}"));
+    (out.status.code().unwrap(), v)
+}
+
+#[test]
+fn a_planned_job_uploads_lists_runs_and_moves_the_emulated_hp6() {
+    let dir = std::env::temp_dir().join(format!("cellctl-robot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let job = dir.join("PICK.JBI");
+    let st = Command::new(env!("CARGO_BIN_EXE_cellctl"))
+        .args([
+            "plan",
+            "examples/cell/cell.toml",
+            "-o",
+            job.to_str().unwrap(),
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+
+    let e = emulate(&["--robot", "hp6", "--time-scale", "20"]);
+    let (code, s) = robot(&e, &["status"]);
+    assert_eq!(code, 0);
+    assert_eq!(s["mode"], "play");
+    assert_eq!(s["servo_on"], false);
+
+    let (code, v) = robot(&e, &["upload", job.to_str().unwrap()]);
+    assert_eq!(code, 0, "{v}");
+    let (_, files) = robot(&e, &["files"]);
+    assert_eq!(files, serde_json::json!(["PICK.JBI"]));
+
+    // servo off: start is refused with 2070 and exit code 3
+    let (code, v) = robot(&e, &["start", "PICK"]);
+    assert_eq!(code, 3);
+    assert!(v["error"].as_str().unwrap().contains("0x2070"), "{v}");
+
+    let (_, before) = robot(&e, &["position"]);
+    assert_eq!(robot(&e, &["servo", "on"]).0, 0);
+    let (code, v) = robot(&e, &["start", "PICK", "--wait", "--wait-timeout-s", "60"]);
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(v["finished"], true);
+    let (_, after) = robot(&e, &["position"]);
+    assert_ne!(before["pulses"], after["pulses"], "the job moved the robot");
+    let (_, alarms) = robot(&e, &["alarms"]);
+    assert_eq!(alarms, serde_json::json!([]));
+
+    let (code, v) = robot(&e, &["var", "set", "D7", "-42"]);
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(robot(&e, &["var", "get", "D7"]).1, serde_json::json!(-42));
+    let back = dir.join("back.jbi");
+    assert_eq!(
+        robot(&e, &["download", "PICK.JBI", "-o", back.to_str().unwrap()]).0,
+        0
+    );
+    assert_eq!(std::fs::read(&back).unwrap(), std::fs::read(&job).unwrap());
+    assert_eq!(robot(&e, &["delete", "PICK.JBI"]).0, 0);
+    let (code, v) = robot(&e, &["delete", "PICK.JBI"]);
+    assert_eq!(code, 3);
+    assert!(v["error"].as_str().unwrap().contains("0xe2b3"), "{v}");
+}
+
+#[test]
+fn a_silent_controller_is_a_timeout_with_exit_3_and_bad_arguments_exit_1() {
+    // nothing listens on this port: the read is retried, then fails
+    let sock = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let port = sock.local_addr().unwrap().port().to_string();
+    let out = Command::new(env!("CARGO_BIN_EXE_cellctl"))
+        .args([
+            "robot",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            &port,
+            "--timeout-ms",
+            "50",
+            "status",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no reply"));
+    let e = emulate(&["--robot", "point"]);
+    let (code, v) = robot(&e, &["var", "set", "B1", "300"]);
+    assert_eq!(code, 1, "{v}");
+}
