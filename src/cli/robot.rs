@@ -134,6 +134,12 @@ enum RobotCmd {
     Job,
     /// System information and power-on time.
     Info,
+    /// Measure read-position round trips: p50 / p99 latency and the sustained request rate.
+    Bench {
+        /// Requests to time.
+        #[arg(long, default_value_t = 20_000)]
+        requests: usize,
+    },
 }
 
 #[derive(Debug, Subcommand)]
@@ -583,6 +589,33 @@ fn execute(c: &mut Client, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
             out.emit(
                 json!({"name": j.name, "line": j.line, "step": j.step, "speed_override_pct": j.speed_override as f64 / 100.0}),
                 || format!("{} line {} step {} override {:.2} %", j.name, j.line, j.step, j.speed_override as f64 / 100.0),
+            );
+        }
+        RobotCmd::Bench { requests } => {
+            if requests == 0 {
+                bail!("bench --requests 0: expected at least 1");
+            }
+            // Warm up the path (ARP/neighbour entries, caches) before timing.
+            for _ in 0..100.min(requests) {
+                c.read(nx100::command::Record::Position, 101, 0)?;
+            }
+            let mut us = Vec::with_capacity(requests);
+            let start = std::time::Instant::now();
+            for _ in 0..requests {
+                let t = std::time::Instant::now();
+                c.read(nx100::command::Record::Position, 101, 0)?;
+                us.push(t.elapsed().as_secs_f64() * 1e6);
+            }
+            let total = start.elapsed().as_secs_f64();
+            us.sort_by(f64::total_cmp);
+            let pct = |p: f64| us[((us.len() as f64 * p) as usize).min(us.len() - 1)];
+            let (p50, p99, max) = (pct(0.50), pct(0.99), us[us.len() - 1]);
+            let rate = requests as f64 / total;
+            let retries = c.stats.retries;
+            out.emit(
+                json!({"requests": requests, "p50_us": p50, "p99_us": p99, "max_us": max,
+                       "rate_per_s": rate, "retries": retries}),
+                || format!("{requests} read-position round trips: p50 {p50:.1} µs, p99 {p99:.1} µs, max {max:.1} µs; {rate:.0} requests/s sustained ({retries} retries)"),
             );
         }
         RobotCmd::Info => {
