@@ -51,6 +51,14 @@ pub enum Error {
         /// What is missing or malformed (channel, message index).
         message: String,
     },
+    /// The sensor stream (iceoryx2) failed.
+    #[error("sensor stream `{service}`: {message}")]
+    Stream {
+        /// Service name.
+        service: String,
+        /// What failed.
+        message: String,
+    },
     /// The cell (plant or robot link) failed.
     #[error("cell: {message}")]
     Cell {

@@ -39,6 +39,10 @@ enum Cmd {
     Robot(cli::robot::RobotArgs),
     /// Run an emulated HSES controller that real clients can drive.
     Emulate(cli::emulate::EmulateArgs),
+    /// The F/T sensor driver: publish a sensor stream on iceoryx2.
+    Sensor(cli::sensor::SensorArgs),
+    /// Measure the iceoryx2 sensor stream: samples lost and publish→receive latency.
+    StreamBench(cli::sensor::StreamBenchArgs),
 }
 
 fn main() {
@@ -54,6 +58,8 @@ fn main() {
         Cmd::Plan(a) => cli::plan::run(a),
         Cmd::Robot(a) => cli::robot::run(a),
         Cmd::Emulate(a) => cli::emulate::run(a),
+        Cmd::Sensor(a) => cli::sensor::run(a),
+        Cmd::StreamBench(a) => cli::sensor::bench(a),
     };
     match code {
         Ok(code) => std::process::exit(code),

@@ -85,6 +85,20 @@ pub struct EmulateArgs {
     /// Simulated seconds per wall-clock second.
     #[arg(long, default_value_t = 1.0)]
     time_scale: f64,
+    /// Put the rapier plant of this scenario behind the controller (a full virtual cell):
+    /// moves drive the plant's TCP, I/O byte 2701 bit 0 is the vacuum, and the raw F/T of every
+    /// physics step is published on `cellctl/plant/<--plant-name>` for `cellctl sensor --source sim`.
+    #[arg(long, value_enum)]
+    plant: Option<cellctl::scenarios::Scenario>,
+    /// Name of the plant's raw-sensor service.
+    #[arg(long, default_value = "default")]
+    plant_name: String,
+    /// Environment stiffness of the plant scenario (N/m; default: the scenario's).
+    #[arg(long)]
+    stiffness: Option<f64>,
+    /// Seed of the plant's sensor noise.
+    #[arg(long, default_value_t = 1)]
+    plant_seed: u64,
     /// Stop after this many seconds (default: run until killed).
     #[arg(long)]
     duration_s: Option<f64>,
@@ -147,7 +161,25 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
             .unwrap_or(0),
         ..EmulatorConfig::default()
     };
-    let robot = robot_model(&a.robot)?;
+    let robot: Box<dyn RobotModel> = match a.plant {
+        Some(scenario) => {
+            let k = a
+                .stiffness
+                .unwrap_or(scenario.default_stiffness_n_per_m());
+            let built = cellctl::scenarios::build(
+                scenario,
+                k,
+                0.0,
+                [0.0; 3],
+                a.plant_seed,
+                &cellctl::config::LoopConfig::default(),
+            )?;
+            let plant = cellsim::Plant::new(built.plant)?;
+            let service = cellctl::plantrobot::plant_service(&a.plant_name);
+            Box::new(cellctl::plantrobot::PlantRobot::new(plant, Some(&service))?)
+        }
+        None => robot_model(&a.robot)?,
+    };
     let described = robot.describe();
     let mut ctl = Controller::new(cfg, robot);
     if let Some(dir) = &a.jobs {
@@ -182,7 +214,13 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
             delay_ms: a.delay_ms,
             seed: a.seed,
         },
-        tick: Duration::from_millis(2),
+        // The plant publishes its sensor as it steps: tick at 1 kHz so samples arrive in small
+        // bursts (8 per tick) rather than 16.
+        tick: if a.plant.is_some() {
+            Duration::from_millis(1)
+        } else {
+            Duration::from_millis(2)
+        },
         time_scale: a.time_scale,
     };
     let emu = Emulator::spawn(ctl, server.clone()).with_context(|| {

@@ -8,4 +8,5 @@ pub mod paper;
 pub mod plan;
 pub mod report;
 pub mod robot;
+pub mod sensor;
 pub mod tune;

@@ -472,7 +472,13 @@ impl Controller {
         }
         if self.run.as_ref().is_some_and(|r| !r.paused) {
             let mut run = self.run.take().expect("checked");
+            let before = self.io.clone();
             let outcome = run.tick(dt_s, self.robot.as_mut(), &mut self.io, self.cycle);
+            for (byte, v) in &self.io {
+                if before.get(byte) != Some(v) {
+                    self.robot.io_changed(*byte, *v);
+                }
+            }
             match outcome {
                 job::Outcome::Continue => self.run = Some(run),
                 job::Outcome::Finished => {
@@ -684,6 +690,7 @@ impl Controller {
         match value {
             Value::Io(v) => {
                 self.io.insert(index, v);
+                self.robot.io_changed(index, v);
             }
             v => {
                 self.vars.insert((v.var(), index), v);

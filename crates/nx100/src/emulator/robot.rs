@@ -72,6 +72,10 @@ pub trait RobotModel: Send {
     fn moving(&self) -> bool;
     /// Stops where it is (hold, servo off, alarm).
     fn stop(&mut self);
+    /// An I/O byte changed (HSES write or job DOUT): lets a model drive a gripper from an output.
+    fn io_changed(&mut self, byte: u16, value: u8) {
+        let _ = (byte, value);
+    }
     /// A fault that arose during motion (e.g. the path left the workspace), taken once.
     fn take_fault(&mut self) -> Option<String> {
         None
