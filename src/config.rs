@@ -213,6 +213,8 @@ pub struct Contact {
     pub hold_s: f64,
     /// What to do after the hold.
     pub after: AfterContact,
+    /// Which force components the threshold applies to.
+    pub axes: ContactAxes,
 }
 
 impl Default for Contact {
@@ -222,8 +224,22 @@ impl Default for Contact {
             samples: 3,
             hold_s: 2.0,
             after: AfterContact::HoldThenEnd,
+            axes: ContactAxes::All,
         }
     }
+}
+
+/// Which force components contact detection looks at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactAxes {
+    /// |F| over Fx, Fy, Fz.
+    #[default]
+    All,
+    /// |F| over the force-controlled axes only (all three if none is selected): inertial forces
+    /// of free-space motion on the other axes cannot fake a contact. The live cell uses it, because
+    /// scheduling stalls of a shared host make the free-space motion jerky.
+    Selected,
 }
 
 /// Hard limits of the safety monitor.

@@ -26,7 +26,7 @@ use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use crate::cell::{Cell, Pose};
 use crate::clock::{Clock, ClockStats, TickInfo};
 use crate::conditioning::{Conditioner, ToolLoad};
-use crate::config::{AfterContact, ControllerKind, LoopConfig};
+use crate::config::{AfterContact, ContactAxes, ControllerKind, LoopConfig};
 use crate::exit;
 use crate::path::{NominalPath, PathPoint};
 use crate::record::{EndReason, Event, Mode, Record, RecordSink, TcpKind};
@@ -235,7 +235,14 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
             }
         }
         Mode::FreeMotion => {
-            let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+            let sel = c.lp.cfg.controller.selection;
+            let any = sel[..3].iter().any(|&s| s);
+            let use_axis = |i: usize| c.lp.cfg.contact.axes == ContactAxes::All || !any || sel[i];
+            let mag = (0..3)
+                .filter(|&i| use_axis(i))
+                .map(|i| f[i] * f[i])
+                .sum::<f64>()
+                .sqrt();
             if mag > c.lp.cfg.contact.threshold_n {
                 c.lp.above += 1;
             } else {

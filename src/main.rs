@@ -39,6 +39,8 @@ enum Cmd {
     Robot(cli::robot::RobotArgs),
     /// Run an emulated HSES controller that real clients can drive.
     Emulate(cli::emulate::EmulateArgs),
+    /// The live cell's controller: HSES robot + iceoryx2 sensor stream + force loop, real time.
+    Run(cli::run::RunArgs),
     /// The F/T sensor driver: publish a sensor stream on iceoryx2.
     Sensor(cli::sensor::SensorArgs),
     /// Measure the iceoryx2 sensor stream: samples lost and publish→receive latency.
@@ -59,6 +61,7 @@ fn main() {
         Cmd::Robot(a) => cli::robot::run(a),
         Cmd::Emulate(a) => cli::emulate::run(a),
         Cmd::Sensor(a) => cli::sensor::run(a),
+        Cmd::Run(a) => cli::run::run(a),
         Cmd::StreamBench(a) => cli::sensor::bench(a),
     };
     match code {

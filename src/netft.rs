@@ -129,7 +129,10 @@ impl NetFt {
     /// Parses `netft://HOST[:PORT]` (or `HOST[:PORT]`).
     pub fn parse_url(url: &str) -> Result<SocketAddr, NetFtError> {
         let hostport = url.strip_prefix("netft://").unwrap_or(url);
-        let with_port = if hostport.rsplit_once(':').is_some_and(|(_, p)| p.parse::<u16>().is_ok()) {
+        let with_port = if hostport
+            .rsplit_once(':')
+            .is_some_and(|(_, p)| p.parse::<u16>().is_ok())
+        {
             hostport.to_string()
         } else {
             format!("{hostport}:{RDT_PORT}")
@@ -227,7 +230,12 @@ impl NetFt {
                         r.wrench(self.counts_per_force, self.counts_per_torque),
                     )));
                 }
-                Err(e) if matches!(e.kind(), io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut) => {
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                    ) =>
+                {
                     return Ok(None)
                 }
                 Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => continue,
@@ -260,7 +268,10 @@ mod tests {
         assert_eq!(Record::decode(&b), Some(r));
         assert_eq!(r.wrench(1e6, 1e6)[..2], [1.0, -2.0]);
         assert_eq!(Record::decode(&b[..35]), None);
-        assert_eq!(request(Command::StartRealtime, 0), [0x12, 0x34, 0, 2, 0, 0, 0, 0]);
+        assert_eq!(
+            request(Command::StartRealtime, 0),
+            [0x12, 0x34, 0, 2, 0, 0, 0, 0]
+        );
         assert_eq!(decode_request(&request(Command::Stop, 5)), Some((0, 5)));
     }
 }

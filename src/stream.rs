@@ -126,10 +126,13 @@ impl FtPublisher {
             .max_subscribers(8)
             .open_or_create()
             .map_err(|e| err(service, "opening the publish-subscribe service", e))?;
-        let publisher = ps
-            .publisher_builder()
-            .create()
-            .map_err(|e| err(service, "creating the publisher (is another one running?)", e))?;
+        let publisher = ps.publisher_builder().create().map_err(|e| {
+            err(
+                service,
+                "creating the publisher (is another one running?)",
+                e,
+            )
+        })?;
         let ev = node
             .service_builder(&n)
             .event()

@@ -163,9 +163,7 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     };
     let robot: Box<dyn RobotModel> = match a.plant {
         Some(scenario) => {
-            let k = a
-                .stiffness
-                .unwrap_or(scenario.default_stiffness_n_per_m());
+            let k = a.stiffness.unwrap_or(scenario.default_stiffness_n_per_m());
             let built = cellctl::scenarios::build(
                 scenario,
                 k,
@@ -182,6 +180,10 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     };
     let described = robot.describe();
     let mut ctl = Controller::new(cfg, robot);
+    if a.plant.is_some() {
+        // The scenario's cup hangs under the suction cup at the start: the valve is on.
+        ctl.set_io(cellctl::plantrobot::VACUUM_IO_BYTE, 1);
+    }
     if let Some(dir) = &a.jobs {
         let entries =
             std::fs::read_dir(dir).with_context(|| format!("reading --jobs {}", dir.display()))?;

@@ -8,5 +8,6 @@ pub mod paper;
 pub mod plan;
 pub mod report;
 pub mod robot;
+pub mod run;
 pub mod sensor;
 pub mod tune;

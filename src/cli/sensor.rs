@@ -67,7 +67,8 @@ pub fn run(a: SensorArgs) -> anyhow::Result<i32> {
     let start = Instant::now();
     let done = |stop: &AtomicBool| {
         stop.load(Ordering::Relaxed)
-            || a.duration_s.is_some_and(|d| start.elapsed().as_secs_f64() >= d)
+            || a.duration_s
+                .is_some_and(|d| start.elapsed().as_secs_f64() >= d)
     };
     let mut out = FtPublisher::new(&service)?;
     let mut published = 0u64;
@@ -111,7 +112,11 @@ pub fn run(a: SensorArgs) -> anyhow::Result<i32> {
                 Some((r, w)) => {
                     silent = 0;
                     if source_stats.account(&mut last_rdt, r.rdt_sequence as u64) {
-                        let status = if r.status != 0 { STATUS_SOURCE_ERROR } else { 0 };
+                        let status = if r.status != 0 {
+                            STATUS_SOURCE_ERROR
+                        } else {
+                            0
+                        };
                         out.publish(monotonic_ns(), &w, status)?;
                         published += 1;
                     }

@@ -369,6 +369,13 @@ impl Controller {
         Ok(())
     }
 
+    /// Sets an I/O byte as the cell's wiring would (e.g. a valve that is on at start), and tells
+    /// the robot model.
+    pub fn set_io(&mut self, byte: u16, value: u8) {
+        self.io.insert(byte, value);
+        self.robot.io_changed(byte, value);
+    }
+
     /// The stored file names.
     pub fn file_names(&self) -> Vec<String> {
         self.files.keys().cloned().collect()

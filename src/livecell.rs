@@ -1,0 +1,168 @@
+//! The live cell as a [`Cell`]: the F/T stream from iceoryx2, the robot over HSES.
+//!
+//! Each command is one HSES linear move (0x8A, base frame, absolute) to the corrected TCP. Its
+//! speed is the distance from the previous command over the time since it (capped at
+//! `max_move_speed_mm_s`), so the controller's interpolator moves continuously instead of sprinting
+//! to each target and waiting — a 1 kHz stop-go that would shake the tool and show on the F/T
+//! sensor as inertial force. The controller's reply is the acknowledgement. After each move the
+//! measured TCP is read back (0x75, instance 101). The vacuum valve is network input byte 2701
+//! bit 0 (the only I/O area HSES may write; the controller's ladder maps it to the valve).
+//! A move or read that fails or times out is a cell error, which ends the run.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use nalgebra::{Translation3, UnitQuaternion};
+use nx100::client::Client;
+use nx100::command::MoveCartesian;
+use nx100::units::{Micrometres, Speed, TenThousandthDeg};
+
+use crate::cell::{Cell, Pose, WrenchSample};
+use crate::force_loop::VACUUM_OUTPUT;
+use crate::plantrobot::VACUUM_IO_BYTE;
+use crate::stream::{FtSubscriber, StreamStats};
+use crate::{Error, Result};
+
+/// The robot and sensor of a real (or emulated) cell.
+pub struct LiveCell {
+    robot: Client,
+    sensor: FtSubscriber,
+    newest: Option<WrenchSample>,
+    measured: Pose,
+    acked: Option<u64>,
+    move_speed_mm_s: f64,
+    last_command: Option<(Pose, std::time::Instant)>,
+    interrupted: Arc<AtomicBool>,
+    /// Moves sent.
+    pub moves: u64,
+}
+
+fn cell_err(e: impl std::fmt::Display) -> Error {
+    Error::Cell {
+        message: e.to_string(),
+    }
+}
+
+/// TCP pose from a base-frame HSES position record.
+pub fn pose_of(p: &nx100::command::Position) -> Pose {
+    let (xyz, r) = p.mm_deg();
+    Pose::from_parts(
+        Translation3::new(xyz[0] * 1e-3, xyz[1] * 1e-3, xyz[2] * 1e-3),
+        UnitQuaternion::from_euler_angles(r[0].to_radians(), r[1].to_radians(), r[2].to_radians()),
+    )
+}
+
+/// The HSES move to `pose` at `speed_mm_s` (base frame, linear, absolute).
+pub fn move_to(pose: &Pose, speed_mm_s: f64) -> Result<MoveCartesian> {
+    let t = pose.translation.vector * 1000.0;
+    let (r, p, y) = pose.rotation.euler_angles();
+    let um =
+        |v: f64| Micrometres::from_mm(v).ok_or_else(|| cell_err(format!("{v} mm is out of range")));
+    let deg = |v: f64| {
+        TenThousandthDeg::from_deg(v.to_degrees())
+            .ok_or_else(|| cell_err(format!("{v} rad is out of range")))
+    };
+    Ok(MoveCartesian {
+        kind: 2,
+        robot_group: 1,
+        speed: Speed::linear_mm_s(speed_mm_s),
+        frame: 16,
+        xyz: [um(t.x)?, um(t.y)?, um(t.z)?],
+        rxyz: [deg(r)?, deg(p)?, deg(y)?],
+        figure: 0,
+        extended_figure: 0,
+        tool: 0,
+        user_frame: 0,
+    })
+}
+
+impl LiveCell {
+    /// A cell from a connected robot and sensor. `interrupted` (set by SIGINT) ends the run.
+    pub fn new(
+        mut robot: Client,
+        sensor: FtSubscriber,
+        move_speed_mm_s: f64,
+        interrupted: Arc<AtomicBool>,
+    ) -> Result<LiveCell> {
+        let measured = pose_of(&robot.position(true).map_err(cell_err)?);
+        Ok(LiveCell {
+            robot,
+            sensor,
+            newest: None,
+            measured,
+            acked: None,
+            move_speed_mm_s,
+            last_command: None,
+            interrupted,
+            moves: 0,
+        })
+    }
+
+    /// The robot link (for the stop sequence after the run).
+    pub fn robot(&mut self) -> &mut Client {
+        &mut self.robot
+    }
+
+    /// The sensor stream's counters.
+    pub fn stream_stats(&self) -> StreamStats {
+        self.sensor.stats
+    }
+}
+
+impl Cell for LiveCell {
+    fn tick(&mut self, _tick: u64, _dt_s: f64) -> Result<()> {
+        if self.interrupted.load(Ordering::Relaxed) {
+            return Err(cell_err("interrupted (SIGINT/SIGTERM)"));
+        }
+        if let Some(s) = self.sensor.drain_latest()? {
+            self.newest = Some(WrenchSample {
+                seq: s.seq,
+                t_ns: s.t_ns,
+                wrench: s.wrench(),
+            });
+        }
+        Ok(())
+    }
+
+    fn latest_wrench(&mut self) -> Option<WrenchSample> {
+        self.newest.take()
+    }
+
+    fn measured_tcp(&self) -> Pose {
+        self.measured
+    }
+
+    fn command_tcp(&mut self, seq: u64, pose: &Pose) -> Result<()> {
+        let now = std::time::Instant::now();
+        let speed = match self.last_command {
+            Some((last, at)) => {
+                let dist_mm = (pose.translation.vector - last.translation.vector).norm() * 1e3;
+                let dt = now.duration_since(at).as_secs_f64().max(1e-4);
+                (dist_mm / dt).clamp(0.1, self.move_speed_mm_s)
+            }
+            None => self.move_speed_mm_s,
+        };
+        self.last_command = Some((*pose, now));
+        let m = move_to(pose, speed)?;
+        self.robot.move_cartesian(m).map_err(cell_err)?;
+        self.moves += 1;
+        self.acked = Some(seq);
+        self.measured = pose_of(&self.robot.position(true).map_err(cell_err)?);
+        Ok(())
+    }
+
+    fn acked_seq(&self) -> Option<u64> {
+        self.acked
+    }
+
+    fn set_output(&mut self, output: u16, on: bool) -> Result<()> {
+        if output != VACUUM_OUTPUT {
+            return Err(cell_err(format!(
+                "digital output {output} is not wired (vacuum is {VACUUM_OUTPUT})"
+            )));
+        }
+        self.robot
+            .write_io(VACUUM_IO_BYTE, u8::from(on))
+            .map_err(cell_err)
+    }
+}
