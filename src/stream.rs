@@ -301,6 +301,36 @@ impl FtSubscriber {
     }
 }
 
+/// CLOCK_MONOTONIC in ns: one clock for every process on the host, so a reader can compute the
+/// publish → receive latency of a sample stamped by another process.
+pub fn monotonic_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; CLOCK_MONOTONIC always exists on Linux.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    if rc != 0 {
+        return 0;
+    }
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Removes the shared-memory resources of dead iceoryx2 nodes (processes that crashed or were
+/// killed); returns how many nodes were cleaned. Safe to call any time: live nodes are untouched.
+pub fn cleanup_dead_nodes() -> usize {
+    let mut n = 0;
+    let _ = Node::<ipc_threadsafe::Service>::list(Config::global_config(), |state| {
+        if let NodeState::<ipc_threadsafe::Service>::Dead(view) = state {
+            if view.try_remove_stale_resources().is_ok() {
+                n += 1;
+            }
+        }
+        CallbackProgression::Continue
+    });
+    n
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -325,19 +355,4 @@ mod tests {
         assert_eq!(std::mem::size_of::<FtSample>(), 72);
         assert_eq!(std::mem::align_of::<FtSample>(), 8);
     }
-}
-
-/// CLOCK_MONOTONIC in ns: one clock for every process on the host, so a reader can compute the
-/// publish → receive latency of a sample stamped by another process.
-pub fn monotonic_ns() -> u64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid, writable timespec; CLOCK_MONOTONIC always exists on Linux.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    if rc != 0 {
-        return 0;
-    }
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }

@@ -93,7 +93,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
             a.move_speed_mm_s
         );
     }
-    if !(a.sensor_timeout_ms > 0.0) {
+    if a.sensor_timeout_ms.is_nan() || a.sensor_timeout_ms <= 0.0 {
         bail!("--sensor-timeout-ms {}: expected > 0", a.sensor_timeout_ms);
     }
     let interrupted = Arc::new(AtomicBool::new(false));

@@ -1,0 +1,191 @@
+//! The live cell end to end: three processes on loopback — `cellctl emulate` with the rapier plant
+//! and the hammer scenario, `cellctl sensor --source sim`, and `cellctl run` — with unique ports and
+//! service names. The first run must detect the contact, regulate Fz to the setpoint and fire no
+//! fault; the second kills the sensor process mid-run and the controller must stop the robot with
+//! the sensor-fault exit code within the deadline. Shared memory of killed processes is cleaned up
+//! even when an assertion fails (the guard's Drop).
+
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use cellctl::metrics::LogSeries;
+use cellctl::recorder::read_log;
+
+struct Procs(Vec<Child>);
+
+impl Drop for Procs {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+        cellctl::stream::cleanup_dead_nodes();
+    }
+}
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_cellctl"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+/// Starts the emulator with the plant and the sensor relay; returns (robot port, file port, service).
+fn start_cell(tag: &str, procs: &mut Procs) -> (String, String, String) {
+    let plant = format!("{tag}-{}", std::process::id());
+    let mut emu = bin()
+        .args([
+            "emulate",
+            "--port",
+            "0",
+            "--file-port",
+            "0",
+            "--plant",
+            "hammer",
+        ])
+        .args(["--plant-name", &plant, "--duration-s", "90"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start cellctl emulate");
+    let mut line = String::new();
+    BufReader::new(emu.stdout.as_mut().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    procs.0.push(emu);
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let port = |key: &str| {
+        let i = words.iter().position(|w| *w == key).expect(&line);
+        words[i + 1].rsplit(':').next().unwrap().to_string()
+    };
+    let service = format!("cellctl/ft/{plant}");
+    let sensor = bin()
+        .args(["sensor", "--source", "sim", "--plant-name", &plant])
+        .args(["--service", &service, "--duration-s", "90"])
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start cellctl sensor");
+    procs.0.push(sensor);
+    (port("robot-control"), port("file-control"), service)
+}
+
+fn run_cmd(robot: &str, file: &str, service: &str, record: &PathBuf) -> Command {
+    let mut c = bin();
+    c.args([
+        "run",
+        "--robot",
+        &format!("127.0.0.1:{robot}"),
+        "--file-port",
+        file,
+    ])
+    .args([
+        "--sensor",
+        service,
+        "--scenario",
+        "hammer",
+        "--controller",
+        "fuzzy-pi",
+    ])
+    .args(["--record", record.to_str().unwrap(), "--json"]);
+    c
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cellctl-live-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+#[test]
+fn the_three_process_cell_holds_the_contact_force() {
+    let mut procs = Procs(Vec::new());
+    let (robot, file, service) = start_cell("ok", &mut procs);
+    let record = tmp("ok.mcap");
+    let out = run_cmd(&robot, &file, &service, &record)
+        .output()
+        .expect("run cellctl run");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|_| {
+        panic!(
+            "stdout {} stderr {}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    assert_eq!(out.status.code(), Some(0), "{summary}");
+    assert_eq!(summary["faults"], serde_json::json!([]), "{summary}");
+    assert_eq!(summary["stream"]["lost"], 0, "{summary}");
+
+    // From the recording alone: contact, then Fz held at the 5 N setpoint.
+    let log = read_log(&record).unwrap();
+    let series = LogSeries::from_messages(&log).unwrap();
+    assert!(series.contact_time_s.is_some(), "contact detected");
+    let m = series.axis_metrics();
+    let fz = m.first().expect("the force-controlled axis has metrics");
+    assert!(
+        fz.settling_time_s.is_some(),
+        "Fz settled to the setpoint band: {fz:?}"
+    );
+    assert!(fz.steady_state_error.abs() < 0.5, "{fz:?}");
+    assert!(
+        !log.iter().any(|m| m.topic == "/events"
+            && String::from_utf8_lossy(&m.data).contains("\"fault\"")),
+        "no fault event in the log"
+    );
+}
+
+#[test]
+fn killing_the_sensor_stops_the_robot_with_the_sensor_fault_code() {
+    let mut procs = Procs(Vec::new());
+    let (robot, file, service) = start_cell("kill", &mut procs);
+    let record = tmp("kill.mcap");
+    let mut run = run_cmd(&robot, &file, &service, &record)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Mid-run: the approach takes ~5 s; kill the sensor driver after 2.5 s.
+    std::thread::sleep(Duration::from_millis(2500));
+    let killed_at = Instant::now();
+    procs.0[1].kill().unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let status = loop {
+        if let Some(s) = run.try_wait().unwrap() {
+            break s;
+        }
+        assert!(Instant::now() < deadline, "cellctl run did not stop");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let stopped_after = killed_at.elapsed();
+    let sensor_fault = cellctl::exit::for_fault(cellctl::safety::FaultCause::SensorTimeout);
+    assert_eq!(status.code(), Some(sensor_fault));
+    // Detection within the 150 ms deadline (+ scheduling slack), then the stop sequence (hold and
+    // back off 10 mm) and HOLD ON: well under 3 s in all.
+    assert!(stopped_after < Duration::from_secs(3), "{stopped_after:?}");
+    let log = read_log(&record).unwrap();
+    let fault = log
+        .iter()
+        .find(|m| {
+            m.topic == "/events" && String::from_utf8_lossy(&m.data).contains("sensor-timeout")
+        })
+        .expect("a sensor-timeout event is recorded");
+    let last_raw = log
+        .iter()
+        .filter(|m| m.topic == "/wrench/raw" && m.log_time_ns < fault.log_time_ns)
+        .map(|m| m.log_time_ns)
+        .max()
+        .unwrap();
+    let detect_ms = (fault.log_time_ns - last_raw) as f64 / 1e6;
+    assert!(
+        detect_ms < 400.0,
+        "detected {detect_ms} ms after the last sample"
+    );
+    // The robot was left held.
+    let mut c = nx100::client::Client::connect_ports(
+        "127.0.0.1",
+        robot.parse().unwrap(),
+        file.parse().unwrap(),
+        Default::default(),
+    )
+    .unwrap();
+    let s = c.status().unwrap();
+    assert!(s.hold_command() && !s.running(), "{s:?}");
+}
