@@ -69,7 +69,7 @@ fn start_cell(tag: &str, procs: &mut Procs) -> (String, String, String) {
     (port("robot-control"), port("file-control"), service)
 }
 
-fn run_cmd(robot: &str, file: &str, service: &str, record: &PathBuf) -> Command {
+fn run_cmd(robot: &str, file: &str, service: &str, record: &std::path::Path) -> Command {
     let mut c = bin();
     c.args([
         "run",

@@ -165,7 +165,14 @@ pub fn run(a: SensorArgs) -> anyhow::Result<i32> {
         let mut k = 0u64;
         while !done(&stop) {
             let t = k as f64 / a.rate;
-            let w = [0.0, 0.0, 4.0 + (t * std::f64::consts::TAU).sin(), 0.0, 0.0, 0.0];
+            let w = [
+                0.0,
+                0.0,
+                4.0 + (t * std::f64::consts::TAU).sin(),
+                0.0,
+                0.0,
+                0.0,
+            ];
             out.publish(monotonic_ns(), &w, 0)?;
             published += 1;
             k += 1;
