@@ -45,6 +45,9 @@ pub struct SensorArgs {
     /// Stop after this many seconds (default: until SIGINT/SIGTERM, or the end of a replay).
     #[arg(long)]
     duration_s: Option<f64>,
+    /// `replay`: playback speed (2 = twice as fast as recorded).
+    #[arg(long, default_value_t = 1.0)]
+    replay_speed: f64,
     /// Print the final statistics as JSON.
     #[arg(long)]
     json: bool,
@@ -61,6 +64,9 @@ fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
 pub fn run(a: SensorArgs) -> anyhow::Result<i32> {
     if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 100_000.0) {
         bail!("--rate {}: expected 0 < rate <= 100000 Hz", a.rate);
+    }
+    if !(a.replay_speed.is_finite() && a.replay_speed > 0.0) {
+        bail!("--replay-speed {}: expected > 0", a.replay_speed);
     }
     let service = a.service.clone().unwrap_or_else(|| service_name("default"));
     let stop = stop_flag()?;
@@ -151,7 +157,7 @@ pub fn run(a: SensorArgs) -> anyhow::Result<i32> {
                 break;
             }
             // Publish at the recorded times: sleep when ahead by more than the sleep granularity.
-            let due = start + Duration::from_nanos(t - t0);
+            let due = start + Duration::from_secs_f64((t - t0) as f64 * 1e-9 / a.replay_speed);
             let now = Instant::now();
             if due > now + Duration::from_micros(300) {
                 std::thread::sleep(due - now - Duration::from_micros(200));
