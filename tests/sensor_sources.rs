@@ -36,7 +36,7 @@ fn rdt_emulator(skip: u32, stop: Arc<AtomicBool>) -> (u16, std::thread::JoinHand
             }
             if let Some(p) = peer {
                 rdt += 1;
-                if skip > 0 && rdt % skip == 0 {
+                if skip > 0 && rdt.is_multiple_of(skip) {
                     continue;
                 }
                 // Fz = 2.5 N + 1 mN per record; Tx = 0.1 N·m.
@@ -80,7 +80,7 @@ fn the_rdt_driver_scales_counts_and_the_sequence_shows_the_gaps() {
     ft.stop().unwrap();
     // every 10th record was never sent: exactly those are counted as lost
     let (a, b) = (first.unwrap() as u64, last.unwrap());
-    let skipped = (a..=b).filter(|s| s % 10 == 0).count() as u64;
+    let skipped = (a..=b).filter(|s| s.is_multiple_of(10)).count() as u64;
     assert_eq!(stats.lost, skipped, "{stats:?}");
     assert_eq!(b - a + 1, stats.received + stats.lost);
     assert_eq!(stats.duplicates, 0);
