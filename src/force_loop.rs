@@ -243,7 +243,7 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
                 .map(|i| f[i] * f[i])
                 .sum::<f64>()
                 .sqrt();
-            if mag > c.lp.cfg.contact.threshold_n {
+            if mag > c.lp.cfg.contact.threshold_n && c.path.guarded(c.lp.path_t_s) {
                 c.lp.above += 1;
             } else {
                 c.lp.above = 0;

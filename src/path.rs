@@ -20,6 +20,12 @@ pub trait NominalPath {
     fn duration_s(&self) -> f64;
     /// The point at time `t_s` (clamped to [0, duration]).
     fn sample(&self, t_s: f64) -> PathPoint;
+    /// Whether `t_s` lies in the guarded part of the path, where contact is expected and detected.
+    /// Outside it a contact is a collision, which the force limit of the safety monitor handles.
+    fn guarded(&self, t_s: f64) -> bool {
+        let _ = t_s;
+        true
+    }
 }
 
 /// A waypoint of a [`Waypoints`] path.
@@ -49,12 +55,22 @@ pub enum Interp {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Waypoints {
     points: Vec<Waypoint>,
+    /// Contact detection is armed from this time on (0 = the whole path).
+    guard_from_s: f64,
 }
 
 impl Waypoints {
     /// The waypoints.
     pub fn points(&self) -> &[Waypoint] {
         &self.points
+    }
+
+    /// Arms contact detection only from `t_s` on: the guarded approach. Before it the motion is a
+    /// transfer, where inertial forces (and, on a shared host, scheduling stalls that make the
+    /// motion jerky) must not be taken for a contact.
+    pub fn guarded_from(mut self, t_s: f64) -> Self {
+        self.guard_from_s = t_s.max(0.0);
+        self
     }
 
     /// A path through TCP positions (m) with the tool pointing down, each reached at its time (s).
@@ -92,7 +108,10 @@ impl Waypoints {
                 });
             }
         }
-        Ok(Waypoints { points })
+        Ok(Waypoints {
+            points,
+            guard_from_s: 0.0,
+        })
     }
 
     /// A straight vertical approach with the tool pointing down: from `start` (m) down to
@@ -126,6 +145,7 @@ impl Waypoints {
                     interp: Interp::Linear,
                 },
             ],
+            guard_from_s: 0.0,
         }
     }
 }
@@ -138,6 +158,9 @@ pub fn tool_down() -> UnitQuaternion<f64> {
 impl NominalPath for Waypoints {
     fn duration_s(&self) -> f64 {
         self.points.last().map_or(0.0, |p| p.t_s)
+    }
+    fn guarded(&self, t_s: f64) -> bool {
+        t_s >= self.guard_from_s
     }
     fn sample(&self, t_s: f64) -> PathPoint {
         let pts = &self.points;

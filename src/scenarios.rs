@@ -149,8 +149,9 @@ pub fn build(
     let search_from = place_tcp_z + 0.04;
     let search_to = place_tcp_z - 0.02;
     let search_s = (search_from - search_to) / 0.02;
+    // The guarded approach is the linear search; the descent above it is a transfer.
     let vertical = |t_hover: f64| -> Result<Waypoints> {
-        Waypoints::down_through(
+        Ok(Waypoints::down_through(
             &[
                 (START_M, 0.0, Interp::MinJerk),
                 (hover, t_hover, Interp::MinJerk),
@@ -158,7 +159,8 @@ pub fn build(
                 ([x, y, search_to], t_hover + 1.2 + search_s, Interp::Linear),
             ],
             true,
-        )
+        )?
+        .guarded_from(t_hover + 1.2))
     };
     let mut place_check = None;
     let mut selection = [false; 6];
@@ -223,6 +225,7 @@ pub fn build(
                 ],
                 true,
             )?
+            .guarded_from(3.2)
         }
         Scenario::SpringContact => {
             return Err(crate::Error::ConfigValue {
@@ -321,7 +324,7 @@ pub fn build_from_cell(
         vacuum: true,
         interp: Interp::Linear,
     });
-    let path = Waypoints::new(points)?;
+    let path = Waypoints::new(points)?.guarded_from(t_slow);
 
     let mut plant = base_plant(seed, base_error_mm);
     plant.start_tcp = first_s.tcp;

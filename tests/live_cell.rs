@@ -157,7 +157,7 @@ fn killing_the_sensor_stops_the_robot_with_the_sensor_fault_code() {
     let stopped_after = killed_at.elapsed();
     let sensor_fault = cellctl::exit::for_fault(cellctl::safety::FaultCause::SensorTimeout);
     assert_eq!(status.code(), Some(sensor_fault));
-    // Detection within the 150 ms deadline (+ scheduling slack), then the stop sequence (hold and
+    // Detection within the 250 ms deadline (+ scheduling slack), then the stop sequence (hold and
     // back off 10 mm) and HOLD ON: well under 3 s in all.
     assert!(stopped_after < Duration::from_secs(3), "{stopped_after:?}");
     let log = read_log(&record).unwrap();

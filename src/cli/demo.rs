@@ -17,9 +17,16 @@ pub struct DemoArgs {
     /// Output directory.
     #[arg(long, default_value = "out/demo")]
     out: PathBuf,
+    /// Run the live cell instead: emulated controller + sensor driver + controller, three
+    /// processes on loopback.
+    #[arg(long)]
+    live: bool,
 }
 
 pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
+    if a.live {
+        return super::live_demo::run(&a.out.join("live"));
+    }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let cfg = config_or_tuned(None)?;
     let bar = indicatif::ProgressBar::new(4).with_message("demo");

@@ -90,6 +90,9 @@ pub struct EmulateArgs {
     /// physics step is published on `cellctl/plant/<--plant-name>` for `cellctl sensor --source sim`.
     #[arg(long, value_enum)]
     plant: Option<cellctl::scenarios::Scenario>,
+    /// Build the plant's scene from this cell file (as `cellctl run --plan` plans it).
+    #[arg(long, requires = "plant")]
+    plant_cell: Option<PathBuf>,
     /// Name of the plant's raw-sensor service.
     #[arg(long, default_value = "default")]
     plant_name: String,
@@ -164,14 +167,19 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     let robot: Box<dyn RobotModel> = match a.plant {
         Some(scenario) => {
             let k = a.stiffness.unwrap_or(scenario.default_stiffness_n_per_m());
-            let built = cellctl::scenarios::build(
-                scenario,
-                k,
-                0.0,
-                [0.0; 3],
-                a.plant_seed,
-                &cellctl::config::LoopConfig::default(),
-            )?;
+            let cfg = cellctl::config::LoopConfig::default();
+            let built = match &a.plant_cell {
+                Some(cell) => cellctl::scenarios::build_from_cell(
+                    scenario,
+                    cell,
+                    k,
+                    0.0,
+                    [0.0; 3],
+                    a.plant_seed,
+                    &cfg,
+                )?,
+                None => cellctl::scenarios::build(scenario, k, 0.0, [0.0; 3], a.plant_seed, &cfg)?,
+            };
             let plant = cellsim::Plant::new(built.plant)?;
             let service = cellctl::plantrobot::plant_service(&a.plant_name);
             Box::new(cellctl::plantrobot::PlantRobot::new(plant, Some(&service))?)

@@ -4,6 +4,7 @@ pub mod demo;
 pub mod emulate;
 pub mod experiment;
 pub mod fuzzy;
+pub mod live_demo;
 pub mod paper;
 pub mod plan;
 pub mod report;
