@@ -52,6 +52,9 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
     std::fs::write(&jbi, plan.job.write(cadpath::jbi::Target::Dx100)?)
         .with_context(|| format!("writing {}", jbi.display()))?;
 
+    bar.set_message("run the job on the emulated controller (HSES, HP6 model)");
+    let emulated = run_on_emulator(&plan)?;
+
     bar.set_message("control surface");
     let s = surface(TABLE_1, Defuzz::Singleton, 41);
     let surface_png = a.out.join("surface_table1_singleton.png");
@@ -125,6 +128,10 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
         plan.cycle_time_s,
         jbi.display()
     ));
+    md.push_str(&format!(
+        "\nUploaded over HSES to `cellctl`'s emulated controller (HP6 kinematics), selected and started: {}\n",
+        emulated
+    ));
     let summary = a.out.join("summary.md");
     std::fs::write(&summary, &md).with_context(|| format!("writing {}", summary.display()))?;
     print!("{md}");
@@ -140,4 +147,60 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
         .find(|&c| c != 0)
         .unwrap_or(cellctl::exit::OK);
     Ok(code)
+}
+
+/// Uploads the planned job to an in-process emulated controller (HP6 arm, 20× simulated time) over
+/// loopback HSES, runs it, and says how it went.
+fn run_on_emulator(plan: &cadpath::plan::Plan) -> anyhow::Result<String> {
+    use nx100::client::{Client, ClientConfig};
+    use nx100::emulator::server::{Emulator, ServerConfig};
+    use nx100::emulator::{ArmRobot, Controller, EmulatorConfig};
+    let kin = cadpath::hp6()?;
+    let first = plan
+        .job
+        .positions
+        .first()
+        .context("the planned job has no positions")?
+        .values;
+    let q0 = kin.ik(
+        &nx100::emulator::robot::pose_from_mm_deg(&first),
+        &[0.0, 0.0, 0.0, 0.0, -90f64.to_radians(), 0.0],
+    )?;
+    let ctl = Controller::new(
+        EmulatorConfig {
+            servo: true,
+            ..EmulatorConfig::default()
+        },
+        Box::new(ArmRobot::new(kin, q0)),
+    );
+    let mut sc = ServerConfig::loopback(0, 0);
+    sc.time_scale = 20.0;
+    let emu = Emulator::spawn(ctl, sc).context("starting the emulated controller")?;
+    let mut c = Client::with_addrs(emu.robot_addr, emu.file_addr, ClientConfig::default())?;
+    let name = format!("{}.JBI", plan.job.name);
+    c.upload(
+        &name,
+        plan.job.write(cadpath::jbi::Target::Dx100)?.as_bytes(),
+    )?;
+    let listed = c.files("")?;
+    c.select_job(&name)?;
+    let t0 = emu.controller().now_s();
+    c.start_job()?;
+    if !c.wait_idle(
+        std::time::Duration::from_secs(60),
+        std::time::Duration::from_millis(10),
+    )? {
+        anyhow::bail!("the job did not finish on the emulated controller");
+    }
+    let t1 = emu.controller().now_s();
+    let alarms = c.alarms()?;
+    let (xyz, _) = c.position(true)?.mm_deg();
+    Ok(format!(
+        "listed as {listed:?}, ran in {:.1} s of emulated time, {} alarm(s), ended at X {:.1} Y {:.1} Z {:.1} mm.",
+        t1 - t0,
+        alarms.len(),
+        xyz[0],
+        xyz[1],
+        xyz[2]
+    ))
 }
