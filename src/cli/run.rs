@@ -224,7 +224,8 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         "faults": outcome.faults.iter().map(|f| f.cause.name()).collect::<Vec<_>>(),
         "cell_error": outcome.cell_error,
         "axes": axes,
-        "run_time_s": outcome.time_s,
+        // Ticks run; on the real clock late ticks are skipped, so wall time is the run's length.
+        "ticks_run": outcome.ticks,
         "wall_time_s": wall.elapsed().as_secs_f64(),
         "moves": cell.moves,
         "jitter": outcome.clock,
