@@ -193,3 +193,63 @@ fn killing_the_sensor_stops_the_robot_with_the_sensor_fault_code() {
     let s = c.status().unwrap();
     assert!(s.hold_command() && !s.running(), "{s:?}");
 }
+
+const INTO_THE_HAMMER: &str = "/JOB\r\n//NAME DOWN\r\n//POS\r\n///NPOS 4,0,0,0,0,0\r\n///TOOL 0\r\n\
+///POSTYPE BASE\r\n///RECTAN\r\n///RCONF 0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\r\n\
+C00000=300.000,200.000,250.000,180.0000,0.0000,0.0000\r\n\
+C00001=550.000,0.000,250.000,180.0000,0.0000,0.0000\r\n\
+C00002=550.000,0.000,150.000,180.0000,0.0000,0.0000\r\n\
+C00003=550.000,0.000,80.000,180.0000,0.0000,0.0000\r\n\
+//INST\r\n///DATE 2026/12/12 09:00\r\n///ATTR SC,RW,RJ\r\n////FRAME BASE\r\n///GROUP1 RB1\r\nNOP\r\n\
+MOVJ C00000 VJ=10.00\r\nMOVL C00001 V=150.0\r\nMOVL C00002 V=50.0\r\nMOVL C00003 V=20.0\r\nEND\r\n";
+
+#[test]
+fn a_job_that_drives_into_the_hammer_is_held_at_the_force_limit() {
+    let mut procs = Procs(Vec::new());
+    let (robot, file, service) = start_cell("job", &mut procs);
+    let job = tmp("DOWN.JBI");
+    std::fs::write(&job, INTO_THE_HAMMER).unwrap();
+    let record = tmp("job.mcap");
+    let out = bin()
+        .args([
+            "run",
+            "--robot",
+            &format!("127.0.0.1:{robot}"),
+            "--file-port",
+            &file,
+        ])
+        .args([
+            "--sensor",
+            &service,
+            "--job",
+            job.to_str().unwrap(),
+            "--json",
+            "--record",
+        ])
+        .arg(&record)
+        .output()
+        .unwrap();
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|_| panic!("{}", String::from_utf8_lossy(&out.stderr)));
+    let force_limit = cellctl::exit::for_fault(cellctl::safety::FaultCause::ForceLimit);
+    assert_eq!(out.status.code(), Some(force_limit), "{summary}");
+    assert_eq!(summary["faults"][0], "force-limit", "{summary}");
+    // The supervisor reacted within a few ms of the limit: the peak is not far above 60 N.
+    assert!(
+        summary["peak_force_n"].as_f64().unwrap() < 120.0,
+        "{summary}"
+    );
+    let mut c = nx100::client::Client::connect_ports(
+        "127.0.0.1",
+        robot.parse().unwrap(),
+        file.parse().unwrap(),
+        Default::default(),
+    )
+    .unwrap();
+    let s = c.status().unwrap();
+    assert!(s.hold_command() && !s.running(), "{s:?}");
+    assert!(read_log(&record)
+        .unwrap()
+        .iter()
+        .any(|m| m.topic == "/wrench/raw"));
+}

@@ -39,6 +39,14 @@ create_exception!(
     Error,
     "A recorded log could not be read."
 );
+create_exception!(
+    _native,
+    RobotError,
+    Error,
+    "The robot controller refused a request, did not answer, or sent a bad reply."
+);
+
+mod robot;
 
 fn value_err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -592,6 +600,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimError", py.get_type::<SimError>())?;
     m.add("PlanError", py.get_type::<PlanError>())?;
     m.add("LogError", py.get_type::<LogError>())?;
+    m.add("RobotError", py.get_type::<RobotError>())?;
+    m.add_class::<robot::PyClient>()?;
+    m.add_class::<robot::PyEmulator>()?;
     m.add_class::<FuzzyPI>()?;
     m.add_class::<PyPi>()?;
     m.add_class::<PyResult_>()?;

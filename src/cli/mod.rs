@@ -10,5 +10,6 @@ pub mod plan;
 pub mod report;
 pub mod robot;
 pub mod run;
+pub mod run_job;
 pub mod sensor;
 pub mod tune;

@@ -168,27 +168,7 @@ enum IoOp {
 }
 
 fn parse_var(s: &str) -> anyhow::Result<(Var, u16)> {
-    let split = s
-        .find(|c: char| c.is_ascii_digit())
-        .with_context(|| format!("variable `{s}`: expected a letter and a number, e.g. D5"))?;
-    let (letter, number) = s.split_at(split);
-    let var = match letter.to_ascii_uppercase().as_str() {
-        "B" => Var::B,
-        "I" => Var::I,
-        "D" => Var::D,
-        "R" => Var::R,
-        "S" => Var::S,
-        "S32" => Var::S32,
-        "P" => Var::P,
-        "BP" => Var::Bp,
-        "EX" => Var::Ex,
-        "M" => Var::M,
-        other => bail!("variable `{s}`: unknown kind `{other}`; expected B I D R S S32 P BP EX M"),
-    };
-    let n: u16 = number
-        .parse()
-        .with_context(|| format!("variable `{s}`: `{number}` is not a number"))?;
-    Ok((var, n))
+    nx100::command::parse_var_name(s).map_err(anyhow::Error::msg)
 }
 
 fn parse_value(var: Var, s: &str) -> anyhow::Result<Value> {

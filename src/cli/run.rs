@@ -43,8 +43,12 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = Scenario::Hammer)]
     scenario: Scenario,
     /// Plan the nominal path from this cell file instead of the built-in scene.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "job")]
     plan: Option<PathBuf>,
+    /// Instead of streaming a path: upload this job, run it on the controller, and supervise it
+    /// through the F/T stream (force/torque limits, sensor deadline → HOLD and the fault's code).
+    #[arg(long)]
+    job: Option<PathBuf>,
     /// Controller on the force-controlled axes.
     #[arg(long, value_enum, default_value_t = ControllerKind::FuzzyPi)]
     controller: ControllerKind,
@@ -157,6 +161,17 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         robot.servo(true)?;
     }
     robot.hold(false)?;
+    if let Some(job) = &a.job {
+        return super::run_job::run(super::run_job::JobRun {
+            robot,
+            job,
+            sensor: &a.sensor,
+            cfg,
+            record: a.record.as_deref(),
+            interrupted,
+            json: a.json,
+        });
+    }
     // Start where the path starts: a blocking move there first if the robot is elsewhere.
     let start = cellctl::path::NominalPath::sample(&built.path, 0.0).pose;
     let here = pose_of(&robot.position(true)?);

@@ -1074,3 +1074,37 @@ fn check_plural(var: Var, count: usize) -> Result<(), CodecError> {
     }
     Ok(())
 }
+
+/// Parses a pendant-style name such as `D5`, `B0`, `R3`, `S1`, `P2`, `BP1`, `EX0`, `M10`, `IO2701`
+/// into the kind and number; the error says what was expected. (32-byte S variables have no
+/// pendant name of their own: use [`Var::S32`] directly.)
+pub fn parse_var_name(s: &str) -> Result<(Var, u16), String> {
+    let s = s.trim();
+    let split = s
+        .find(|c: char| c.is_ascii_digit())
+        .ok_or_else(|| format!("variable `{s}`: expected a letter and a number, e.g. D5"))?;
+    let (letter, number) = s.split_at(split);
+    let upper = letter.trim().to_ascii_uppercase();
+    let var = match upper.as_str() {
+        "B" => Var::B,
+        "I" => Var::I,
+        "D" => Var::D,
+        "R" => Var::R,
+        "S" => Var::S,
+        "P" => Var::P,
+        "BP" => Var::Bp,
+        "EX" => Var::Ex,
+        "M" => Var::M,
+        "IO" => Var::Io,
+        other => {
+            return Err(format!(
+                "variable `{s}`: unknown kind `{other}`; expected B I D R S P BP EX M IO"
+            ))
+        }
+    };
+    let n: u16 = number
+        .trim()
+        .parse()
+        .map_err(|_| format!("variable `{s}`: `{number}` is not a number 0-65535"))?;
+    Ok((var, n))
+}

@@ -1,0 +1,15 @@
+"""The robot controller over HSES: a blocking client, and an emulated controller to drive it.
+
+>>> from cellctl import robot
+>>> with robot.Emulator(servo_on=True) as emu:
+...     c = emu.client()
+...     c.write_var("D5", 123)
+...     c.move_cartesian([430, 0, 300, 180, 0, 0], speed_mm_s=100)
+
+Refusals, timeouts and bad replies raise :class:`cellctl.RobotError` with the status and added-status
+codes and their meanings.
+"""
+
+from ._native import Client, Emulator, RobotError
+
+__all__ = ["Client", "Emulator", "RobotError"]
