@@ -1,0 +1,67 @@
+//! The force loop allocates nothing per tick once it runs: two runs that differ only in how long
+//! they hold the contact (3× the ticks) make the same number of heap allocations. Counted with a
+//! global counting allocator; the sink counts records without storing them. (The live cell's HSES
+//! client still allocates per request: that is outside this guarantee and said in the README.)
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use cellctl::clock::SimClock;
+use cellctl::config::LoopConfig;
+use cellctl::force_loop::run;
+use cellctl::path::Waypoints;
+use cellctl::record::{EndReason, Record, RecordSink};
+use cellctl::testplant::{SpringCell, SpringPlant};
+
+struct Counting;
+static ALLOCS: AtomicU64 = AtomicU64::new(0);
+
+// SAFETY: forwards to the system allocator unchanged; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+#[derive(Default)]
+struct CountSink(u64);
+impl RecordSink for CountSink {
+    fn record(&mut self, _r: &Record) {
+        self.0 += 1;
+    }
+}
+
+fn allocations_for(hold_s: f64) -> (u64, u64, EndReason) {
+    let mut cfg = LoopConfig::default();
+    cfg.contact.hold_s = hold_s;
+    let path = Waypoints::vertical_approach([0.4, 0.0, 0.02], 0.03, 0.02, 10.0);
+    let mut cell = SpringCell::new(SpringPlant::default());
+    let mut clock = SimClock::new(cfg.schedule.tick_us as u64 * 1000);
+    let mut sink = CountSink::default();
+    let before = ALLOCS.load(Ordering::Relaxed);
+    let out = run(&cfg, &mut cell, &path, &mut clock, &mut sink).unwrap();
+    (ALLOCS.load(Ordering::Relaxed) - before, out.ticks, out.end)
+}
+
+#[test]
+fn the_loop_does_not_allocate_per_tick() {
+    let (short, short_ticks, e1) = allocations_for(1.0);
+    let (long, long_ticks, e2) = allocations_for(3.0);
+    assert_eq!((e1, e2), (EndReason::ContactHeld, EndReason::ContactHeld));
+    assert!(long_ticks > short_ticks + 15_000, "{short_ticks} vs {long_ticks}");
+    assert_eq!(
+        short, long,
+        "{short} allocations in {short_ticks} ticks vs {long} in {long_ticks}"
+    );
+}
