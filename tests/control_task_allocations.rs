@@ -59,7 +59,10 @@ fn the_loop_does_not_allocate_per_tick() {
     let (short, short_ticks, e1) = allocations_for(1.0);
     let (long, long_ticks, e2) = allocations_for(3.0);
     assert_eq!((e1, e2), (EndReason::ContactHeld, EndReason::ContactHeld));
-    assert!(long_ticks > short_ticks + 15_000, "{short_ticks} vs {long_ticks}");
+    assert!(
+        long_ticks > short_ticks + 15_000,
+        "{short_ticks} vs {long_ticks}"
+    );
     assert_eq!(
         short, long,
         "{short} allocations in {short_ticks} ticks vs {long} in {long_ticks}"

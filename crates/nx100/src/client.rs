@@ -135,6 +135,9 @@ pub struct Client {
     file: SocketAddr,
     cfg: ClientConfig,
     next_id: u8,
+    /// Reused request buffer and reply datagram: the request path allocates nothing once warm.
+    tx: Vec<u8>,
+    rx: Box<[u8; 2048]>,
     /// Counters.
     pub stats: ClientStats,
 }
@@ -190,6 +193,8 @@ impl Client {
             file,
             cfg,
             next_id: 1,
+            tx: Vec::with_capacity(HEADER_LEN + MAX_DATA),
+            rx: Box::new([0u8; 2048]),
             stats: ClientStats::default(),
         })
     }
@@ -209,11 +214,12 @@ impl Client {
         self.stats.sent += 1;
         self.sock
             .send_to(pkt, to)
-            .map_err(io_err(format!("{what}: sending to {to}")))?;
+            .map_err(|e| io_err(format!("{what}: sending to {to}"))(e))?;
         Ok(())
     }
 
-    /// Waits for a reply from `from` in `division` with `id`; everything else is dropped.
+    /// Waits for a reply from `from` in `division` with `id` (everything else is dropped) and
+    /// copies its data part out.
     fn await_reply(
         &mut self,
         from: SocketAddr,
@@ -222,8 +228,21 @@ impl Client {
         timeout: Duration,
         what: &str,
     ) -> Result<Option<(ReplyHeader, Vec<u8>)>, ClientError> {
+        Ok(self
+            .await_reply_into(from, division, id, timeout, &|| what.to_string())?
+            .map(|(h, n)| (h, self.rx[HEADER_LEN..HEADER_LEN + n].to_vec())))
+    }
+
+    /// As `await_reply`, leaving the datagram in `self.rx`: (header, data length).
+    fn await_reply_into(
+        &mut self,
+        from: SocketAddr,
+        division: Division,
+        id: u8,
+        timeout: Duration,
+        what: &dyn Fn() -> String,
+    ) -> Result<Option<(ReplyHeader, usize)>, ClientError> {
         let deadline = Instant::now() + timeout;
-        let mut buf = [0u8; 2048];
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
             if left.is_zero() {
@@ -231,8 +250,8 @@ impl Client {
             }
             self.sock
                 .set_read_timeout(Some(left.max(Duration::from_micros(100))))
-                .map_err(io_err("setting the read timeout"))?;
-            let (n, peer) = match self.sock.recv_from(&mut buf) {
+                .map_err(|e| io_err("setting the read timeout")(e))?;
+            let (n, peer) = match self.sock.recv_from(&mut self.rx[..]) {
                 Ok(x) => x,
                 Err(e)
                     if matches!(
@@ -244,13 +263,13 @@ impl Client {
                 }
                 // ICMP "port unreachable" from an earlier send: keep waiting until the deadline.
                 Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => continue,
-                Err(e) => return Err(io_err(format!("{what}: receiving"))(e)),
+                Err(e) => return Err(io_err(format!("{}: receiving", what()))(e)),
             };
             if peer != from {
                 self.stats.foreign += 1;
                 continue;
             }
-            let Ok((h, data)) = ReplyHeader::decode(&buf[..n]) else {
+            let Ok((h, data)) = ReplyHeader::decode(&self.rx[..n]) else {
                 self.stats.malformed += 1;
                 continue;
             };
@@ -258,14 +277,19 @@ impl Client {
                 self.stats.stale += 1;
                 continue;
             }
-            return Ok(Some((h, data.to_vec())));
+            return Ok(Some((h, data.len())));
         }
     }
 
     /// Sends `req` and returns the reply's data part (status checked). Idempotent reads are retried
     /// after a timeout with a new ID; busy answers are waited out for any command.
     pub fn request(&mut self, req: &Request) -> Result<Vec<u8>, ClientError> {
-        let what = describe(req);
+        Ok(self.request_data(req)?.to_vec())
+    }
+
+    /// As [`Client::request`], returning the data part in the client's reply buffer: no allocation
+    /// on success for reads, scalar writes and moves (the error paths allocate their messages).
+    pub fn request_data(&mut self, req: &Request) -> Result<&[u8], ClientError> {
         let attempts = if req.is_idempotent_read() {
             1 + self.cfg.retries
         } else {
@@ -276,12 +300,21 @@ impl Client {
         loop {
             attempt += 1;
             let id = self.id();
-            let pkt = req.encode(id)?;
+            let mut tx = std::mem::take(&mut self.tx);
+            let encoded = req.encode_into(id, &mut tx);
             let robot = self.robot;
-            self.send(&pkt, robot, &what)?;
+            let sent = encoded.map_err(ClientError::from).and_then(|()| {
+                self.stats.sent += 1;
+                self.sock
+                    .send_to(&tx, robot)
+                    .map(|_| ())
+                    .map_err(|e| io_err(format!("{}: sending to {robot}", describe(req)))(e))
+            });
+            self.tx = tx;
+            sent?;
             let timeout = self.cfg.timeout;
-            match self.await_reply(robot, Division::Robot, id, timeout, &what)? {
-                Some((h, data)) => {
+            match self.await_reply_into(robot, Division::Robot, id, timeout, &|| describe(req))? {
+                Some((h, n)) => {
                     if h.status != 0
                         && h.added[0].is_some_and(|a| BUSY_CODES.contains(&a))
                         && busy < self.cfg.busy_retries
@@ -293,17 +326,17 @@ impl Client {
                         continue;
                     }
                     check(&h).map_err(|refused| ClientError::Refused {
-                        what: what.clone(),
+                        what: describe(req),
                         refused,
                     })?;
-                    return Ok(data);
+                    return Ok(&self.rx[HEADER_LEN..HEADER_LEN + n]);
                 }
                 None if attempt < attempts => {
                     self.stats.retries += 1;
                 }
                 None => {
                     return Err(ClientError::Timeout {
-                        what,
+                        what: describe(req),
                         peer: robot,
                         attempts: attempt,
                         timeout_ms: timeout.as_millis() as u64,
@@ -313,19 +346,24 @@ impl Client {
         }
     }
 
-    fn sized(&mut self, req: &Request, size: usize) -> Result<Vec<u8>, ClientError> {
-        let d = self.request(req)?;
-        if d.len() != size {
+    /// The data part of the reply to `req`, which must be `size` bytes.
+    fn sized_data(&mut self, req: &Request, size: usize) -> Result<&[u8], ClientError> {
+        let n = self.request_data(req)?.len();
+        if n != size {
             return Err(ClientError::BadReply {
                 what: describe(req),
-                detail: format!("{} data bytes; expected {size}", d.len()),
+                detail: format!("{n} data bytes; expected {size}"),
             });
         }
-        Ok(d)
+        Ok(&self.rx[HEADER_LEN..HEADER_LEN + n])
+    }
+
+    fn sized(&mut self, req: &Request, size: usize) -> Result<Vec<u8>, ClientError> {
+        Ok(self.sized_data(req, size)?.to_vec())
     }
 
     fn empty(&mut self, req: &Request) -> Result<(), ClientError> {
-        self.sized(req, 0).map(|_| ())
+        self.sized_data(req, 0).map(|_| ())
     }
 
     /// Reads a record (element 0 = whole), size-checked.
@@ -353,14 +391,19 @@ impl Client {
 
     /// The status words.
     pub fn status(&mut self) -> Result<Status, ClientError> {
-        let d = self.read(Record::Status, 1, 0)?;
-        Ok(Status::decode(&d).expect("size checked"))
+        let d = self.sized_data(&Request::STATUS, 8)?;
+        Ok(Status::decode(d).expect("size checked"))
     }
 
     /// Robot 1's position: base-frame cartesian (instance 101) or pulses (instance 1).
     pub fn position(&mut self, cartesian: bool) -> Result<Position, ClientError> {
-        let d = self.read(Record::Position, if cartesian { 101 } else { 1 }, 0)?;
-        Ok(reply::position(&d)?)
+        let req = Request::Read {
+            record: Record::Position,
+            instance: if cartesian { 101 } else { 1 },
+            element: 0,
+        };
+        let d = self.sized_data(&req, Position::SIZE)?;
+        Ok(reply::position(d)?)
     }
 
     /// Reads one variable, register or I/O byte.

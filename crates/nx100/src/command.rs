@@ -771,6 +771,87 @@ impl Request {
         })
     }
 
+    /// Encodes the request with `request_id` into `out` (cleared first). Reads, scalar writes and
+    /// moves are written straight into `out`, so a reused buffer makes the hot path of a control
+    /// loop allocation-free; the other requests go through [`Request::wire`].
+    pub fn encode_into(&self, request_id: u8, out: &mut Vec<u8>) -> Result<(), CodecError> {
+        let head = |command, instance, attribute, service, out: &mut Vec<u8>| {
+            RequestHeader {
+                division: Division::Robot,
+                request_id,
+                block: 0,
+                command,
+                instance,
+                attribute,
+                service,
+            }
+            .write_into(out)
+        };
+        let words = |w: &[u32], out: &mut Vec<u8>| {
+            for v in w {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        };
+        match self {
+            Request::Read {
+                record,
+                instance,
+                element,
+            } if record.reply_size(*element).is_some() => {
+                let svc = if *element == 0 { GET_ALL } else { GET_SINGLE };
+                head(record.command(), *instance, *element, svc, out);
+            }
+            Request::ReadVar {
+                var,
+                index,
+                element: 0,
+            } => {
+                let (attr, svc) = if var.is_record() {
+                    (0, GET_ALL)
+                } else {
+                    (1, GET_SINGLE)
+                };
+                head(var.command(), *index, attr, svc, out);
+            }
+            Request::WriteVar { index, value } if !value.var().is_record() => {
+                head(value.var().command(), *index, 1, SET_SINGLE, out);
+                value.encode(out)?;
+            }
+            Request::MoveCartesian(m) => {
+                head(0x8A, m.kind, 1, SET_ALL, out);
+                let (class, speed) = m.speed.wire();
+                words(&[m.robot_group, 0, class, speed, m.frame], out);
+                for v in m.xyz {
+                    out.extend_from_slice(&v.0.to_le_bytes());
+                }
+                for v in m.rxyz {
+                    out.extend_from_slice(&v.0.to_le_bytes());
+                }
+                words(
+                    &[0, 0, m.figure, m.extended_figure, m.tool, m.user_frame],
+                    out,
+                );
+                words(&[0; 9], out);
+            }
+            Request::MovePulse(m) => {
+                head(0x8B, m.kind, 1, SET_ALL, out);
+                let (class, speed) = m.speed.wire();
+                words(&[m.robot_group, 0, class, speed], out);
+                for v in m.axes {
+                    out.extend_from_slice(&v.to_le_bytes());
+                }
+                words(&[m.tool], out);
+                words(&[0; 9], out);
+            }
+            other => {
+                let (command, instance, attribute, service, data) = other.wire()?;
+                head(command, instance, attribute, service, out);
+                out.extend_from_slice(&data);
+            }
+        }
+        RequestHeader::set_data_len(out)
+    }
+
     /// Encodes the request with `request_id`.
     pub fn encode(&self, request_id: u8) -> Result<Vec<u8>, CodecError> {
         let (command, instance, attribute, service, data) = self.wire()?;

@@ -150,6 +150,30 @@ fn put_common(
 }
 
 impl RequestHeader {
+    /// Writes the 32-byte header into `out` (cleared first) with data size 0; the caller appends
+    /// the data and calls [`RequestHeader::set_data_len`]. No allocation once `out` has capacity.
+    pub fn write_into(&self, out: &mut Vec<u8>) {
+        out.clear();
+        put_common(out, self.division, 0, self.request_id, self.block, 0);
+        out.extend_from_slice(&self.command.to_le_bytes());
+        out.extend_from_slice(&self.instance.to_le_bytes());
+        out.extend_from_slice(&[self.attribute, self.service, 0, 0]);
+    }
+
+    /// Sets the data-size field of a datagram written by [`RequestHeader::write_into`] from its
+    /// length; an error if the data part is longer than 479 bytes.
+    pub fn set_data_len(out: &mut [u8]) -> Result<(), CodecError> {
+        let n = out.len().saturating_sub(HEADER_LEN);
+        if n > MAX_DATA {
+            return Err(CodecError::Encode {
+                what: "request",
+                reason: format!("{n} data bytes; at most {MAX_DATA}"),
+            });
+        }
+        out[6..8].copy_from_slice(&(n as u16).to_le_bytes());
+        Ok(())
+    }
+
     /// Encodes the header followed by `data` (at most 479 bytes).
     pub fn encode(&self, data: &[u8]) -> Result<Vec<u8>, CodecError> {
         check_len("request", data)?;

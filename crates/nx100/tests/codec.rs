@@ -351,6 +351,13 @@ proptest! {
     }
 
     #[test]
+    fn encode_into_writes_what_encode_does(req in request(), id in any::<u8>()) {
+        let mut buf = vec![0xAA; 7]; // stale content is cleared
+        req.encode_into(id, &mut buf).unwrap();
+        prop_assert_eq!(buf, req.encode(id).unwrap());
+    }
+
+    #[test]
     fn decoders_never_panic_on_any_bytes(b in proptest::collection::vec(any::<u8>(), 0..600)) {
         let _ = Request::decode(&b);
         let _ = ReplyHeader::decode(&b);
