@@ -13,6 +13,14 @@ use std::time::{Duration, Instant};
 use cellctl::metrics::LogSeries;
 use cellctl::recorder::read_log;
 
+/// The live-cell tests each run three processes with real-time loops; run one at a time so that
+/// they do not starve each other on a two-core host.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner())
+}
+
 struct Procs(Vec<Child>);
 
 impl Drop for Procs {
@@ -98,6 +106,7 @@ fn tmp(name: &str) -> PathBuf {
 
 #[test]
 fn the_three_process_cell_holds_the_contact_force() {
+    let _serial = serial();
     let mut procs = Procs(Vec::new());
     let (robot, file, service) = start_cell("ok", &mut procs);
     let record = tmp("ok.mcap");
@@ -139,6 +148,7 @@ fn the_three_process_cell_holds_the_contact_force() {
 
 #[test]
 fn killing_the_sensor_stops_the_robot_with_the_sensor_fault_code() {
+    let _serial = serial();
     let mut procs = Procs(Vec::new());
     let (robot, file, service) = start_cell("kill", &mut procs);
     let record = tmp("kill.mcap");
@@ -205,6 +215,7 @@ MOVJ C00000 VJ=10.00\r\nMOVL C00001 V=150.0\r\nMOVL C00002 V=50.0\r\nMOVL C00003
 
 #[test]
 fn a_job_that_drives_into_the_hammer_is_held_at_the_force_limit() {
+    let _serial = serial();
     let mut procs = Procs(Vec::new());
     let (robot, file, service) = start_cell("job", &mut procs);
     let job = tmp("DOWN.JBI");

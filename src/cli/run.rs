@@ -71,8 +71,9 @@ pub struct RunArgs {
     /// inertial forces of jerky free-space motion on a shared host cannot fake a contact).
     #[arg(long, value_enum, default_value_t = cellctl::config::ContactAxes::Selected)]
     contact_axes: cellctl::config::ContactAxes,
-    /// HSES reply timeout (ms).
-    #[arg(long, default_value_t = 100)]
+    /// HSES reply timeout (ms). The reference suggests 0.5–1 s; a move is never repeated after a
+    /// timeout (it may have been executed), so a lost reply ends the run with the robot held.
+    #[arg(long, default_value_t = 500)]
     timeout_ms: u64,
     /// Real-time hygiene: mlockall, SCHED_FIFO 50, pin to the last CPU (warnings if refused).
     #[arg(long)]
@@ -180,8 +181,19 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
     {
         eprintln!("moving to the path start");
         robot.move_cartesian(move_to(&start, 100.0)?)?;
-        if !robot.wait_idle(Duration::from_secs(60), Duration::from_millis(10))? {
-            bail!("the move to the path start did not finish in 60 s");
+        let t0 = Instant::now();
+        while robot.status()?.running() {
+            // SIGINT/SIGTERM while moving there: stop the robot first.
+            if interrupted.load(Ordering::Relaxed) {
+                robot.hold(true)?;
+                eprintln!("interrupted: robot held");
+                return Ok(INTERRUPTED);
+            }
+            if t0.elapsed() > Duration::from_secs(60) {
+                robot.hold(true)?;
+                bail!("the move to the path start did not finish in 60 s (robot held)");
+            }
+            std::thread::sleep(Duration::from_millis(10));
         }
     }
 
