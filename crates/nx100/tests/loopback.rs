@@ -246,8 +246,9 @@ fn a_cartesian_move_runs_at_the_commanded_speed_and_ends_at_the_target() {
     );
     let mut c = client(&e);
     c.check_ready().unwrap();
-    // 30 mm at 100 mm/s = 0.3 s of motion
-    c.move_cartesian(linear_to([430.0, 0.0, 300.0], [180.0, 0.0, 0.0], 100.0, 2))
+    // 30 mm at 30 mm/s = 1 s of motion (long enough that a scheduling stall of the host cannot
+    // hide it)
+    c.move_cartesian(linear_to([430.0, 0.0, 300.0], [180.0, 0.0, 0.0], 30.0, 2))
         .unwrap();
     assert!(c.status().unwrap().running(), "running while moving");
     let mid = c.position(true).unwrap().mm_deg().0[0];
