@@ -229,6 +229,45 @@ fn scenario(name: &str) -> PyResult<Scenario> {
     })
 }
 
+/// The 6-axis wrench controller of the force loop, built from a loop configuration (TOML text, as
+/// `--config` takes; defaults otherwise): selection, setpoints, deadbands, gains and limits.
+#[pyclass(module = "cellctl._native", name = "WrenchController")]
+pub struct PyWrench {
+    inner: fuzzy_pi::WrenchController,
+}
+
+#[pymethods]
+impl PyWrench {
+    #[new]
+    #[pyo3(signature = (config = None, controller = None))]
+    fn new(config: Option<&str>, controller: Option<&str>) -> PyResult<Self> {
+        let mut cfg = match config {
+            Some(text) => LoopConfig::from_toml(text, "config").map_err(value_err)?,
+            None => LoopConfig::default(),
+        };
+        if let Some(name) = controller {
+            cfg.controller.kind = self::controller(name)?;
+        }
+        Ok(PyWrench {
+            inner: cellctl::force_loop::build_controller(&cfg).map_err(value_err)?,
+        })
+    }
+
+    /// One control period on the measured contact wrench [Fx, Fy, Fz (N), Mx, My, Mz (N·m)];
+    /// returns the correction [x, y, z (mm), rx, ry, rz (deg)] in the tool frame.
+    fn step(&mut self, wrench: [f64; 6]) -> PyResult<[f64; 6]> {
+        self.inner
+            .step(&wrench)
+            .map(|s| s.correction)
+            .map_err(value_err)
+    }
+
+    /// Forgets every axis's history (correction 0).
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+}
+
 fn controller(name: &str) -> PyResult<ControllerKind> {
     match name {
         "fuzzy-pi" => Ok(ControllerKind::FuzzyPi),
@@ -605,6 +644,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyEmulator>()?;
     m.add_class::<FuzzyPI>()?;
     m.add_class::<PyPi>()?;
+    m.add_class::<PyWrench>()?;
     m.add_class::<PyResult_>()?;
     m.add_function(wrap_pyfunction!(surface, m)?)?;
     m.add_function(wrap_pyfunction!(experiment, m)?)?;

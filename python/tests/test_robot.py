@@ -59,3 +59,21 @@ def test_reads_survive_lost_and_duplicated_replies():
             assert c.status()["remote"]
         st = c.stats()
         assert st["retries"] > 0 and st["stale"] > 0
+
+
+def test_the_wrench_controller_pushes_towards_the_setpoint_on_the_selected_axis():
+    from cellctl import fuzzy
+
+    with open(os.path.join(ROOT, "examples", "tuned.toml")) as f:
+        tuned = f.read()
+    for kind in ("fuzzy-pi", "pi"):
+        w = fuzzy.WrenchController(tuned, controller=kind)
+        c = w.step([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # no contact force, setpoint Fz = 5 N
+        assert c[2] > 0 and c[0] == c[1] == c[3] == c[4] == c[5] == 0, (kind, c)
+        for _ in range(50):
+            c2 = w.step([3.0, 0.0, 9.0, 0.2, 0.0, 0.0])  # too much force: back off
+        assert c2[2] < c[2] and c2[0] == 0
+        w.reset()
+        assert w.step([0.0] * 6)[2] == c[2]
+    with pytest.raises(ValueError):
+        fuzzy.WrenchController("[controller]\nno_such_field = 1\n")
