@@ -15,7 +15,6 @@ use std::sync::Arc;
 use nalgebra::{Translation3, UnitQuaternion};
 use nx100::client::Client;
 use nx100::command::MoveCartesian;
-use nx100::units::{Micrometres, Speed, TenThousandthDeg};
 
 use crate::cell::{Cell, Pose, WrenchSample};
 use crate::force_loop::VACUUM_OUTPUT;
@@ -56,24 +55,16 @@ pub fn pose_of(p: &nx100::command::Position) -> Pose {
 pub fn move_to(pose: &Pose, speed_mm_s: f64) -> Result<MoveCartesian> {
     let t = pose.translation.vector * 1000.0;
     let (r, p, y) = pose.rotation.euler_angles();
-    let um =
-        |v: f64| Micrometres::from_mm(v).ok_or_else(|| cell_err(format!("{v} mm is out of range")));
-    let deg = |v: f64| {
-        TenThousandthDeg::from_deg(v.to_degrees())
-            .ok_or_else(|| cell_err(format!("{v} rad is out of range")))
-    };
-    Ok(MoveCartesian {
-        kind: 2,
-        robot_group: 1,
-        speed: Speed::linear_mm_s(speed_mm_s),
-        frame: 16,
-        xyz: [um(t.x)?, um(t.y)?, um(t.z)?],
-        rxyz: [deg(r)?, deg(p)?, deg(y)?],
-        figure: 0,
-        extended_figure: 0,
-        tool: 0,
-        user_frame: 0,
-    })
+    let v = [
+        t.x,
+        t.y,
+        t.z,
+        r.to_degrees(),
+        p.to_degrees(),
+        y.to_degrees(),
+    ];
+    MoveCartesian::base_mm_deg(&v, speed_mm_s, false, false)
+        .ok_or_else(|| cell_err(format!("move to {v:?} at {speed_mm_s} mm/s: out of range")))
 }
 
 impl LiveCell {

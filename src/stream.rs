@@ -102,6 +102,36 @@ fn name(service: &str) -> Result<ServiceName> {
     ServiceName::new(service).map_err(|e| err(service, "service name", e))
 }
 
+type PubSub = iceoryx2::service::port_factory::publish_subscribe::PortFactory<
+    ipc_threadsafe::Service,
+    FtSample,
+    (),
+>;
+type Events = iceoryx2::service::port_factory::event::PortFactory<ipc_threadsafe::Service>;
+
+/// The node, the publish-subscribe service with the documented QoS, and the event service of
+/// `service` (created if absent, so either side may start first).
+fn open(service: &str) -> Result<(Node<ipc_threadsafe::Service>, PubSub, Events)> {
+    let node = node(service)?;
+    let n = name(service)?;
+    let ps = node
+        .service_builder(&n)
+        .publish_subscribe::<FtSample>()
+        .subscriber_max_buffer_size(BUFFER)
+        .history_size(0)
+        .enable_safe_overflow(true)
+        .max_publishers(1)
+        .max_subscribers(8)
+        .open_or_create()
+        .map_err(|e| err(service, "opening the publish-subscribe service", e))?;
+    let ev = node
+        .service_builder(&n)
+        .event()
+        .open_or_create()
+        .map_err(|e| err(service, "opening the event service", e))?;
+    Ok((node, ps, ev))
+}
+
 /// Publishes samples on one service.
 pub struct FtPublisher {
     service: String,
@@ -114,18 +144,7 @@ pub struct FtPublisher {
 impl FtPublisher {
     /// Creates (or opens) `service` and a publisher on it.
     pub fn new(service: &str) -> Result<FtPublisher> {
-        let node = node(service)?;
-        let n = name(service)?;
-        let ps = node
-            .service_builder(&n)
-            .publish_subscribe::<FtSample>()
-            .subscriber_max_buffer_size(BUFFER)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .max_publishers(1)
-            .max_subscribers(8)
-            .open_or_create()
-            .map_err(|e| err(service, "opening the publish-subscribe service", e))?;
+        let (node, ps, ev) = open(service)?;
         let publisher = ps.publisher_builder().create().map_err(|e| {
             err(
                 service,
@@ -133,11 +152,6 @@ impl FtPublisher {
                 e,
             )
         })?;
-        let ev = node
-            .service_builder(&n)
-            .event()
-            .open_or_create()
-            .map_err(|e| err(service, "opening the event service", e))?;
         let notifier = ev
             .notifier_builder()
             .create()
@@ -226,27 +240,11 @@ pub struct FtSubscriber {
 impl FtSubscriber {
     /// Opens (or creates, so the reader may start first) `service`.
     pub fn new(service: &str) -> Result<FtSubscriber> {
-        let node = node(service)?;
-        let n = name(service)?;
-        let ps = node
-            .service_builder(&n)
-            .publish_subscribe::<FtSample>()
-            .subscriber_max_buffer_size(BUFFER)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .max_publishers(1)
-            .max_subscribers(8)
-            .open_or_create()
-            .map_err(|e| err(service, "opening the publish-subscribe service", e))?;
+        let (node, ps, ev) = open(service)?;
         let subscriber = ps
             .subscriber_builder()
             .create()
             .map_err(|e| err(service, "creating the subscriber", e))?;
-        let ev = node
-            .service_builder(&n)
-            .event()
-            .open_or_create()
-            .map_err(|e| err(service, "opening the event service", e))?;
         let listener = ev
             .listener_builder()
             .create()

@@ -7,7 +7,6 @@ use nx100::command::{parse_var_name, MoveCartesian, Value, Var};
 use nx100::emulator::server::{Emulator, Faults, ServerConfig};
 use nx100::emulator::{ArmRobot, Controller, EmulatorConfig, PointRobot, RobotModel};
 use nx100::reply::Status;
-use nx100::units::{Micrometres, Speed, TenThousandthDeg};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
@@ -216,34 +215,12 @@ impl PyClient {
         wait: bool,
         timeout_s: f64,
     ) -> PyResult<()> {
-        if !(speed_mm_s.is_finite() && speed_mm_s > 0.0) || pose.iter().any(|v| !v.is_finite()) {
-            return Err(value_err("pose and speed must be finite, speed > 0"));
-        }
-        let um = |v: f64| Micrometres::from_mm(v).ok_or_else(|| value_err("position out of range"));
-        let deg =
-            |v: f64| TenThousandthDeg::from_deg(v).ok_or_else(|| value_err("angle out of range"));
-        let m = MoveCartesian {
-            kind: if incremental {
-                3
-            } else if joint {
-                1
-            } else {
-                2
-            },
-            robot_group: 1,
-            speed: if joint {
-                Speed::joint_pct(speed_mm_s.min(100.0))
-            } else {
-                Speed::linear_mm_s(speed_mm_s)
-            },
-            frame: 16,
-            xyz: [um(pose[0])?, um(pose[1])?, um(pose[2])?],
-            rxyz: [deg(pose[3])?, deg(pose[4])?, deg(pose[5])?],
-            figure: 0,
-            extended_figure: 0,
-            tool: 0,
-            user_frame: 0,
-        };
+        let m =
+            MoveCartesian::base_mm_deg(&pose, speed_mm_s, joint, incremental).ok_or_else(|| {
+                value_err(
+                "pose must be finite and in range, speed finite and > 0, not joint and incremental",
+            )
+            })?;
         self.c.move_cartesian(m).map_err(robot_err)?;
         if wait {
             let done = py

@@ -8,7 +8,7 @@ use clap::{Args, Subcommand, ValueEnum};
 use nx100::client::{job_stem, Client, ClientConfig, ClientError, FILE_PORT, ROBOT_PORT};
 use nx100::command::{Cycle, MoveCartesian, MovePulse, Value, Var};
 use nx100::reply::Status;
-use nx100::units::{Micrometres, Speed, TenThousandthDeg};
+use nx100::units::Speed;
 use serde_json::json;
 
 #[derive(Debug, Args)]
@@ -426,36 +426,13 @@ fn execute(c: &mut Client, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
             incremental,
             no_wait,
         } => {
-            if pose.iter().any(|v| !v.is_finite()) || !(speed.is_finite() && speed > 0.0) {
-                bail!("move-cartesian: pose values and --speed must be finite, speed > 0");
-            }
             if joint && incremental {
                 bail!("move-cartesian: --joint and --incremental cannot be combined (HSES has no incremental joint move)");
             }
-            let um = |v: f64| Micrometres::from_mm(v).context("position out of range");
-            let deg = |v: f64| TenThousandthDeg::from_deg(v).context("angle out of range");
-            let m = MoveCartesian {
-                kind: if incremental {
-                    3
-                } else if joint {
-                    1
-                } else {
-                    2
-                },
-                robot_group: 1,
-                speed: if joint {
-                    Speed::joint_pct(speed.min(100.0))
-                } else {
-                    Speed::linear_mm_s(speed)
-                },
-                frame: 16,
-                xyz: [um(pose[0])?, um(pose[1])?, um(pose[2])?],
-                rxyz: [deg(pose[3])?, deg(pose[4])?, deg(pose[5])?],
-                figure: 0,
-                extended_figure: 0,
-                tool: 0,
-                user_frame: 0,
-            };
+            let pose: [f64; 6] = [pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]];
+            let m = MoveCartesian::base_mm_deg(&pose, speed, joint, incremental).context(
+                "move-cartesian: pose values must be finite and in range, --speed finite and > 0",
+            )?;
             c.check_ready()?;
             c.move_cartesian(m)?;
             if !no_wait {
