@@ -12,9 +12,9 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use nalgebra::{Translation3, UnitQuaternion};
 use nx100::client::Client;
 use nx100::command::MoveCartesian;
+use nx100::emulator::robot::{mm_deg_from_pose, pose_from_mm_deg};
 
 use crate::cell::{Cell, Pose, WrenchSample};
 use crate::force_loop::VACUUM_OUTPUT;
@@ -45,24 +45,12 @@ fn cell_err(e: impl std::fmt::Display) -> Error {
 /// TCP pose from a base-frame HSES position record.
 pub fn pose_of(p: &nx100::command::Position) -> Pose {
     let (xyz, r) = p.mm_deg();
-    Pose::from_parts(
-        Translation3::new(xyz[0] * 1e-3, xyz[1] * 1e-3, xyz[2] * 1e-3),
-        UnitQuaternion::from_euler_angles(r[0].to_radians(), r[1].to_radians(), r[2].to_radians()),
-    )
+    pose_from_mm_deg(&[xyz[0], xyz[1], xyz[2], r[0], r[1], r[2]])
 }
 
 /// The HSES move to `pose` at `speed_mm_s` (base frame, linear, absolute).
 pub fn move_to(pose: &Pose, speed_mm_s: f64) -> Result<MoveCartesian> {
-    let t = pose.translation.vector * 1000.0;
-    let (r, p, y) = pose.rotation.euler_angles();
-    let v = [
-        t.x,
-        t.y,
-        t.z,
-        r.to_degrees(),
-        p.to_degrees(),
-        y.to_degrees(),
-    ];
+    let v = mm_deg_from_pose(pose);
     MoveCartesian::base_mm_deg(&v, speed_mm_s, false, false)
         .ok_or_else(|| cell_err(format!("move to {v:?} at {speed_mm_s} mm/s: out of range")))
 }

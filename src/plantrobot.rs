@@ -6,7 +6,7 @@
 
 use cellsim::Plant;
 use nalgebra::{Translation3, UnitQuaternion};
-use nx100::emulator::robot::{mm_deg_from_pose, pose_from_mm_deg};
+use nx100::emulator::robot::{cartesian_pulses, mm_deg_from_pose, pose_from_mm_deg};
 use nx100::emulator::{MotionError, MoveSpec, MoveTarget, RobotModel};
 use nx100::units::Speed;
 
@@ -71,12 +71,7 @@ impl RobotModel for PlantRobot {
 
     fn pulses(&self) -> [i32; 8] {
         // No arm model behind the plant: pulses are the TCP in µm / 0.0001° (as the point robot).
-        let c = self.cartesian();
-        std::array::from_fn(|i| match i {
-            0..3 => (c[i] * 1000.0).round() as i32,
-            3..6 => (c[i] * 10_000.0).round() as i32,
-            _ => 0,
-        })
+        cartesian_pulses(&self.cartesian())
     }
 
     fn start(&mut self, m: &MoveSpec) -> Result<(), MotionError> {

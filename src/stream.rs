@@ -5,7 +5,8 @@
 //! `cellctl/ft/<sensor>` ([`service_name`]). QoS: each subscriber buffers 1024 samples (128 ms at
 //! 8 kHz) with safe overflow — when a reader falls further behind, the oldest samples are
 //! overwritten and the loss shows as a sequence gap. The buffer is that deep because this VM stalls
-//! threads for up to ~90 ms (a 100 µs sleep loop saw 10 gaps > 8 ms in 5 s); the controller only
+//! threads for tens of ms (`cellctl stream-bench`: max latency 74 ms; with 64 samples it lost
+//! 3 560 of 40 000 at 8 kHz); the controller only
 //! ever acts on the newest sample, so depth costs no latency. No history for late joiners (a
 //! controller must never act on an old sample); one publisher, up to 8 subscribers. A matching
 //! event service of the same name lets a reader block until a sample arrives instead of spinning.

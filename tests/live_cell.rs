@@ -61,11 +61,7 @@ fn start_cell(tag: &str, procs: &mut Procs) -> (String, String, String) {
         .read_line(&mut line)
         .unwrap();
     procs.0.push(emu);
-    let words: Vec<&str> = line.split_whitespace().collect();
-    let port = |key: &str| {
-        let i = words.iter().position(|w| *w == key).expect(&line);
-        words[i + 1].rsplit(':').next().unwrap().to_string()
-    };
+    let (robot_addr, file_addr) = nx100::emulator::server::parse_banner(&line).expect(&line);
     let service = format!("cellctl/ft/{plant}");
     let sensor = bin()
         .args(["sensor", "--source", "sim", "--plant-name", &plant])
@@ -74,7 +70,11 @@ fn start_cell(tag: &str, procs: &mut Procs) -> (String, String, String) {
         .spawn()
         .expect("start cellctl sensor");
     procs.0.push(sensor);
-    (port("robot-control"), port("file-control"), service)
+    (
+        robot_addr.port().to_string(),
+        file_addr.port().to_string(),
+        service,
+    )
 }
 
 fn run_cmd(robot: &str, file: &str, service: &str, record: &std::path::Path) -> Command {
@@ -96,6 +96,19 @@ fn run_cmd(robot: &str, file: &str, service: &str, record: &std::path::Path) -> 
     ])
     .args(["--record", record.to_str().unwrap(), "--json"]);
     c
+}
+
+/// The emulated robot is held (HOLD ON) and not moving.
+fn assert_held(robot: &str, file: &str) {
+    let mut c = nx100::client::Client::connect_ports(
+        "127.0.0.1",
+        robot.parse().unwrap(),
+        file.parse().unwrap(),
+        Default::default(),
+    )
+    .unwrap();
+    let s = c.status().unwrap();
+    assert!(s.hold_command() && !s.running(), "{s:?}");
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -193,15 +206,7 @@ fn killing_the_sensor_stops_the_robot_with_the_sensor_fault_code() {
         "detected {detect_ms} ms after the last sample"
     );
     // The robot was left held.
-    let mut c = nx100::client::Client::connect_ports(
-        "127.0.0.1",
-        robot.parse().unwrap(),
-        file.parse().unwrap(),
-        Default::default(),
-    )
-    .unwrap();
-    let s = c.status().unwrap();
-    assert!(s.hold_command() && !s.running(), "{s:?}");
+    assert_held(&robot, &file);
 }
 
 const INTO_THE_HAMMER: &str = "/JOB\r\n//NAME DOWN\r\n//POS\r\n///NPOS 4,0,0,0,0,0\r\n///TOOL 0\r\n\
@@ -250,15 +255,7 @@ fn a_job_that_drives_into_the_hammer_is_held_at_the_force_limit() {
         summary["peak_force_n"].as_f64().unwrap() < 120.0,
         "{summary}"
     );
-    let mut c = nx100::client::Client::connect_ports(
-        "127.0.0.1",
-        robot.parse().unwrap(),
-        file.parse().unwrap(),
-        Default::default(),
-    )
-    .unwrap();
-    let s = c.status().unwrap();
-    assert!(s.hold_command() && !s.running(), "{s:?}");
+    assert_held(&robot, &file);
     assert!(read_log(&record)
         .unwrap()
         .iter()

@@ -32,13 +32,8 @@ fn emulate(extra: &[&str]) -> Emulate {
     BufReader::new(child.stdout.as_mut().unwrap())
         .read_line(&mut line)
         .unwrap();
-    // "cellctl emulate: robot-control 127.0.0.1:P file-control 127.0.0.1:Q robot …"
-    let words: Vec<&str> = line.split_whitespace().collect();
-    let port = |key: &str| {
-        let i = words.iter().position(|w| *w == key).expect(&line);
-        words[i + 1].rsplit(':').next().unwrap().to_string()
-    };
-    let (r, f) = (port("robot-control"), port("file-control"));
+    let (robot_addr, file_addr) = nx100::emulator::server::parse_banner(&line).expect(&line);
+    let (r, f) = (robot_addr.port().to_string(), file_addr.port().to_string());
     Emulate(child, r, f)
 }
 

@@ -6,19 +6,6 @@ use nx100::command::{Position, Value, Var};
 use nx100::header::{ReplyHeader, RequestHeader};
 use nx100::reply;
 
-const VARS: [Var; 11] = [
-    Var::B,
-    Var::I,
-    Var::D,
-    Var::R,
-    Var::S,
-    Var::S32,
-    Var::P,
-    Var::Bp,
-    Var::Ex,
-    Var::Io,
-    Var::M,
-];
 
 fuzz_target!(|b: &[u8]| {
     if let Ok((_, req)) = nx100::Request::decode(b) {
@@ -40,7 +27,7 @@ fuzz_target!(|b: &[u8]| {
         let _ = reply::axis_names(d);
         let _ = reply::axis_words(0x76, d);
         let _ = Position::decode(d);
-        for v in VARS {
+        for v in Var::ALL {
             let _ = Value::decode(v, d);
             let count = d.get(..4).map_or(0, |c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]));
             let _ = reply::plural(v, count, d);

@@ -241,8 +241,8 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     })?;
     // One parseable line first: scripts and tests read the ports from it.
     println!(
-        "cellctl emulate: robot-control {} file-control {} robot {described}",
-        emu.robot_addr, emu.file_addr
+        "{}",
+        nx100::emulator::server::banner(emu.robot_addr, emu.file_addr, &described)
     );
     if server.faults.any() {
         println!("fault injection: {:?}", server.faults);

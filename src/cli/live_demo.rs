@@ -47,15 +47,9 @@ pub fn run(out: &Path) -> anyhow::Result<i32> {
     let mut line = String::new();
     BufReader::new(emu.stdout.as_mut().context("emulator stdout")?).read_line(&mut line)?;
     children.0.push(emu);
-    let words: Vec<&str> = line.split_whitespace().collect();
-    let port = |key: &str| -> anyhow::Result<String> {
-        let i = words
-            .iter()
-            .position(|w| *w == key)
-            .with_context(|| format!("emulator said `{}`", line.trim()))?;
-        Ok(words[i + 1].rsplit(':').next().unwrap_or("").to_string())
-    };
-    let (robot, file) = (port("robot-control")?, port("file-control")?);
+    let (robot, file) = nx100::emulator::server::parse_banner(&line)
+        .map(|(r, f)| (r.port().to_string(), f.port().to_string()))
+        .with_context(|| format!("emulator said `{}`", line.trim()))?;
 
     bar.set_message("starting the sensor driver (8 kHz over iceoryx2)");
     let service = format!("cellctl/ft/{name}");

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
+use cellctl::clock::{Clock, RealClock};
 use cellctl::conditioning::{Conditioner, ToolLoad};
 use cellctl::config::LoopConfig;
 use cellctl::livecell::pose_of;
@@ -19,8 +20,8 @@ use cellctl::stream::FtSubscriber;
 use nx100::client::Client;
 use serde_json::json;
 
-/// Supervision period: the sensor is drained and checked every millisecond.
-const PERIOD: Duration = Duration::from_millis(1);
+/// Supervision period: the sensor is drained and checked every millisecond (ns).
+const PERIOD_NS: u64 = 1_000_000;
 
 pub struct JobRun<'a> {
     pub robot: Client,
@@ -64,12 +65,12 @@ pub fn run(j: JobRun<'_>) -> anyhow::Result<i32> {
         sub.wait(Duration::from_millis(50))?;
     }
     let s = &cfg.safety;
-    let ticks_per_ms = 1u64;
     let mut safety = SafetyMonitor::new(
         SafetyLimits {
             max_force_n: s.max_force_n,
             max_torque_nm: s.max_torque_nm,
-            sensor_timeout_ticks: (s.sensor_timeout_ms.ceil() as u64).max(1) * ticks_per_ms,
+            // One tick per millisecond.
+            sensor_timeout_ticks: (s.sensor_timeout_ms.ceil() as u64).max(1),
             max_deviation_m: f64::INFINITY,
             max_rotation_rad: f64::INFINITY,
             ack_timeout_ticks: u64::MAX / 4,
@@ -96,16 +97,14 @@ pub fn run(j: JobRun<'_>) -> anyhow::Result<i32> {
     // Tare while standing, then start the job.
     let mut pose = pose_of(&robot.position(true)?);
     let start = Instant::now();
-    let mut tick = 0u64;
+    let mut clock = RealClock::new(PERIOD_NS);
     let mut started = false;
     let mut end = EndReason::PathComplete;
     let mut alarm = None;
     let mut peak = 0.0f64;
     loop {
-        std::thread::sleep(
-            PERIOD.saturating_sub(start.elapsed().saturating_sub(PERIOD * tick as u32)),
-        );
-        tick += 1;
+        // The real clock sleeps to each deadline and skips rather than bursts when late.
+        let tick = clock.next_tick().tick + 1;
         let t_ns = start.elapsed().as_nanos() as u64;
         if interrupted.load(Ordering::Relaxed) {
             end = EndReason::CellError;

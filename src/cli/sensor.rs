@@ -53,6 +53,15 @@ pub struct SensorArgs {
     json: bool,
 }
 
+/// Sleeps until shortly before `due` when it is further ahead than the sleep granularity; a source
+/// that is behind publishes at once (in a burst) rather than waiting.
+fn pace(due: Instant) {
+    let now = Instant::now();
+    if due > now + Duration::from_micros(300) {
+        std::thread::sleep(due - now - Duration::from_micros(200));
+    }
+}
+
 fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     let flag = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
@@ -157,11 +166,7 @@ pub fn run(a: SensorArgs) -> anyhow::Result<i32> {
                 break;
             }
             // Publish at the recorded times: sleep when ahead by more than the sleep granularity.
-            let due = start + Duration::from_secs_f64((t - t0) as f64 * 1e-9 / a.replay_speed);
-            let now = Instant::now();
-            if due > now + Duration::from_micros(300) {
-                std::thread::sleep(due - now - Duration::from_micros(200));
-            }
+            pace(start + Duration::from_secs_f64((t - t0) as f64 * 1e-9 / a.replay_speed));
             out.publish(monotonic_ns(), &w, 0)?;
             published += 1;
         }
@@ -183,10 +188,7 @@ pub fn run(a: SensorArgs) -> anyhow::Result<i32> {
             published += 1;
             k += 1;
             next += period;
-            let now = Instant::now();
-            if next > now + Duration::from_micros(300) {
-                std::thread::sleep(next - now - Duration::from_micros(200));
-            }
+            pace(next);
         }
     } else {
         bail!(

@@ -50,21 +50,22 @@ pub enum Var {
     M,
 }
 
-const ALL_VARS: [Var; 11] = [
-    Var::B,
-    Var::I,
-    Var::D,
-    Var::R,
-    Var::S,
-    Var::S32,
-    Var::P,
-    Var::Bp,
-    Var::Ex,
-    Var::Io,
-    Var::M,
-];
-
 impl Var {
+    /// Every kind, in command order.
+    pub const ALL: [Var; 11] = [
+        Var::B,
+        Var::I,
+        Var::D,
+        Var::R,
+        Var::S,
+        Var::S32,
+        Var::P,
+        Var::Bp,
+        Var::Ex,
+        Var::Io,
+        Var::M,
+    ];
+
     /// The single-element command.
     pub fn command(self) -> u16 {
         match self {
@@ -144,10 +145,10 @@ impl Var {
         }
     }
     fn from_command(c: u16) -> Option<Var> {
-        ALL_VARS.into_iter().find(|v| v.command() == c)
+        Var::ALL.into_iter().find(|v| v.command() == c)
     }
     fn from_plural(c: u16) -> Option<Var> {
-        ALL_VARS.into_iter().find(|v| v.plural() == c)
+        Var::ALL.into_iter().find(|v| v.plural() == c)
     }
 }
 
@@ -338,25 +339,26 @@ pub enum Record {
     ConverterTemperature,
 }
 
-const ALL_RECORDS: [Record; 15] = [
-    Record::Alarm,
-    Record::AlarmHistory,
-    Record::Status,
-    Record::ExecutingJob,
-    Record::AxisConfig,
-    Record::Position,
-    Record::PositionError,
-    Record::Torque,
-    Record::ManagementTime,
-    Record::SystemInfo,
-    Record::AlarmDetailed,
-    Record::AlarmHistoryDetailed,
-    Record::EncoderTemperature,
-    Record::RegenerativePower,
-    Record::ConverterTemperature,
-];
-
 impl Record {
+    /// Every record, in command order.
+    pub const ALL: [Record; 15] = [
+        Record::Alarm,
+        Record::AlarmHistory,
+        Record::Status,
+        Record::ExecutingJob,
+        Record::AxisConfig,
+        Record::Position,
+        Record::PositionError,
+        Record::Torque,
+        Record::ManagementTime,
+        Record::SystemInfo,
+        Record::AlarmDetailed,
+        Record::AlarmHistoryDetailed,
+        Record::EncoderTemperature,
+        Record::RegenerativePower,
+        Record::ConverterTemperature,
+    ];
+
     /// The command number.
     pub fn command(self) -> u16 {
         match self {
@@ -378,7 +380,7 @@ impl Record {
         }
     }
     fn from_command(c: u16) -> Option<Record> {
-        ALL_RECORDS.into_iter().find(|r| r.command() == c)
+        Record::ALL.into_iter().find(|r| r.command() == c)
     }
     /// Field widths of elements 1..=n; the whole record is their concatenation.
     pub fn elements(self) -> &'static [usize] {

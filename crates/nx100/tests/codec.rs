@@ -215,45 +215,14 @@ fn value_of(var: Var) -> BoxedStrategy<Value> {
     }
 }
 
-const VARS: [Var; 11] = [
-    Var::B,
-    Var::I,
-    Var::D,
-    Var::R,
-    Var::S,
-    Var::S32,
-    Var::P,
-    Var::Bp,
-    Var::Ex,
-    Var::Io,
-    Var::M,
-];
-const RECORDS: [Record; 15] = [
-    Record::Alarm,
-    Record::AlarmHistory,
-    Record::Status,
-    Record::ExecutingJob,
-    Record::AxisConfig,
-    Record::Position,
-    Record::PositionError,
-    Record::Torque,
-    Record::ManagementTime,
-    Record::SystemInfo,
-    Record::AlarmDetailed,
-    Record::AlarmHistoryDetailed,
-    Record::EncoderTemperature,
-    Record::RegenerativePower,
-    Record::ConverterTemperature,
-];
-
 fn var() -> impl Strategy<Value = Var> {
-    proptest::sample::select(&VARS[..])
+    proptest::sample::select(&Var::ALL[..])
 }
 
 fn request() -> impl Strategy<Value = Request> {
     prop_oneof![
         (
-            proptest::sample::select(&RECORDS[..]),
+            proptest::sample::select(&Record::ALL[..]),
             any::<u16>(),
             0u8..=13
         )
@@ -364,7 +333,7 @@ proptest! {
         let _ = Status::decode(&b);
         let _ = Position::decode(&b);
         let _ = nx100::reply::Alarm::decode(&b);
-        for v in VARS {
+        for v in Var::ALL {
             let _ = Value::decode(v, &b);
         }
     }

@@ -288,6 +288,7 @@ impl JobRun {
                     } else {
                         *v &= !(1 << bit);
                     }
+                    robot.io_changed(byte, *v);
                     self.pc += 1;
                 }
                 Inst::Comment(_) => self.pc += 1,

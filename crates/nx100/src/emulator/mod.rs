@@ -479,13 +479,7 @@ impl Controller {
         }
         if self.run.as_ref().is_some_and(|r| !r.paused) {
             let mut run = self.run.take().expect("checked");
-            let before = self.io.clone();
             let outcome = run.tick(dt_s, self.robot.as_mut(), &mut self.io, self.cycle);
-            for (byte, v) in &self.io {
-                if before.get(byte) != Some(v) {
-                    self.robot.io_changed(*byte, *v);
-                }
-            }
             match outcome {
                 job::Outcome::Continue => self.run = Some(run),
                 job::Outcome::Finished => {
@@ -1163,18 +1157,9 @@ impl Controller {
             self.counters.dropped += 1;
             return None;
         }
-        let (h, ack, data) = match RequestHeader::decode_any(b, None) {
-            Ok(x) => x,
-            Err(e) => {
-                // Reuse the robot-port checks for the error reply.
-                return match self.validate(b, Division::File) {
-                    Err(r) => Some(r),
-                    _ => {
-                        let _ = e;
-                        None
-                    }
-                };
-            }
+        let Ok((h, ack, data)) = RequestHeader::decode_any(b, None) else {
+            // The robot port's header checks build the error reply.
+            return self.validate(b, Division::File).err();
         };
         if h.division != Division::File {
             return self.validate(b, Division::File).err();

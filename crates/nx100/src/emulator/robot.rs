@@ -89,6 +89,15 @@ fn wrap_deg(a: f64) -> f64 {
     (a + 180.0).rem_euclid(360.0) - 180.0
 }
 
+/// "Pulses" of a model without joints: the pose in 1 µm / 0.0001° steps (X Y Z Rx Ry Rz, then 0).
+pub fn cartesian_pulses(c: &[f64; 6]) -> [i32; 8] {
+    std::array::from_fn(|i| match i {
+        0..3 => (c[i] * 1000.0).round() as i32,
+        3..6 => (c[i] * 10_000.0).round() as i32,
+        _ => 0,
+    })
+}
+
 /// A Cartesian point robot: the flange pose moves straight to the target at the commanded
 /// speed. Its "pulses" are the pose in 1 µm / 0.0001° steps, so pulse and cartesian reads agree.
 #[derive(Debug, Clone)]
@@ -143,11 +152,7 @@ impl RobotModel for PointRobot {
         self.pose
     }
     fn pulses(&self) -> [i32; 8] {
-        std::array::from_fn(|i| match i {
-            0..3 => (self.pose[i] * 1000.0).round() as i32,
-            3..6 => (self.pose[i] * 10_000.0).round() as i32,
-            _ => 0,
-        })
+        cartesian_pulses(&self.pose)
     }
     fn start(&mut self, m: &MoveSpec) -> Result<(), MotionError> {
         let target = match m.target {

@@ -265,3 +265,33 @@ impl Drop for Emulator {
         self.stop_threads();
     }
 }
+
+/// The first line `cellctl emulate` prints: where it listens and what robot it drives.
+pub fn banner(robot: SocketAddr, file: SocketAddr, model: &str) -> String {
+    format!("cellctl emulate: robot-control {robot} file-control {file} robot {model}")
+}
+
+/// The (robot-control, file-control) addresses from a [`banner`] line.
+pub fn parse_banner(line: &str) -> Option<(SocketAddr, SocketAddr)> {
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let addr = |key: &str| {
+        let i = words.iter().position(|w| *w == key)?;
+        words.get(i + 1)?.parse().ok()
+    };
+    Some((addr("robot-control")?, addr("file-control")?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_banner_parses_back() {
+        let (r, f) = (
+            "127.0.0.1:1".parse().unwrap(),
+            "127.0.0.1:2".parse().unwrap(),
+        );
+        assert_eq!(parse_banner(&banner(r, f, "point robot")), Some((r, f)));
+        assert_eq!(parse_banner("something else"), None);
+    }
+}
