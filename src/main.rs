@@ -1,4 +1,4 @@
-//! `cellctl`: the command-line front end. Exit codes are documented in `cellctl::exit`.
+//! `cellctl`: the command-line front end. Exit codes are documented in `cellctl_runtime::exit`.
 
 mod cli;
 
@@ -68,7 +68,7 @@ fn main() {
         Ok(code) => std::process::exit(code),
         Err(e) => {
             eprintln!("error: {e:#}");
-            std::process::exit(cellctl::exit::INPUT_ERROR);
+            std::process::exit(cellctl_runtime::exit::INPUT_ERROR);
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Loop configuration: defaults, unknown fields, ranges.
 
-use cellctl::config::LoopConfig;
+use cellctl_runtime::config::LoopConfig;
 
 #[test]
 fn empty_config_is_all_defaults() {
@@ -40,7 +40,10 @@ fn a_partial_config_overrides_only_what_it_names() {
         "l.toml",
     )
     .unwrap();
-    assert_eq!(c.controller.kind, cellctl::config::ControllerKind::Pi);
+    assert_eq!(
+        c.controller.kind,
+        cellctl_runtime::config::ControllerKind::Pi
+    );
     assert_eq!(c.controller.setpoint[2], 8.0);
     assert_eq!(c.safety, LoopConfig::default().safety);
 }

@@ -6,12 +6,12 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use cellctl::clock::SimClock;
-use cellctl::config::LoopConfig;
-use cellctl::force_loop::run;
-use cellctl::path::Waypoints;
-use cellctl::record::{EndReason, Record, RecordSink};
-use cellctl::testplant::{SpringCell, SpringPlant};
+use cellctl_lab::testplant::{SpringCell, SpringPlant};
+use cellctl_runtime::clock::SimClock;
+use cellctl_runtime::config::LoopConfig;
+use cellctl_runtime::force_loop::run;
+use cellctl_runtime::path::Waypoints;
+use cellctl_runtime::record::{EndReason, Record, RecordSink};
 
 struct Counting;
 static ALLOCS: AtomicU64 = AtomicU64::new(0);

@@ -1,14 +1,14 @@
 //! The paper's experiment and its variations on the rapier plant, through the whole runtime.
 
-use cellctl::config::ControllerKind;
-use cellctl::experiment::{run_experiment, ExperimentSpec, Scenario};
-use cellctl::record::EndReason;
+use cellctl_lab::experiment::{run_experiment, ExperimentSpec, Scenario};
+use cellctl_runtime::config::ControllerKind;
+use cellctl_runtime::record::EndReason;
 
 fn run(
     scenario: Scenario,
     controller: ControllerKind,
     f: impl FnOnce(&mut ExperimentSpec),
-) -> cellctl::experiment::ExperimentResult {
+) -> cellctl_lab::experiment::ExperimentResult {
     let mut spec = ExperimentSpec::new(scenario, controller);
     f(&mut spec);
     run_experiment(&spec, None).expect("experiment runs")

@@ -10,8 +10,8 @@ use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use cellctl::metrics::LogSeries;
-use cellctl::recorder::read_log;
+use cellctl_runtime::metrics::LogSeries;
+use cellctl_runtime::recorder::read_log;
 
 /// The live-cell tests each run three processes with real-time loops; run one at a time so that
 /// they do not starve each other on a two-core host.
@@ -29,7 +29,7 @@ impl Drop for Procs {
             let _ = c.kill();
             let _ = c.wait();
         }
-        cellctl::stream::cleanup_dead_nodes();
+        cellctl_live::stream::cleanup_dead_nodes();
     }
 }
 
@@ -182,7 +182,8 @@ fn killing_the_sensor_stops_the_robot_with_the_sensor_fault_code() {
         std::thread::sleep(Duration::from_millis(20));
     };
     let stopped_after = killed_at.elapsed();
-    let sensor_fault = cellctl::exit::for_fault(cellctl::safety::FaultCause::SensorTimeout);
+    let sensor_fault =
+        cellctl_runtime::exit::for_fault(cellctl_runtime::safety::FaultCause::SensorTimeout);
     assert_eq!(status.code(), Some(sensor_fault));
     // Detection within the 250 ms deadline (+ scheduling slack), then the stop sequence (hold and
     // back off 10 mm) and HOLD ON: well under 3 s in all.
@@ -247,7 +248,8 @@ fn a_job_that_drives_into_the_hammer_is_held_at_the_force_limit() {
         .unwrap();
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout)
         .unwrap_or_else(|_| panic!("{}", String::from_utf8_lossy(&out.stderr)));
-    let force_limit = cellctl::exit::for_fault(cellctl::safety::FaultCause::ForceLimit);
+    let force_limit =
+        cellctl_runtime::exit::for_fault(cellctl_runtime::safety::FaultCause::ForceLimit);
     assert_eq!(out.status.code(), Some(force_limit), "{summary}");
     assert_eq!(summary["faults"][0], "force-limit", "{summary}");
     // The supervisor reacted within a few ms of the limit: the peak is not far above 60 N.

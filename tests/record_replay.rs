@@ -1,11 +1,11 @@
 //! The MCAP log says what the loop did: digest, metrics and message counts read back equal the
 //! in-memory record; the digest of the reference run is pinned.
 
-use cellctl::config::ControllerKind;
-use cellctl::experiment::{run_experiment, ExperimentSpec, Scenario};
-use cellctl::metrics::LogSeries;
-use cellctl::record::{StreamDigest, CHANNELS, TF_CHANNEL};
-use cellctl::recorder::read_log;
+use cellctl_lab::experiment::{run_experiment, ExperimentSpec, Scenario};
+use cellctl_runtime::config::ControllerKind;
+use cellctl_runtime::metrics::LogSeries;
+use cellctl_runtime::record::{StreamDigest, CHANNELS, TF_CHANNEL};
+use cellctl_runtime::recorder::read_log;
 
 fn spec(controller: ControllerKind) -> ExperimentSpec {
     ExperimentSpec::new(Scenario::SpringContact, controller)
@@ -65,7 +65,7 @@ fn report_writes_plots_and_summary() {
     let path = tmp("report.mcap");
     run_experiment(&spec(ControllerKind::FuzzyPi), Some(&path)).unwrap();
     let out = tmp("report-out");
-    let (summary, files) = cellctl::report::write_report(&path, &out).unwrap();
+    let (summary, files) = cellctl_lab::report::write_report(&path, &out).unwrap();
     assert_eq!(summary.axes.len(), 1);
     for f in [&files.force_png, &files.correction_png] {
         let bytes = std::fs::read(f).unwrap();
@@ -83,7 +83,7 @@ fn report_writes_plots_and_summary() {
 fn report_on_a_non_log_names_the_file() {
     let path = tmp("not-a-log.mcap");
     std::fs::write(&path, b"hello").unwrap();
-    let err = cellctl::report::write_report(&path, &tmp("x"))
+    let err = cellctl_lab::report::write_report(&path, &tmp("x"))
         .unwrap_err()
         .to_string();
     assert!(err.contains("not-a-log.mcap"), "{err}");

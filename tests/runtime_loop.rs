@@ -1,14 +1,14 @@
 //! The force loop closed on the test plant: convergence for both controllers, each safety fault,
 //! determinism.
 
-use cellctl::clock::SimClock;
-use cellctl::config::{ControllerKind, LoopConfig};
-use cellctl::force_loop::{run, RunOutcome};
-use cellctl::metrics::LogSeries;
-use cellctl::path::Waypoints;
-use cellctl::record::{EndReason, MemoryLog};
-use cellctl::safety::FaultCause;
-use cellctl::testplant::{InjectedFaults, SpringCell, SpringPlant};
+use cellctl_lab::testplant::{InjectedFaults, SpringCell, SpringPlant};
+use cellctl_runtime::clock::SimClock;
+use cellctl_runtime::config::{ControllerKind, LoopConfig};
+use cellctl_runtime::force_loop::{run, RunOutcome};
+use cellctl_runtime::metrics::LogSeries;
+use cellctl_runtime::path::Waypoints;
+use cellctl_runtime::record::{EndReason, MemoryLog};
+use cellctl_runtime::safety::FaultCause;
 
 fn approach() -> Waypoints {
     // From 20 mm above the surface to 10 mm below it at 20 mm/s, then dwell.

@@ -1,7 +1,7 @@
 //! The cyclic executive: order within a tick, periods, stop, and the clocks.
 
-use cellctl::clock::{Clock, RealClock, SimClock};
-use cellctl::scheduler::{Executive, Flow, TaskSpec};
+use cellctl_runtime::clock::{Clock, RealClock, SimClock};
+use cellctl_runtime::scheduler::{Executive, Flow, TaskSpec};
 
 #[derive(Default)]
 struct Trace(Vec<(u64, &'static str)>);

@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use cellctl::netft::{decode_request, NetFt, Record};
-use cellctl::stream::{FtSubscriber, StreamStats};
+use cellctl_live::netft::{decode_request, NetFt, Record};
+use cellctl_live::stream::{FtSubscriber, StreamStats};
 
 const CPF: f64 = 1_000_000.0;
 const CPT: f64 = 500_000.0;
@@ -92,7 +92,7 @@ fn the_rdt_driver_scales_counts_and_the_sequence_shows_the_gaps() {
     );
     assert_eq!(
         NetFt::parse_url("netft://127.0.0.1").unwrap().port(),
-        cellctl::netft::RDT_PORT
+        cellctl_live::netft::RDT_PORT
     );
 }
 
@@ -120,7 +120,7 @@ fn cellctl_sensor_publishes_the_net_ft_stream_on_iceoryx2() {
     let _ = child.wait();
     stop.store(true, Ordering::Relaxed);
     h.join().unwrap();
-    cellctl::stream::cleanup_dead_nodes();
+    cellctl_live::stream::cleanup_dead_nodes();
     assert!(got.len() >= 100, "{} samples", got.len());
     for s in &got {
         assert!(s.force_n[2] > 2.5 && s.force_n[2] < 3.5, "{s:?}");
@@ -142,12 +142,12 @@ fn a_recorded_run_is_replayed_onto_the_stream() {
         .status()
         .unwrap();
     assert!(st.success());
-    let raw: Vec<[f64; 6]> = cellctl::recorder::read_log(&mcap)
+    let raw: Vec<[f64; 6]> = cellctl_runtime::recorder::read_log(&mcap)
         .unwrap()
         .iter()
         .filter(|m| m.topic == "/wrench/raw")
         .map(|m| {
-            serde_json::from_slice::<cellctl::record::WrenchMsg>(&m.data)
+            serde_json::from_slice::<cellctl_runtime::record::WrenchMsg>(&m.data)
                 .unwrap()
                 .wrench()
         })
@@ -173,7 +173,7 @@ fn a_recorded_run_is_replayed_onto_the_stream() {
     }
     let _ = child.kill();
     let _ = child.wait();
-    cellctl::stream::cleanup_dead_nodes();
+    cellctl_live::stream::cleanup_dead_nodes();
     // Every recorded sample was republished: received with its recorded value (matched by sequence
     // number, which starts at 1), or counted as lost if this reader fell more than its buffer
     // behind (a loaded CI host can stall it).

@@ -10,9 +10,10 @@ use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use cellctl::config::{ControllerKind, LoopConfig};
-use cellctl::experiment::{run_experiment, ExperimentResult, ExperimentSpec, Scenario};
-use cellctl::surface::{DefuzzName, RulesName};
+use cellctl_lab::experiment::{run_experiment, ExperimentResult, ExperimentSpec, Scenario};
+use cellctl_lab::surface::{DefuzzName, RulesName};
+use cellctl_runtime::config::{ControllerKind, LoopConfig};
+use cellctl_runtime::named::{parse_named, Named};
 use fuzzy_pi::{Controller, FuzzyPi, Gains, Limits, Mamdani, Pi};
 
 create_exception!(
@@ -52,24 +53,25 @@ fn value_err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// The value of a library enumeration named `name`, given as Python argument `arg`.
+fn named<T: Named>(arg: &str, name: &str) -> PyResult<T> {
+    parse_named(name).map_err(|e| value_err(format!("{arg}={name:?}: {e}")))
+}
+
 fn rules(name: &str) -> PyResult<RulesName> {
-    match name {
-        "table1" => Ok(RulesName::Table1),
-        "macvicar-whelan" => Ok(RulesName::MacvicarWhelan),
-        other => Err(value_err(format!(
-            "rules={other:?}: expected 'table1' or 'macvicar-whelan'"
-        ))),
-    }
+    named("rules", name)
 }
 
 fn defuzz(name: &str) -> PyResult<DefuzzName> {
-    match name {
-        "singleton" => Ok(DefuzzName::Singleton),
-        "centroid" => Ok(DefuzzName::Centroid),
-        other => Err(value_err(format!(
-            "defuzz={other:?}: expected 'singleton' or 'centroid'"
-        ))),
-    }
+    named("defuzz", name)
+}
+
+fn scenario(name: &str) -> PyResult<Scenario> {
+    named("scenario", name)
+}
+
+fn controller(name: &str) -> PyResult<ControllerKind> {
+    named("controller", name)
 }
 
 /// Steps a copy of `c` through `errors` with the GIL released; returns (u per sample, the controller
@@ -201,7 +203,7 @@ fn surface<'py>(py: Python<'py>, grid: usize, rules: &str, defuzz: &str) -> PyRe
     if !(2..=4001).contains(&grid) {
         return Err(value_err(format!("grid={grid}: expected 2..=4001")));
     }
-    let s = cellctl::surface::surface(
+    let s = cellctl_lab::surface::surface(
         self::rules(rules)?.rules(),
         self::defuzz(defuzz)?.defuzz(),
         grid,
@@ -212,21 +214,6 @@ fn surface<'py>(py: Python<'py>, grid: usize, rules: &str, defuzz: &str) -> PyRe
         PyArray1::from_slice(py, &s.grid),
         du,
     ))
-}
-
-fn scenario(name: &str) -> PyResult<Scenario> {
-    Ok(match name {
-        "hammer" => Scenario::Hammer,
-        "free" => Scenario::Free,
-        "offset" => Scenario::Offset,
-        "stiff-wall" => Scenario::StiffWall,
-        "spring-contact" => Scenario::SpringContact,
-        other => {
-            return Err(value_err(format!(
-                "scenario={other:?}: expected hammer, free, offset, stiff-wall or spring-contact"
-            )))
-        }
-    })
 }
 
 /// The 6-axis wrench controller of the force loop, built from a loop configuration (TOML text, as
@@ -249,7 +236,7 @@ impl PyWrench {
             cfg.controller.kind = self::controller(name)?;
         }
         Ok(PyWrench {
-            inner: cellctl::force_loop::build_controller(&cfg).map_err(value_err)?,
+            inner: cellctl_runtime::force_loop::build_controller(&cfg).map_err(value_err)?,
         })
     }
 
@@ -265,16 +252,6 @@ impl PyWrench {
     /// Forgets every axis's history (correction 0).
     fn reset(&mut self) {
         self.inner.reset();
-    }
-}
-
-fn controller(name: &str) -> PyResult<ControllerKind> {
-    match name {
-        "fuzzy-pi" => Ok(ControllerKind::FuzzyPi),
-        "pi" => Ok(ControllerKind::Pi),
-        other => Err(value_err(format!(
-            "controller={other:?}: expected 'fuzzy-pi' or 'pi'"
-        ))),
     }
 }
 
@@ -480,7 +457,7 @@ fn sweep(
         .max(1);
     let results = py.detach(|| {
         let next = std::sync::atomic::AtomicUsize::new(0);
-        let slots: Vec<std::sync::Mutex<Option<cellctl::Result<ExperimentResult>>>> =
+        let slots: Vec<std::sync::Mutex<Option<cellctl_lab::Result<ExperimentResult>>>> =
             built.iter().map(|_| std::sync::Mutex::new(None)).collect();
         std::thread::scope(|s| {
             for _ in 0..n {
@@ -610,9 +587,9 @@ fn hp6_ik(position: [f64; 3], quaternion: [f64; 4], seed: [f64; 6]) -> PyResult<
 /// Reads a recorded run: time, filtered wrench (N×6), correction (N×6), setpoint, contact time.
 #[pyfunction]
 fn read_log<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
-    let msgs = cellctl::recorder::read_log(std::path::Path::new(path))
+    let msgs = cellctl_runtime::recorder::read_log(std::path::Path::new(path))
         .map_err(|e| LogError::new_err(e.to_string()))?;
-    let s = cellctl::metrics::LogSeries::from_messages(&msgs)
+    let s = cellctl_runtime::metrics::LogSeries::from_messages(&msgs)
         .map_err(|e| LogError::new_err(format!("{path}: {e}")))?;
     let d = PyDict::new(py);
     let rows = |v: &[[f64; 6]]| -> Vec<Vec<f64>> { v.iter().map(|w| w.to_vec()).collect() };

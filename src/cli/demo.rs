@@ -4,13 +4,13 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use cellctl::config::ControllerKind;
-use cellctl::experiment::{run_experiment, ExperimentSpec, Scenario};
-use cellctl::surface::surface;
+use cellctl_lab::experiment::{run_experiment, ExperimentSpec, Scenario};
+use cellctl_lab::surface::surface;
+use cellctl_runtime::config::ControllerKind;
 use clap::Args;
 use fuzzy_pi::{Defuzz, TABLE_1};
 
-use super::paper::{config_or_tuned, run_paper};
+use super::paper::run_paper;
 
 #[derive(Debug, Args)]
 pub struct DemoArgs {
@@ -28,7 +28,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
         return super::live_demo::run(&a.out.join("live"));
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let cfg = config_or_tuned(None)?;
+    let cfg = cellctl_runtime::config::Shipped::Tuned.config()?;
     let bar = indicatif::ProgressBar::new(4).with_message("demo");
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
@@ -58,7 +58,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
     bar.set_message("control surface");
     let s = surface(TABLE_1, Defuzz::Singleton, 41);
     let surface_png = a.out.join("surface_table1_singleton.png");
-    cellctl::plot::surface_heatmap(
+    cellctl_lab::plot::surface_heatmap(
         &surface_png,
         "Table I, singleton: Δu(e, de)",
         &s.grid,
@@ -73,7 +73,10 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
         spec.config = cfg.clone();
         let log = a.out.join(format!("{}-fuzzy-pi.mcap", scenario.name()));
         let r = run_experiment(&spec, Some(&log))?;
-        cellctl::report::write_report(&log, &a.out.join(format!("report-{}", scenario.name())))?;
+        cellctl_lab::report::write_report(
+            &log,
+            &a.out.join(format!("report-{}", scenario.name())),
+        )?;
         free.push(r);
     }
     bar.inc(1);
@@ -145,7 +148,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
         .chain(std::iter::once(&cad_run))
         .map(|r| r.exit_code)
         .find(|&c| c != 0)
-        .unwrap_or(cellctl::exit::OK);
+        .unwrap_or(cellctl_runtime::exit::OK);
     Ok(code)
 }
 

@@ -88,8 +88,8 @@ pub struct EmulateArgs {
     /// Put the rapier plant of this scenario behind the controller (a full virtual cell):
     /// moves drive the plant's TCP, I/O byte 2701 bit 0 is the vacuum, and the raw F/T of every
     /// physics step is published on `cellctl/plant/<--plant-name>` for `cellctl sensor --source sim`.
-    #[arg(long, value_enum)]
-    plant: Option<cellctl::scenarios::Scenario>,
+    #[arg(long, value_parser = crate::cli::named::<cellctl_lab::scenarios::Scenario>())]
+    plant: Option<cellctl_lab::scenarios::Scenario>,
     /// Build the plant's scene from this cell file (as `cellctl run --plan` plans it).
     #[arg(long, requires = "plant")]
     plant_cell: Option<PathBuf>,
@@ -167,9 +167,9 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     let robot: Box<dyn RobotModel> = match a.plant {
         Some(scenario) => {
             let k = a.stiffness.unwrap_or(scenario.default_stiffness_n_per_m());
-            let cfg = cellctl::config::LoopConfig::default();
+            let cfg = cellctl_runtime::config::LoopConfig::default();
             let built = match &a.plant_cell {
-                Some(cell) => cellctl::scenarios::build_from_cell(
+                Some(cell) => cellctl_lab::scenarios::build_from_cell(
                     scenario,
                     cell,
                     k,
@@ -178,11 +178,16 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
                     a.plant_seed,
                     &cfg,
                 )?,
-                None => cellctl::scenarios::build(scenario, k, 0.0, [0.0; 3], a.plant_seed, &cfg)?,
+                None => {
+                    cellctl_lab::scenarios::build(scenario, k, 0.0, [0.0; 3], a.plant_seed, &cfg)?
+                }
             };
             let plant = cellsim::Plant::new(built.plant)?;
-            let service = cellctl::plantrobot::plant_service(&a.plant_name);
-            Box::new(cellctl::plantrobot::PlantRobot::new(plant, Some(&service))?)
+            let service = cellctl_lab::plantrobot::plant_service(&a.plant_name);
+            Box::new(cellctl_lab::plantrobot::PlantRobot::new(
+                plant,
+                Some(&service),
+            )?)
         }
         None => robot_model(&a.robot)?,
     };
@@ -190,7 +195,7 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     let mut ctl = Controller::new(cfg, robot);
     if a.plant.is_some() {
         // The scenario's cup hangs under the suction cup at the start: the valve is on.
-        ctl.set_io(cellctl::plantrobot::VACUUM_IO_BYTE, 1);
+        ctl.set_io(cellctl_lab::plantrobot::VACUUM_IO_BYTE, 1);
     }
     if let Some(dir) = &a.jobs {
         let entries =
@@ -268,5 +273,5 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
         counters.loads,
         counters.jobs_finished
     );
-    Ok(cellctl::exit::OK)
+    Ok(cellctl_runtime::exit::OK)
 }

@@ -2,18 +2,17 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
-use cellctl::config::{ControllerKind, LoopConfig};
-use cellctl::experiment::{run_experiment, ExperimentResult, ExperimentSpec, Scenario};
+use cellctl_lab::experiment::{run_experiment, ExperimentResult, ExperimentSpec, Scenario};
+use cellctl_runtime::config::{ControllerKind, LoopConfig};
 use clap::Args;
 
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
     /// Scenario to run.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = crate::cli::named::<Scenario>())]
     scenario: Scenario,
     /// Force controller.
-    #[arg(long, value_enum, default_value_t = ControllerKind::FuzzyPi)]
+    #[arg(long, value_parser = crate::cli::named::<ControllerKind>(), default_value_t = ControllerKind::FuzzyPi)]
     controller: ControllerKind,
     /// Environment stiffness (N/m); default: the scenario's (hammer 2e4, free/offset 5e4, stiff-wall 1e5).
     #[arg(long)]
@@ -39,17 +38,6 @@ pub struct ExperimentArgs {
     /// Record the run to this MCAP file.
     #[arg(long)]
     record: Option<PathBuf>,
-}
-
-pub fn load_config(path: Option<&PathBuf>) -> anyhow::Result<LoopConfig> {
-    Ok(match path {
-        Some(p) => {
-            let text =
-                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-            LoopConfig::from_toml(&text, &p.display().to_string())?
-        }
-        None => LoopConfig::default(),
-    })
 }
 
 pub fn print_result(r: &ExperimentResult, json: bool) {
@@ -93,7 +81,10 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
         seed: a.seed,
         offset_mm: a.offset_mm,
         base_error_mm: [base[0], base[1], base[2]],
-        config: load_config(a.config.as_ref())?,
+        config: LoopConfig::load(
+            a.config.as_deref(),
+            cellctl_runtime::config::Shipped::Default,
+        )?,
         cell: a.cell.clone(),
     };
     let r = run_experiment(&spec, a.record.as_deref())?;

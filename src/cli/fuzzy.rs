@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
-use cellctl::surface::{surface, DefuzzName, RulesName};
+use cellctl_lab::surface::{surface, DefuzzName, RulesName};
 use clap::{Args, Subcommand};
 use fuzzy_pi::{Controller, Defuzz, FuzzyPi, Gains, Limits, Mamdani, TABLE_1};
 
@@ -20,10 +20,10 @@ pub enum FuzzyCmd {
 #[derive(Debug, Args)]
 pub struct SurfaceArgs {
     /// Rule base.
-    #[arg(long, value_enum, default_value_t = RulesName::Table1)]
+    #[arg(long, value_parser = crate::cli::named::<RulesName>(), default_value_t = RulesName::Table1)]
     rules: RulesName,
     /// Defuzzification method.
-    #[arg(long, value_enum, default_value_t = DefuzzName::Singleton)]
+    #[arg(long, value_parser = crate::cli::named::<DefuzzName>(), default_value_t = DefuzzName::Singleton)]
     defuzz: DefuzzName,
     /// Grid points per axis (e and de from -1 to 1 inclusive).
     #[arg(long, default_value_t = 21, value_parser = clap::value_parser!(u32).range(2..=2001))]
@@ -50,7 +50,7 @@ pub fn run(cmd: FuzzyCmd) -> anyhow::Result<i32> {
             print!("{}", s.to_csv());
             if let Some(png) = a.png {
                 let title = format!("Δu surface: {:?}, {:?}", a.rules, a.defuzz);
-                cellctl::plot::surface_heatmap(&png, &title, &s.grid, &s.du)
+                cellctl_lab::plot::surface_heatmap(&png, &title, &s.grid, &s.du)
                     .with_context(|| format!("drawing {}", png.display()))?;
                 eprintln!("wrote {}", png.display());
             }
@@ -67,7 +67,7 @@ pub fn run(cmd: FuzzyCmd) -> anyhow::Result<i32> {
             }
         }
     }
-    Ok(cellctl::exit::OK)
+    Ok(cellctl_runtime::exit::OK)
 }
 
 /// Median ns per step over 5 repeats of `iters` steps on a varying error signal.

@@ -17,7 +17,7 @@ impl Drop for Children {
             let _ = c.kill();
             let _ = c.wait();
         }
-        cellctl::stream::cleanup_dead_nodes();
+        cellctl_live::stream::cleanup_dead_nodes();
     }
 }
 
@@ -79,7 +79,10 @@ pub fn run(out: &Path) -> anyhow::Result<i32> {
         .context("running cellctl run")?;
     bar.finish_and_clear();
     print!("{}", String::from_utf8_lossy(&run.stdout));
-    let code = run.status.code().unwrap_or(cellctl::exit::CELL_ERROR);
+    let code = run
+        .status
+        .code()
+        .unwrap_or(cellctl_runtime::exit::CELL_ERROR);
     if code != 0 {
         eprint!("{}", String::from_utf8_lossy(&run.stderr));
         bail!("the live run exited with {code}");
@@ -98,5 +101,5 @@ pub fn run(out: &Path) -> anyhow::Result<i32> {
             out.join("report").display()
         );
     }
-    Ok(cellctl::exit::OK)
+    Ok(cellctl_runtime::exit::OK)
 }

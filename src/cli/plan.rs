@@ -113,5 +113,5 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
             None => print!("{text}"),
         }
     }
-    Ok(cellctl::exit::OK)
+    Ok(cellctl_runtime::exit::OK)
 }

@@ -18,14 +18,14 @@ pub struct ReportArgs {
 
 pub fn run(a: ReportArgs) -> anyhow::Result<i32> {
     let out = a.out.unwrap_or_else(|| a.log.with_extension("report"));
-    let (summary, files) = cellctl::report::write_report(&a.log, &out)?;
+    let (summary, files) = cellctl_lab::report::write_report(&a.log, &out)?;
     if a.json {
         println!(
             "{}",
             serde_json::json!({ "summary": summary, "files": files })
         );
     } else {
-        print!("{}", cellctl::report::metrics_markdown(&summary.axes));
+        print!("{}", cellctl_lab::report::metrics_markdown(&summary.axes));
         println!(
             "wrote {}, {}, {}, {}",
             files.force_png.display(),
@@ -34,5 +34,5 @@ pub fn run(a: ReportArgs) -> anyhow::Result<i32> {
             files.summary_md.display()
         );
     }
-    Ok(cellctl::exit::OK)
+    Ok(cellctl_runtime::exit::OK)
 }

@@ -298,7 +298,7 @@ pub fn run(a: RobotArgs) -> anyhow::Result<i32> {
     };
     let mut c = Client::connect_ports(&a.host, a.port, a.file_port, cfg)?;
     match execute(&mut c, a.cmd, &Out { json: a.json }) {
-        Ok(()) => Ok(cellctl::exit::OK),
+        Ok(()) => Ok(cellctl_runtime::exit::OK),
         Err(e) => {
             // Refusals, timeouts and bad replies are the robot link's errors (exit 3); bad
             // arguments are input errors (exit 1).
@@ -308,9 +308,9 @@ pub fn run(a: RobotArgs) -> anyhow::Result<i32> {
             }
             eprintln!("error: {e:#}");
             Ok(if link {
-                cellctl::exit::CELL_ERROR
+                cellctl_runtime::exit::CELL_ERROR
             } else {
-                cellctl::exit::INPUT_ERROR
+                cellctl_runtime::exit::INPUT_ERROR
             })
         }
     }

@@ -3,17 +3,15 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use cellctl::config::ControllerKind;
-use cellctl::experiment::{ExperimentSpec, Scenario};
-use cellctl::tune::{best, factors, sweep, SweepPoint};
+use cellctl_lab::experiment::{ExperimentSpec, Scenario};
+use cellctl_lab::tune::{best, factors, sweep, SweepPoint};
+use cellctl_runtime::config::ControllerKind;
 use clap::Args;
-
-use super::experiment::load_config;
 
 #[derive(Debug, Args)]
 pub struct TuneArgs {
     /// Scenario to tune on.
-    #[arg(long, value_enum, default_value_t = Scenario::Hammer)]
+    #[arg(long, value_parser = crate::cli::named::<Scenario>(), default_value_t = Scenario::Hammer)]
     scenario: Scenario,
     /// Grid points per gain (n × n runs per controller).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(2..=15))]
@@ -50,7 +48,10 @@ fn table(controller: &str, points: &[SweepPoint]) -> String {
 }
 
 pub fn run(a: TuneArgs) -> anyhow::Result<i32> {
-    let mut cfg = load_config(a.config.as_ref())?;
+    let mut cfg = cellctl_runtime::config::LoopConfig::load(
+        a.config.as_deref(),
+        cellctl_runtime::config::Shipped::Default,
+    )?;
     let threads = a
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -102,7 +103,7 @@ pub fn run(a: TuneArgs) -> anyhow::Result<i32> {
             "# Written by `cellctl tune --scenario {} --grid {}`: the force gains are the sweep's winners.\n{}",
             a.scenario.name(),
             a.grid,
-            toml::to_string(&cfg).context("serialising the tuned configuration")?
+            cfg.to_toml()?
         );
         std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
     }
@@ -114,5 +115,5 @@ pub fn run(a: TuneArgs) -> anyhow::Result<i32> {
             println!("\nwrote {}", out.display());
         }
     }
-    Ok(cellctl::exit::OK)
+    Ok(cellctl_runtime::exit::OK)
 }

@@ -6,8 +6,8 @@ use parry3d::math::{Pose as PPose, Rotation, Vector};
 use parry3d::query::intersection_test;
 use parry3d::shape::{Capsule, Cuboid, Cylinder, Shape as PShape};
 
-use crate::plan::Shape;
 use crate::robot::Pose;
+use crate::spec::Shape;
 use crate::trajectory::TrajPoint;
 use crate::CadError;
 

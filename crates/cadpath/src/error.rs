@@ -4,12 +4,36 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum CadError {
-    /// A file could not be read.
+    /// A file is missing or its contents are not what was expected (mesh or assembly format).
     #[error("{path}: {message}")]
     Io {
         /// The file.
         path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A file could not be read.
+    #[error("{path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
         /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A cell file is not valid TOML for the cell schema.
+    #[error("{path}: {source}")]
+    Toml {
+        /// The cell file.
+        path: String,
+        /// The parser's error (names the field and its position).
+        #[source]
+        source: toml::de::Error,
+    },
+    /// The cell's parts, roles or pairs do not make a task.
+    #[error("cell: {message}")]
+    Cell {
+        /// What is wrong, naming the part, target or pattern.
         message: String,
     },
     /// The URDF is malformed or not a serial 6R arm.

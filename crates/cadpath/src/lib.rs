@@ -14,6 +14,7 @@ pub mod mesh;
 pub mod opw;
 pub mod plan;
 pub mod robot;
+pub mod spec;
 pub mod trajectory;
 
 pub use error::CadError;

@@ -57,9 +57,9 @@ impl Robot {
         path: &std::path::Path,
         flange_link: Option<&str>,
     ) -> Result<Robot, CadError> {
-        let text = std::fs::read_to_string(path).map_err(|e| CadError::Io {
+        let text = std::fs::read_to_string(path).map_err(|source| CadError::Read {
             path: path.display().to_string(),
-            message: e.to_string(),
+            source,
         })?;
         Robot::from_urdf_str(&text, &path.display().to_string(), flange_link)
     }

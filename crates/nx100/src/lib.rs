@@ -3,19 +3,28 @@
 //! its older TCP "Ethernet Server" protocol is a separate, later piece of work. Nothing here claims
 //! NX100 support.
 //!
-//! This crate is the codec only: no I/O. Every datagram is a 32-byte header plus 0–479 bytes of data,
+//! Layers, each behind the one before (features in `Cargo.toml`):
+//! - the codec, always built and free of I/O: [`header`], [`command`], [`reply`], [`file`],
+//!   [`units`], [`pose`]. Every datagram is a 32-byte header plus 0–479 bytes of data,
 //! little-endian. [`header`] encodes and decodes the header; [`command`] maps typed requests to
 //! (command, instance, attribute, service, data) and back; [`reply`] decodes reply payloads. Decoding
 //! never panics and never reads out of bounds: every malformed datagram is a [`CodecError`].
 //!
+//! - `client` (default feature): the blocking UDP client over the codec.
+//! - `emulator` (default feature): an emulated controller with a file store, INFORM job execution
+//!   and robot models; the only part that uses kinematics and the JBI parser (cadpath).
+//!
 //! Units cross the wire as integers and are converted to mm / degrees in [`units`] only.
 
+#[cfg(feature = "client")]
 pub mod client;
 pub mod command;
+#[cfg(feature = "emulator")]
 pub mod emulator;
 mod error;
 pub mod file;
 pub mod header;
+pub mod pose;
 pub mod reply;
 pub mod units;
 

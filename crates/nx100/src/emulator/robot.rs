@@ -2,8 +2,9 @@
 //! plant of the root crate) can stand behind the HSES state machine.
 
 use cadpath::{Joints, Kinematics, Pose};
-use nalgebra::{Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Translation3, Vector3};
 
+pub use crate::pose::{cartesian_pulses, mm_deg_from_pose, pose_from_mm_deg};
 use crate::units::Speed;
 
 /// How the tool moves to the target.
@@ -87,15 +88,6 @@ pub const POINT_MAX_MM_S: f64 = 1000.0;
 
 fn wrap_deg(a: f64) -> f64 {
     (a + 180.0).rem_euclid(360.0) - 180.0
-}
-
-/// "Pulses" of a model without joints: the pose in 1 µm / 0.0001° steps (X Y Z Rx Ry Rz, then 0).
-pub fn cartesian_pulses(c: &[f64; 6]) -> [i32; 8] {
-    std::array::from_fn(|i| match i {
-        0..3 => (c[i] * 1000.0).round() as i32,
-        3..6 => (c[i] * 10_000.0).round() as i32,
-        _ => 0,
-    })
 }
 
 /// A Cartesian point robot: the flange pose moves straight to the target at the commanded
@@ -201,28 +193,6 @@ impl RobotModel for PointRobot {
     fn stop(&mut self) {
         self.duration_s = self.t_s;
     }
-}
-
-/// Flange pose from mm / degrees (fixed axes X, Y, Z).
-pub fn pose_from_mm_deg(v: &[f64; 6]) -> Pose {
-    Pose::from_parts(
-        Translation3::new(v[0] / 1000.0, v[1] / 1000.0, v[2] / 1000.0),
-        UnitQuaternion::from_euler_angles(v[3].to_radians(), v[4].to_radians(), v[5].to_radians()),
-    )
-}
-
-/// mm / degrees from a flange pose.
-pub fn mm_deg_from_pose(p: &Pose) -> [f64; 6] {
-    let t = p.translation.vector * 1000.0;
-    let (r, pi, y) = p.rotation.euler_angles();
-    [
-        t.x,
-        t.y,
-        t.z,
-        r.to_degrees(),
-        pi.to_degrees(),
-        y.to_degrees(),
-    ]
 }
 
 enum ArmMotion {

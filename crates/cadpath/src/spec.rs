@@ -1,0 +1,446 @@
+//! The cell file's schema (`cell.toml`: parts, roles, pairs, motion, robot) and how a cell file is
+//! read and resolved: a bare glTF assembly gets the default spec, assembly nodes and meshes become
+//! parts in the robot base frame.
+
+use std::path::Path;
+
+use nalgebra::{Point3, Translation3, UnitQuaternion};
+use serde::{Deserialize, Serialize};
+
+use crate::robot::Pose;
+use crate::CadError;
+
+/// A part's solid, in its own frame with the origin at the bottom centre and Z up.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Shape {
+    /// Upright cylinder.
+    Cylinder {
+        /// Radius (m).
+        radius_m: f64,
+        /// Height (m).
+        height_m: f64,
+    },
+    /// Box.
+    Box {
+        /// Size x, y, z (m).
+        size_m: [f64; 3],
+    },
+    /// A frame without a solid (a place target).
+    Frame,
+}
+
+impl Shape {
+    pub(crate) fn height(&self) -> f64 {
+        match self {
+            Shape::Cylinder { height_m, .. } => *height_m,
+            Shape::Box { size_m } => size_m[2],
+            Shape::Frame => 0.0,
+        }
+    }
+}
+
+/// One part of the cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartSpec {
+    /// Name (roles match it).
+    pub name: String,
+    /// Solid (default: a frame without a solid, e.g. a place target).
+    #[serde(default = "frame")]
+    pub shape: Shape,
+    /// An STL or OBJ file (relative to the cell file, in the cell's `unit`) giving the solid instead
+    /// of `shape`; the part's bounding box in the robot frame is used.
+    #[serde(default)]
+    pub mesh: Option<String>,
+    /// Position of the part frame (m): the bottom centre for `shape`, the mesh origin for `mesh`.
+    pub xyz_m: [f64; 3],
+    /// Orientation, fixed-axis roll-pitch-yaw (degrees).
+    #[serde(default)]
+    pub rpy_deg: [f64; 3],
+    /// Orientation as a quaternion x, y, z, w (instead of `rpy_deg`).
+    #[serde(default)]
+    pub quat_xyzw: Option<[f64; 4]>,
+}
+
+pub(crate) fn frame() -> Shape {
+    Shape::Frame
+}
+
+/// Roles by name pattern (`*` matches any run of characters).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Roles {
+    /// Parts to pick.
+    pub pick: String,
+    /// Place targets.
+    pub place: String,
+    /// Obstacles.
+    pub obstacles: Vec<String>,
+}
+
+impl Default for Roles {
+    fn default() -> Self {
+        Roles {
+            pick: "cup*".into(),
+            place: "target*".into(),
+            obstacles: vec!["table*".into(), "fixture*".into(), "obstacle*".into()],
+        }
+    }
+}
+
+/// Motion settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Motion {
+    /// Approach and retreat distance along the tool axis (mm).
+    pub approach_mm: f64,
+    /// Linear speed for approach, pick, place, retreat (mm/s).
+    pub linear_mm_s: f64,
+    /// Joint speed for transfers (% of maximum).
+    pub joint_pct: f64,
+    /// Retreat distance after placing (mm); default: the approach distance.
+    pub retreat_mm: Option<f64>,
+    /// Vacuum dwell after switching (s).
+    pub dwell_s: f64,
+    /// Vacuum output number (OT#).
+    pub vacuum_output: u16,
+    /// Home joint configuration (degrees).
+    pub home_deg: [f64; 6],
+}
+
+impl Default for Motion {
+    fn default() -> Self {
+        Motion {
+            approach_mm: 150.0,
+            retreat_mm: None,
+            linear_mm_s: 100.0,
+            joint_pct: 25.0,
+            dwell_s: 0.3,
+            vacuum_output: 1,
+            home_deg: [0.0; 6],
+        }
+    }
+}
+
+/// The robot entry of the cell file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotSpec {
+    /// URDF path, relative to the cell file; empty = the shipped HP6.
+    pub urdf: String,
+    /// OPW lengths a1, a2, b, c1, c2, c3, c4 (m); default: measured from the URDF.
+    pub opw: Option<[f64; 7]>,
+    /// TCP offset from the flange along the flange Z (m).
+    pub tcp_z_m: f64,
+    /// Radius of the tool body for the collision check (m).
+    pub tool_radius_m: f64,
+    /// Robot base position in the cell/assembly frame (m).
+    pub base_xyz_m: [f64; 3],
+    /// Robot base orientation in the cell/assembly frame (roll-pitch-yaw, degrees).
+    pub base_rpy_deg: [f64; 3],
+}
+
+impl Default for RobotSpec {
+    fn default() -> Self {
+        RobotSpec {
+            urdf: String::new(),
+            opw: None,
+            tcp_z_m: 0.10,
+            tool_radius_m: 0.02,
+            base_xyz_m: [0.0; 3],
+            base_rpy_deg: [0.0; 3],
+        }
+    }
+}
+
+/// Length unit of an assembly file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Unit {
+    /// Metres (glTF's own).
+    #[default]
+    M,
+    /// Millimetres (some CAD exports).
+    Mm,
+}
+
+/// The cell file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellSpec {
+    /// Job name.
+    #[serde(default = "default_job")]
+    pub job: String,
+    /// A glTF assembly (relative to the cell file) whose named nodes are the parts.
+    #[serde(default)]
+    pub assembly: Option<String>,
+    /// Up axis of the assembly file.
+    #[serde(default)]
+    pub up_axis: crate::assembly::UpAxis,
+    /// Length unit of the assembly file.
+    #[serde(default)]
+    pub unit: Unit,
+    /// Robot.
+    #[serde(default)]
+    pub robot: RobotSpec,
+    /// Roles.
+    #[serde(default)]
+    pub roles: Roles,
+    /// Motion.
+    #[serde(default)]
+    pub motion: Motion,
+    /// Parts given inline (primitive solids or STL/OBJ meshes), in addition to the assembly's.
+    #[serde(default)]
+    pub part: Vec<PartSpec>,
+    /// Explicit pairing part → target; default: by name order.
+    #[serde(default)]
+    pub pairs: std::collections::BTreeMap<String, String>,
+}
+
+impl CellSpec {
+    /// Defaults for a bare assembly file: default roles, the shipped HP6, the default suction tool.
+    pub fn for_assembly(file_name: &str) -> CellSpec {
+        CellSpec {
+            job: default_job(),
+            assembly: Some(file_name.to_string()),
+            up_axis: Default::default(),
+            unit: Unit::M,
+            robot: RobotSpec::default(),
+            roles: Roles::default(),
+            motion: Motion::default(),
+            part: Vec::new(),
+            pairs: Default::default(),
+        }
+    }
+}
+
+/// Turns assembly nodes into parts: mesh nodes become boxes of their bounding box (bottom centre at
+/// the box's bottom face), nodes without a mesh become frames (place targets).
+pub fn parts_from_assembly(nodes: &[crate::assembly::AssemblyNode]) -> Vec<PartSpec> {
+    nodes
+        .iter()
+        .map(|n| match n.aabb {
+            Some((lo, hi)) => PartSpec {
+                name: n.name.clone(),
+                shape: Shape::Box {
+                    size_m: [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]],
+                },
+                mesh: None,
+                xyz_m: [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), lo[2]],
+                rpy_deg: [0.0; 3],
+                quat_xyzw: None,
+            },
+            None => {
+                let t = n.pose.translation.vector;
+                let (r, p, y) = n.pose.rotation.euler_angles();
+                PartSpec {
+                    name: n.name.clone(),
+                    shape: Shape::Frame,
+                    mesh: None,
+                    xyz_m: [t.x, t.y, t.z],
+                    rpy_deg: [r.to_degrees(), p.to_degrees(), y.to_degrees()],
+                    quat_xyzw: None,
+                }
+            }
+        })
+        .collect()
+}
+
+pub(crate) fn default_job() -> String {
+    "PICKPLC".into()
+}
+
+/// Glob with `*` only.
+pub fn matches(pattern: &str, name: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    if parts.len() == 1 {
+        return pattern == name;
+    }
+    let mut rest = name;
+    for (i, p) in parts.iter().enumerate() {
+        if i == 0 {
+            let Some(r) = rest.strip_prefix(p) else {
+                return false;
+            };
+            rest = r;
+        } else if i == parts.len() - 1 {
+            return rest.ends_with(p);
+        } else {
+            let Some(k) = rest.find(p) else { return false };
+            rest = &rest[k + p.len()..];
+        }
+    }
+    true
+}
+
+pub(crate) fn part_pose(p: &PartSpec) -> Result<Pose, CadError> {
+    let q = p.quat_xyzw.unwrap_or([0.0, 0.0, 0.0, 1.0]);
+    if p.xyz_m
+        .iter()
+        .chain(&p.rpy_deg)
+        .chain(&q)
+        .any(|v| !v.is_finite())
+    {
+        return Err(CadError::NonFinite {
+            what: format!("part `{}` pose", p.name),
+        });
+    }
+    let rot = match p.quat_xyzw {
+        Some([x, y, z, w]) => UnitQuaternion::try_new(nalgebra::Quaternion::new(w, x, y, z), 1e-12)
+            .ok_or_else(|| CadError::NonFinite {
+                what: format!("part `{}` quaternion (zero length)", p.name),
+            })?,
+        None => {
+            let [r, pi, y] = p.rpy_deg.map(f64::to_radians);
+            UnitQuaternion::from_euler_angles(r, pi, y)
+        }
+    };
+    Ok(Pose::from_parts(
+        Translation3::new(p.xyz_m[0], p.xyz_m[1], p.xyz_m[2]),
+        rot,
+    ))
+}
+
+/// A bounding box in the robot frame as a box part standing at its bottom centre.
+pub(crate) fn box_part(name: &str, lo: [f64; 3], hi: [f64; 3]) -> PartSpec {
+    PartSpec {
+        name: name.to_string(),
+        shape: Shape::Box {
+            size_m: [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]],
+        },
+        mesh: None,
+        xyz_m: [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), lo[2]],
+        rpy_deg: [0.0; 3],
+        quat_xyzw: None,
+    }
+}
+
+/// Resolves mesh parts into boxes and moves every part from the cell frame into the robot base frame.
+pub(crate) fn resolve_parts(spec: &mut CellSpec, dir: &Path, scale: f64) -> Result<(), CadError> {
+    let base = robot_base(&spec.robot)?;
+    let to_robot = base.inverse();
+    let mut out = Vec::with_capacity(spec.part.len());
+    for p in &spec.part {
+        let pose = part_pose(p)?;
+        match &p.mesh {
+            Some(file) => {
+                let mut lo = [f64::MAX; 3];
+                let mut hi = [f64::MIN; 3];
+                for v in crate::mesh::vertices(&dir.join(file))? {
+                    let w = to_robot * pose * Point3::new(v[0] * scale, v[1] * scale, v[2] * scale);
+                    for i in 0..3 {
+                        lo[i] = lo[i].min(w[i]);
+                        hi[i] = hi[i].max(w[i]);
+                    }
+                }
+                out.push(box_part(&p.name, lo, hi));
+            }
+            None => {
+                let r = to_robot * pose;
+                let t = r.translation.vector;
+                let (a, b, c) = r.rotation.euler_angles();
+                out.push(PartSpec {
+                    xyz_m: [t.x, t.y, t.z],
+                    rpy_deg: [a.to_degrees(), b.to_degrees(), c.to_degrees()],
+                    quat_xyzw: None,
+                    ..p.clone()
+                });
+            }
+        }
+    }
+    spec.part = out;
+    Ok(())
+}
+
+/// Where the robot base is in the cell (assembly) frame.
+pub(crate) fn robot_base(r: &RobotSpec) -> Result<Pose, CadError> {
+    if r.base_xyz_m
+        .iter()
+        .chain(&r.base_rpy_deg)
+        .any(|v| !v.is_finite())
+    {
+        return Err(CadError::NonFinite {
+            what: "robot base pose".into(),
+        });
+    }
+    let [a, b, c] = r.base_rpy_deg.map(f64::to_radians);
+    Ok(Pose::from_parts(
+        Translation3::new(r.base_xyz_m[0], r.base_xyz_m[1], r.base_xyz_m[2]),
+        UnitQuaternion::from_euler_angles(a, b, c),
+    ))
+}
+
+/// Reads a cell file, or makes the default spec for a bare assembly; returns it with its directory.
+pub(crate) fn read_spec(path: &Path) -> Result<(CellSpec, std::path::PathBuf), CadError> {
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if matches!(ext.as_deref(), Some("gltf") | Some("glb")) {
+        if !path.exists() {
+            return Err(CadError::Io {
+                path: path.display().to_string(),
+                message: "no such file".into(),
+            });
+        }
+        let name = path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        return Ok((CellSpec::for_assembly(&name), dir));
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| CadError::Read {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let spec = toml::from_str(&text).map_err(|source| CadError::Toml {
+        path: path.display().to_string(),
+        source,
+    })?;
+    Ok((spec, dir))
+}
+
+/// The parts of a cell file in the robot base frame (assembly, meshes and base pose resolved),
+/// and the index of the first part to pick (the one a plan's `parts[0]` describes).
+pub fn resolved_parts(path: &Path) -> Result<(Vec<PartSpec>, usize), CadError> {
+    let (spec, _) = read_resolved(path)?;
+    let mut picks: Vec<(usize, &PartSpec)> = spec
+        .part
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| matches(&spec.roles.pick, &p.name))
+        .collect();
+    picks.sort_by(|a, b| a.1.name.cmp(&b.1.name));
+    let first = picks
+        .first()
+        .map(|(i, _)| *i)
+        .ok_or_else(|| CadError::Cell {
+            message: format!("no part matches the pick pattern `{}`", spec.roles.pick),
+        })?;
+    Ok((spec.part.clone(), first))
+}
+
+/// Reads a cell file and resolves its parts: the assembly's nodes, inline and mesh parts, all in the
+/// robot base frame.
+pub(crate) fn read_resolved(path: &Path) -> Result<(CellSpec, std::path::PathBuf), CadError> {
+    let (mut spec, dir) = read_spec(path)?;
+    let scale = if spec.unit == Unit::Mm { 1e-3 } else { 1.0 };
+    if let Some(a) = &spec.assembly {
+        let bare = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
+        let file = if bare {
+            path.to_path_buf()
+        } else {
+            dir.join(a)
+        };
+        let nodes = crate::assembly::load(&file, spec.up_axis, scale)?;
+        let mut parts = parts_from_assembly(&nodes);
+        parts.append(&mut spec.part);
+        spec.part = parts;
+    }
+    resolve_parts(&mut spec, &dir, scale)?;
+    Ok((spec, dir))
+}

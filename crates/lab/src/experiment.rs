@@ -1,0 +1,252 @@
+//! One closed-loop experiment: a scenario, a controller, a seed → metrics and a digest.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::simcell::SimCell;
+use crate::testplant::{SpringCell, SpringPlant};
+use crate::Result;
+use cellctl_runtime::cell::Cell;
+use cellctl_runtime::clock::SimClock;
+use cellctl_runtime::config::{ControllerKind, LoopConfig};
+use cellctl_runtime::force_loop::{run, RunOutcome};
+use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
+use cellctl_runtime::path::{NominalPath, Waypoints};
+use cellctl_runtime::record::{MemoryLog, RecordSink, Tee};
+use cellctl_runtime::recorder::{Backpressure, McapRecorder};
+
+pub use crate::scenarios::Scenario;
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct ExperimentSpec {
+    /// Scenario.
+    pub scenario: Scenario,
+    /// Controller.
+    pub controller: ControllerKind,
+    /// Environment stiffness (N/m); `None` = the scenario's default.
+    pub stiffness_n_per_m: Option<f64>,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// Place-target offset for the `offset` scenario (mm, negative = lower than CAD).
+    pub offset_mm: f64,
+    /// Robot-base calibration error (mm, world frame).
+    pub base_error_mm: [f64; 3],
+    /// Loop configuration (the controller kind above overrides its `controller.kind`).
+    pub config: LoopConfig,
+    /// Build the scene from this CAD cell (cadpath) instead of the built-in one.
+    pub cell: Option<std::path::PathBuf>,
+}
+
+impl ExperimentSpec {
+    /// A spec with the scenario's defaults and the default loop configuration.
+    pub fn new(scenario: Scenario, controller: ControllerKind) -> Self {
+        ExperimentSpec {
+            scenario,
+            controller,
+            stiffness_n_per_m: None,
+            seed: 1,
+            offset_mm: -10.0,
+            base_error_mm: [0.0; 3],
+            config: LoopConfig::default(),
+            cell: None,
+        }
+    }
+
+    /// The stiffness this run uses (N/m).
+    pub fn stiffness(&self) -> f64 {
+        self.stiffness_n_per_m
+            .unwrap_or(self.scenario.default_stiffness_n_per_m())
+    }
+}
+
+/// What came out, in the units of the CLI's JSON.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExperimentResult {
+    /// `fuzzy-pi` or `pi`.
+    pub controller: &'static str,
+    /// Scenario name.
+    pub scenario: &'static str,
+    /// Environment stiffness (N/m).
+    pub stiffness_n_per_m: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Contact happened.
+    pub contact: bool,
+    /// Largest contact force on the main controlled axis after contact (N), or the largest |F|
+    /// without contact.
+    pub peak_force_n: f64,
+    /// Overshoot over the setpoint (%).
+    pub overshoot_pct: Option<f64>,
+    /// Settling time (s).
+    pub settling_time_s: Option<f64>,
+    /// Steady-state error (N).
+    pub steady_state_error_n: Option<f64>,
+    /// RMS error (N).
+    pub rms_error_n: Option<f64>,
+    /// The part was released at the target under force control.
+    pub placed: bool,
+    /// Latched fault causes.
+    pub faults: Vec<&'static str>,
+    /// Why the run ended.
+    pub end: cellctl_runtime::record::EndReason,
+    /// Exit code for this outcome.
+    pub exit_code: i32,
+    /// Simulated time (s).
+    pub sim_time_s: f64,
+    /// Wall time of the run (s).
+    pub wall_time_s: f64,
+    /// Real-time factor (simulated s per wall s).
+    pub real_time_factor: f64,
+    /// SHA-256 of the recorded message stream.
+    pub digest: String,
+    /// Metrics of every selected axis.
+    pub axes: Vec<AxisMetrics>,
+    /// The controller-rate time series (not in the CLI JSON).
+    #[serde(skip)]
+    pub series: LogSeries,
+    /// The loop's outcome (not in the CLI JSON).
+    #[serde(skip)]
+    pub outcome: Option<RunOutcome>,
+}
+
+/// Runs `cell` along `path` with the simulated clock, recording to memory and optionally MCAP.
+pub fn run_cell(
+    spec: &ExperimentSpec,
+    cfg: &LoopConfig,
+    cell: &mut dyn Cell,
+    path: &dyn NominalPath,
+    record: Option<&Path>,
+) -> Result<(RunOutcome, MemoryLog, f64)> {
+    let mut cfg = cfg.clone();
+    cfg.controller.kind = spec.controller;
+    let mut clock = SimClock::new(cfg.schedule.tick_us as u64 * 1000);
+    let mut log = MemoryLog::new(false);
+    let start = Instant::now();
+    let outcome = match record {
+        Some(p) => {
+            let mut mcap = McapRecorder::create(p, Backpressure::Lossless)?;
+            let out = {
+                let mut tee = Tee(&mut log, &mut mcap as &mut dyn RecordSink);
+                run(&cfg, cell, path, &mut clock, &mut tee)?
+            };
+            mcap.finish()?;
+            out
+        }
+        None => run(&cfg, cell, path, &mut clock, &mut log)?,
+    };
+    Ok((outcome, log, start.elapsed().as_secs_f64()))
+}
+
+/// Turns a finished run into the result record.
+pub fn summarise(
+    spec: &ExperimentSpec,
+    outcome: RunOutcome,
+    log: &MemoryLog,
+    wall_time_s: f64,
+    placed: bool,
+) -> ExperimentResult {
+    let series = LogSeries::from_records(&log.records);
+    let axes = series.axis_metrics();
+    let main = axes.first().copied();
+    ExperimentResult {
+        controller: spec.controller.name(),
+        scenario: spec.scenario.name(),
+        stiffness_n_per_m: spec.stiffness(),
+        seed: spec.seed,
+        contact: outcome.contact_time_s.is_some(),
+        peak_force_n: main.map_or(series.peak_force_magnitude_n(), |m| m.peak),
+        overshoot_pct: main.map(|m| m.overshoot_pct),
+        settling_time_s: main.and_then(|m| m.settling_time_s),
+        steady_state_error_n: main.map(|m| m.steady_state_error),
+        rms_error_n: main.map(|m| m.rms_error),
+        placed,
+        faults: outcome.faults.iter().map(|f| f.cause.name()).collect(),
+        end: outcome.end,
+        exit_code: outcome.exit_code,
+        sim_time_s: outcome.time_s,
+        wall_time_s,
+        real_time_factor: if wall_time_s > 0.0 {
+            outcome.time_s / wall_time_s
+        } else {
+            f64::INFINITY
+        },
+        digest: log.digest(),
+        axes,
+        series,
+        outcome: Some(outcome),
+    }
+}
+
+/// Runs one experiment.
+pub fn run_experiment(spec: &ExperimentSpec, record: Option<&Path>) -> Result<ExperimentResult> {
+    let k = spec.stiffness();
+    if !(k.is_finite() && k > 0.0) {
+        return Err(crate::Error::Value {
+            field: "stiffness_n_per_m",
+            value: k.to_string(),
+            expected: "a finite stiffness > 0 N/m",
+        });
+    }
+    match spec.scenario {
+        Scenario::SpringContact => {
+            let plant = SpringPlant {
+                stiffness_n_per_m: k,
+                seed: spec.seed,
+                ..SpringPlant::default()
+            };
+            let mut cell = SpringCell::new(plant);
+            let path = Waypoints::vertical_approach([0.4, 0.0, 0.02], 0.03, 0.02, 1.0);
+            let (outcome, log, wall) = run_cell(spec, &spec.config, &mut cell, &path, record)?;
+            let placed = outcome.released;
+            Ok(summarise(spec, outcome, &log, wall, placed))
+        }
+        scenario => {
+            let built = match &spec.cell {
+                Some(cell) => crate::scenarios::build_from_cell(
+                    scenario,
+                    cell,
+                    k,
+                    spec.offset_mm,
+                    spec.base_error_mm,
+                    spec.seed,
+                    &spec.config,
+                )?,
+                None => crate::scenarios::build(
+                    scenario,
+                    k,
+                    spec.offset_mm,
+                    spec.base_error_mm,
+                    spec.seed,
+                    &spec.config,
+                )?,
+            };
+            let plant = cellsim::Plant::new(built.plant)?;
+            let mut cell = SimCell::new(plant);
+            let (outcome, log, wall) =
+                run_cell(spec, &built.config, &mut cell, &built.path, record)?;
+            let placed = outcome.released
+                && built
+                    .place_check
+                    .is_some_and(|target| cup_rests_at(cell.plant(), target));
+            Ok(summarise(spec, outcome, &log, wall, placed))
+        }
+    }
+}
+
+/// True if cup 0 is free, upright within 5°, its bottom centre within 5 mm of `target` in x/y and
+/// within 3 mm in z.
+fn cup_rests_at(plant: &cellsim::Plant, target: [f64; 3]) -> bool {
+    if plant.grasped().is_some() {
+        return false;
+    }
+    let Some(p) = plant.cup_pose(0) else {
+        return false;
+    };
+    let t = p.translation.vector;
+    let tilt = (p.rotation * nalgebra::Vector3::z()).angle(&nalgebra::Vector3::z());
+    let dxy = ((t.x - target[0]).powi(2) + (t.y - target[1]).powi(2)).sqrt();
+    dxy < 0.005 && (t.z - target[2]).abs() < 0.003 && tilt < 5f64.to_radians()
+}

@@ -1,0 +1,152 @@
+//! The rapier plant behind the emulated HSES controller: `cellctl emulate --plant hammer` makes the
+//! emulator a full virtual cell. Moves drive the plant's commanded TCP toward the target at the
+//! commanded speed (the plant's own servo delay and lag follow); position reads report the measured
+//! TCP; network input byte 2701 bit 0 is the vacuum valve; every physics step's F/T reading is
+//! published raw on an iceoryx2 service for the sensor driver (`cellctl sensor --source sim`).
+
+use cellsim::Plant;
+use nalgebra::{Translation3, UnitQuaternion};
+use nx100::emulator::{MotionError, MoveSpec, MoveTarget, RobotModel};
+use nx100::pose::{cartesian_pulses, mm_deg_from_pose, pose_from_mm_deg};
+use nx100::units::Speed;
+
+use cellctl_live::stream::FtPublisher;
+use cellctl_runtime::cell::Pose;
+
+pub use cellctl_live::livecell::VACUUM_IO_BYTE;
+
+pub use cellctl_live::source::plant_service;
+
+/// Longest simulated time one `step` call integrates (s): a stalled host catches up in bounded
+/// bursts rather than all at once.
+const MAX_CATCH_UP_S: f64 = 0.05;
+
+/// A rapier plant as the emulator's robot.
+pub struct PlantRobot {
+    plant: Plant,
+    goal: Pose,
+    cmd: Pose,
+    speed_m_s: f64,
+    rot_speed_rad_s: f64,
+    carry_s: f64,
+    publisher: Option<FtPublisher>,
+    publish_error: Option<String>,
+}
+
+impl PlantRobot {
+    /// Wraps `plant`; publishes its raw sensor on `service` if given.
+    pub fn new(plant: Plant, service: Option<&str>) -> crate::Result<PlantRobot> {
+        let start = plant.tcp();
+        let publisher = service.map(FtPublisher::new).transpose()?;
+        Ok(PlantRobot {
+            plant,
+            goal: start,
+            cmd: start,
+            speed_m_s: 0.1,
+            rot_speed_rad_s: 1.0,
+            carry_s: 0.0,
+            publisher,
+            publish_error: None,
+        })
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+}
+
+impl RobotModel for PlantRobot {
+    fn describe(&self) -> String {
+        "rapier plant (TCP = tool 0)".into()
+    }
+
+    fn cartesian(&self) -> [f64; 6] {
+        mm_deg_from_pose(&self.plant.tcp())
+    }
+
+    fn pulses(&self) -> [i32; 8] {
+        // No arm model behind the plant: pulses are the TCP in µm / 0.0001° (as the point robot).
+        cartesian_pulses(&self.cartesian())
+    }
+
+    fn start(&mut self, m: &MoveSpec) -> Result<(), MotionError> {
+        let MoveTarget::Cartesian(c) = m.target else {
+            return Err(MotionError::Unreachable(
+                "pulse targets need an arm model; the plant takes cartesian moves".into(),
+            ));
+        };
+        let (v, vr) = match m.speed {
+            Speed::LinearTenthMmS(v) => (v as f64 * 1e-4, 1.0),
+            Speed::RotationTenthDegS(v) => (0.25, (v as f64 / 10.0).to_radians()),
+            Speed::JointHundredthPct(p) => (p as f64 / 10_000.0 * 0.5, 2.0),
+        };
+        if !(v > 0.0 && vr > 0.0) {
+            return Err(MotionError::Speed("speed 0".into()));
+        }
+        self.speed_m_s = v;
+        self.rot_speed_rad_s = vr;
+        self.goal = pose_from_mm_deg(&c);
+        Ok(())
+    }
+
+    fn step(&mut self, dt_s: f64) {
+        let h = self.plant.config().physics_dt_s;
+        self.carry_s = (self.carry_s + dt_s).min(MAX_CATCH_UP_S);
+        while self.carry_s >= h {
+            self.carry_s -= h;
+            let d = self.goal.translation.vector - self.cmd.translation.vector;
+            let step = self.speed_m_s * h;
+            let t = if d.norm() <= step {
+                self.goal.translation.vector
+            } else {
+                self.cmd.translation.vector + d * (step / d.norm())
+            };
+            let angle = self.cmd.rotation.angle_to(&self.goal.rotation);
+            let r = if angle <= self.rot_speed_rad_s * h {
+                self.goal.rotation
+            } else {
+                self.cmd
+                    .rotation
+                    .slerp(&self.goal.rotation, self.rot_speed_rad_s * h / angle)
+            };
+            self.cmd = Pose::from_parts(Translation3::from(t), UnitQuaternion::from(r));
+            self.plant.command_tcp(self.cmd);
+            if let Err(e) = self.plant.step() {
+                self.publish_error = Some(format!("plant step failed: {e}"));
+                return;
+            }
+            let r = self.plant.read_sensor();
+            if let Some(p) = &mut self.publisher {
+                if let Err(e) = p.publish((r.t_s * 1e9).round() as u64, &r.wrench, 0) {
+                    self.publish_error = Some(e.to_string());
+                }
+            }
+        }
+    }
+
+    fn moving(&self) -> bool {
+        (self.goal.translation.vector - self.cmd.translation.vector).norm() > 1e-9
+            || self.cmd.rotation.angle_to(&self.goal.rotation) > 1e-9
+    }
+
+    fn stop(&mut self) {
+        self.goal = self.cmd;
+    }
+
+    fn io_changed(&mut self, byte: u16, value: u8) {
+        if byte == VACUUM_IO_BYTE {
+            self.plant.set_vacuum(value & 1 != 0);
+        }
+    }
+
+    fn take_fault(&mut self) -> Option<String> {
+        self.publish_error.take()
+    }
+}
+
+impl std::fmt::Debug for PlantRobot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlantRobot").finish_non_exhaustive()
+    }
+}

@@ -1,0 +1,444 @@
+//! The paper's experiment and its variations, as rapier scenes with their CAD paths.
+//!
+//! Cell layout (world = robot base frame unless a calibration error is injected; metres, Z up): the
+//! table top at z = 0; a tray on the table whose top is the place target at (0.55, 0, 0.02); a
+//! plastic cup (r 35 mm, h 90 mm, 30 g) held by the suction gripper at the start, above the pick
+//! area at (0.30, 0.20). The CAD path lifts nothing (the cup is already picked), transfers to 40 mm
+//! above the CAD place point, then descends at a constant 20 mm/s to 20 mm below it (a guarded
+//! move: contact ends it wherever it happens).
+
+use cellsim::{CupSpec, Mount, ObstacleShape, ObstacleSpec, PlantConfig, Pose};
+use nalgebra::Translation3;
+
+use crate::Result;
+use cellctl_runtime::config::{AfterContact, LoopConfig};
+use cellctl_runtime::path::{Interp, Waypoints};
+
+/// The scenarios `cellctl experiment` runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scenario {
+    /// The paper: a hammer lies where the cup meets it; force control holds 5 N down on it.
+    Hammer,
+    /// No foreign object: the cup is placed on the tray under force control and released.
+    Free,
+    /// The tray is `offset_mm` lower (negative) or higher than in CAD; force control completes the
+    /// placement.
+    Offset,
+    /// Lateral contact: the cup is pushed sideways against a wall, Fx held at 5 N.
+    StiffWall,
+    /// The runtime's test plant (no rapier): a vertical approach onto a spring surface.
+    SpringContact,
+}
+
+impl Scenario {
+    /// CLI/JSON name.
+    pub fn name(self) -> &'static str {
+        cellctl_runtime::named::Named::name(self)
+    }
+
+    /// The environment stiffness used when none is given (N/m).
+    pub fn default_stiffness_n_per_m(self) -> f64 {
+        match self {
+            Scenario::Hammer => 2e4,
+            Scenario::Free | Scenario::Offset => 5e4,
+            Scenario::StiffWall => 1e5,
+            Scenario::SpringContact => 1e4,
+        }
+    }
+}
+
+cellctl_runtime::named_enum!(Scenario, "scenario", {
+    Hammer => "hammer",
+    Free => "free",
+    Offset => "offset",
+    StiffWall => "stiff-wall",
+    SpringContact => "spring-contact",
+});
+
+/// CAD place point of the cup's bottom centre (m).
+pub const PLACE_TARGET_M: [f64; 3] = [0.55, 0.0, 0.02];
+/// Start TCP (m).
+const START_M: [f64; 3] = [0.30, 0.20, 0.25];
+const CUP_HEIGHT_M: f64 = 0.09;
+const TRAY_HALF_M: [f64; 3] = [0.08, 0.08, 0.01];
+const TRAY_MASS_KG: f64 = 0.5;
+
+/// A built scenario: the plant, the CAD path, the loop configuration it needs, and where the cup
+/// should end up if it is placed.
+#[derive(Debug)]
+pub struct Built {
+    /// The plant.
+    pub plant: PlantConfig,
+    /// The nominal (CAD) path.
+    pub path: Waypoints,
+    /// The loop configuration (the caller's, with the scenario's axis selection and contact policy).
+    pub config: LoopConfig,
+    /// Bottom centre where a placed cup must rest, if this scenario places (the real tray top).
+    pub place_check: Option<[f64; 3]>,
+}
+
+/// The default plant with the sensor seed and a robot-base calibration error (mm).
+fn base_plant(seed: u64, base_error_mm: [f64; 3]) -> PlantConfig {
+    let mut plant = PlantConfig::default();
+    plant.sensor.seed = seed;
+    plant.robot_base = Pose::translation(
+        base_error_mm[0] * 1e-3,
+        base_error_mm[1] * 1e-3,
+        base_error_mm[2] * 1e-3,
+    );
+    plant
+}
+
+/// `cfg` for a tool carrying the plant's first cup: gravity compensation for tool + cup, and a
+/// contact threshold above the inertial loads of the transfer.
+fn carrying_cup(cfg: &LoopConfig, plant: &PlantConfig) -> LoopConfig {
+    let mut config = cfg.clone();
+    config.conditioning.tool_mass_kg = plant.tool.mass_kg + plant.cups[0].mass_kg;
+    config.conditioning.tool_com_m = plant.tool.com_m();
+    config.contact.threshold_n = config.contact.threshold_n.max(2.0);
+    config
+}
+
+fn spring(axis: [f64; 3], k: f64, mass_kg: f64) -> Mount {
+    Mount::Spring {
+        axis,
+        stiffness_n_per_m: k,
+        // critically damped with the obstacle's own mass
+        damping_n_s_per_m: 2.0 * (k * mass_kg).sqrt(),
+    }
+}
+
+fn tray(top_z: f64, k: f64) -> ObstacleSpec {
+    ObstacleSpec {
+        name: "tray".into(),
+        shape: ObstacleShape::Box {
+            half_extents_m: TRAY_HALF_M,
+        },
+        pose: Pose::translation(PLACE_TARGET_M[0], PLACE_TARGET_M[1], top_z - TRAY_HALF_M[2]),
+        mass_kg: TRAY_MASS_KG,
+        mount: spring([0.0, 0.0, -1.0], k, TRAY_MASS_KG),
+    }
+}
+
+/// Builds `scenario` with environment stiffness `k`, place-target offset `offset_mm` (offset
+/// scenario only), robot-base calibration error `base_error_mm`, sensor seed `seed`, on top of `cfg`.
+pub fn build(
+    scenario: Scenario,
+    k: f64,
+    offset_mm: f64,
+    base_error_mm: [f64; 3],
+    seed: u64,
+    cfg: &LoopConfig,
+) -> Result<Built> {
+    let mut plant = base_plant(seed, base_error_mm);
+    plant.start_tcp = Pose::from_parts(
+        Translation3::new(START_M[0], START_M[1], START_M[2]),
+        cellctl_runtime::path::tool_down(),
+    );
+    // The cup hangs under the suction point at the start; the vacuum (on from the first command)
+    // grasps it on the first step.
+    let start_world = plant.robot_base * plant.start_tcp;
+    let t = start_world.translation.vector;
+    plant
+        .cups
+        .push(CupSpec::at("cup1", [t.x, t.y, t.z - CUP_HEIGHT_M]));
+
+    let mut config = carrying_cup(cfg, &plant);
+
+    let place_tcp_z = PLACE_TARGET_M[2] + CUP_HEIGHT_M;
+    let (x, y) = (PLACE_TARGET_M[0], PLACE_TARGET_M[1]);
+    let hover = [x, y, START_M[2]];
+    let search_from = place_tcp_z + 0.04;
+    let search_to = place_tcp_z - 0.02;
+    let search_s = (search_from - search_to) / 0.02;
+    // The guarded approach is the linear search; the descent above it is a transfer.
+    let vertical = |t_hover: f64| -> Result<Waypoints> {
+        Ok(Waypoints::down_through(
+            &[
+                (START_M, 0.0, Interp::MinJerk),
+                (hover, t_hover, Interp::MinJerk),
+                ([x, y, search_from], t_hover + 1.2, Interp::MinJerk),
+                ([x, y, search_to], t_hover + 1.2 + search_s, Interp::Linear),
+            ],
+            true,
+        )?
+        .guarded_from(t_hover + 1.2))
+    };
+    let mut place_check = None;
+    let mut selection = [false; 6];
+    let mut setpoint = [0.0; 6];
+    let path = match scenario {
+        Scenario::Hammer => {
+            plant.obstacles.push(tray(PLACE_TARGET_M[2], 5e4));
+            // The hammer lies on the tray (1 mm above it: its own mount is its support), its
+            // handle under the cup's descent.
+            plant.obstacles.push(ObstacleSpec {
+                name: "hammer".into(),
+                shape: ObstacleShape::HAMMER,
+                pose: Pose::translation(x - 0.15, y + 0.01, PLACE_TARGET_M[2] + 0.001),
+                mass_kg: 0.6,
+                mount: spring([0.0, 0.0, -1.0], k, 0.6),
+            });
+            selection[2] = true;
+            setpoint[2] = 5.0;
+            config.contact.after = AfterContact::HoldThenEnd;
+            vertical(2.0)?
+        }
+        Scenario::Free | Scenario::Offset => {
+            let dz = if scenario == Scenario::Offset {
+                offset_mm * 1e-3
+            } else {
+                0.0
+            };
+            let top = PLACE_TARGET_M[2] + dz;
+            plant.obstacles.push(tray(top, k));
+            place_check = Some([x, y, top]);
+            selection[2] = true;
+            setpoint[2] = 5.0;
+            config.contact.after = AfterContact::HoldThenRelease;
+            config.contact.hold_s = config.contact.hold_s.min(1.0);
+            vertical(2.0)?
+        }
+        Scenario::StiffWall => {
+            plant.obstacles.push(tray(PLACE_TARGET_M[2], 5e4));
+            let face_x = 0.64;
+            let half = [0.01, 0.12, 0.12];
+            plant.obstacles.push(ObstacleSpec {
+                name: "wall".into(),
+                shape: ObstacleShape::Box {
+                    half_extents_m: half,
+                },
+                pose: Pose::translation(face_x + half[0], y, 0.03 + half[2]),
+                mass_kg: 2.0,
+                mount: spring([1.0, 0.0, 0.0], k, 2.0),
+            });
+            selection[0] = true;
+            setpoint[0] = 5.0;
+            config.contact.after = AfterContact::HoldThenEnd;
+            let z = place_tcp_z + 0.06;
+            let from_x = face_x - 0.035 - 0.03;
+            let to_x = face_x - 0.035 + 0.02;
+            Waypoints::down_through(
+                &[
+                    (START_M, 0.0, Interp::MinJerk),
+                    ([from_x, y, START_M[2]], 2.0, Interp::MinJerk),
+                    ([from_x, y, z], 3.2, Interp::MinJerk),
+                    ([to_x, y, z], 3.2 + (to_x - from_x) / 0.02, Interp::Linear),
+                ],
+                true,
+            )?
+            .guarded_from(3.2)
+        }
+        Scenario::SpringContact => {
+            return Err(crate::Error::Value {
+                field: "scenario",
+                value: "spring-contact".into(),
+                expected: "a rapier scenario (spring-contact runs on the test plant)",
+            })
+        }
+    };
+    config.controller.selection = selection;
+    config.controller.setpoint = setpoint;
+    Ok(Built {
+        plant,
+        path,
+        config,
+        place_check,
+    })
+}
+
+/// Builds `scenario` from a CAD cell (`cell.toml` / glTF) planned by cadpath: the table, the other
+/// cups and the fixed obstacles come from the cell model; the part under the first place target
+/// becomes the compliant tray (stiffness `k` for free/offset); the CAD path is the first part's
+/// transfer from its lift point to above its target, sampled from cadpath's timed trajectory, followed
+/// by the guarded descent (the CAD job's own place move, at the guarded 20 mm/s). `hammer` lays the
+/// hammer on the first target. `stiff-wall` is not available from a cell.
+pub fn build_from_cell(
+    scenario: Scenario,
+    cell: &std::path::Path,
+    k: f64,
+    offset_mm: f64,
+    base_error_mm: [f64; 3],
+    seed: u64,
+    cfg: &LoopConfig,
+) -> Result<Built> {
+    use cadpath::plan::Shape;
+    let cad = |source: cadpath::CadError| crate::Error::Cad {
+        path: cell.to_path_buf(),
+        source,
+    };
+    let missing = |message: String| crate::Error::CellPlan {
+        path: cell.to_path_buf(),
+        message,
+    };
+    if matches!(scenario, Scenario::StiffWall | Scenario::SpringContact) {
+        return Err(crate::Error::Value {
+            field: "scenario",
+            value: scenario.name().into(),
+            expected: "hammer, free or offset with --cell",
+        });
+    }
+    let plan = cadpath::plan::plan_file(cell).map_err(cad)?;
+    let kin = cadpath::plan::kinematics_for(cell, None).map_err(cad)?;
+    let (spec_parts, first) = cadpath::plan::resolved_parts(cell).map_err(cad)?;
+    let part = &plan.parts[0];
+    let segs = &plan.trajectory.segments;
+    let find = |label: String| {
+        segs.iter()
+            .position(|s| s.label == label)
+            .ok_or_else(|| missing(format!("the plan has no move `{label}`")))
+    };
+    let lift = find(format!("lift {}", part.name))?;
+    let above = find(format!("above {}", part.target))?;
+    let samples = plan.trajectory.sample(&kin, 100.0).map_err(cad)?;
+    let transfer: Vec<_> = samples
+        .iter()
+        .filter(|s| s.segment > lift && s.segment <= above)
+        .collect();
+    let (Some(first_s), Some(last_s)) = (transfer.first(), transfer.last()) else {
+        return Err(missing(format!("empty transfer for {}", part.name)));
+    };
+    let place_z = part.place[2] * 1e-3;
+    let (px, py) = (part.place[0] * 1e-3, part.place[1] * 1e-3);
+    let mut points: Vec<cellctl_runtime::path::Waypoint> = transfer
+        .iter()
+        .map(|s| cellctl_runtime::path::Waypoint {
+            t_s: s.t_s - first_s.t_s,
+            pose: s.tcp,
+            vacuum: true,
+            interp: Interp::Linear,
+        })
+        .collect();
+    let down = last_s.tcp.rotation;
+    let at = |z: f64| Pose::from_parts(Translation3::new(px, py, z), down);
+    let t_end = last_s.t_s - first_s.t_s;
+    let hover_z = last_s.tcp.translation.z;
+    let (from_z, to_z) = (place_z + 0.04, place_z - 0.02);
+    let t_slow = t_end + cadpath::trajectory::MIN_JERK_PEAK * (hover_z - from_z).abs() / 0.1;
+    points.push(cellctl_runtime::path::Waypoint {
+        t_s: t_slow,
+        pose: at(from_z),
+        vacuum: true,
+        interp: Interp::MinJerk,
+    });
+    points.push(cellctl_runtime::path::Waypoint {
+        t_s: t_slow + (from_z - to_z) / 0.02,
+        pose: at(to_z),
+        vacuum: true,
+        interp: Interp::Linear,
+    });
+    let path = Waypoints::new(points)?.guarded_from(t_slow);
+
+    let mut plant = base_plant(seed, base_error_mm);
+    plant.start_tcp = first_s.tcp;
+    let held = &spec_parts[first];
+    let held_h = match held.shape {
+        Shape::Box { size_m } => size_m[2],
+        Shape::Cylinder { height_m, .. } => height_m,
+        Shape::Frame => CUP_HEIGHT_M,
+    };
+    let start_world = plant.robot_base * plant.start_tcp;
+    let t = start_world.translation.vector;
+    let mut cup = CupSpec::at(&held.name, [t.x, t.y, t.z - held_h]);
+    cup.height_m = held_h;
+    plant.cups.push(cup);
+    let dz = if scenario == Scenario::Offset {
+        offset_mm * 1e-3
+    } else {
+        0.0
+    };
+    let target_z = place_z - held_h;
+    let mut tray_found = false;
+    let mut place_check = None;
+    for p in &spec_parts {
+        let Shape::Box { size_m } = p.shape else {
+            continue;
+        };
+        let [x, y, z] = p.xyz_m;
+        let top = z + size_m[2];
+        let is_pick = plan.parts.iter().any(|pp| pp.name == p.name);
+        if is_pick {
+            if p.name != held.name {
+                let mut c = CupSpec::at(&p.name, [x, y, z]);
+                c.radius_m = 0.5 * size_m[0].min(size_m[1]);
+                c.height_m = size_m[2];
+                plant.cups.push(c);
+            }
+            continue;
+        }
+        let under_target = (px - x).abs() <= 0.5 * size_m[0]
+            && (py - y).abs() <= 0.5 * size_m[1]
+            && (top - target_z).abs() < 1e-3;
+        if p.name.starts_with("table") && !under_target {
+            plant.table = cellsim::TableSpec {
+                top_centre_m: [x, y, top],
+                half_size_m: [0.5 * size_m[0], 0.5 * size_m[1]],
+                thickness_m: size_m[2],
+            };
+            continue;
+        }
+        let half = [0.5 * size_m[0], 0.5 * size_m[1], 0.5 * size_m[2]];
+        let tray_k = if scenario == Scenario::Hammer { 5e4 } else { k };
+        let (pose, mount, mass) = if under_target && !tray_found {
+            tray_found = true;
+            place_check = Some([px, py, target_z + dz]);
+            (
+                Pose::translation(x, y, z + dz + half[2]),
+                spring([0.0, 0.0, -1.0], tray_k, TRAY_MASS_KG),
+                TRAY_MASS_KG,
+            )
+        } else {
+            (
+                Pose::translation(x, y, z + half[2]),
+                cellsim::Mount::Fixed,
+                1.0,
+            )
+        };
+        plant.obstacles.push(ObstacleSpec {
+            name: p.name.clone(),
+            shape: ObstacleShape::Box {
+                half_extents_m: half,
+            },
+            pose,
+            mass_kg: mass,
+            mount,
+        });
+    }
+    if !tray_found {
+        return Err(crate::Error::CellPlan {
+            path: cell.to_path_buf(),
+            message: format!(
+                "no box part under target `{}` to act as the place surface",
+                part.target
+            ),
+        });
+    }
+    let mut config = carrying_cup(cfg, &plant);
+    let mut selection = [false; 6];
+    selection[2] = true;
+    let mut setpoint = [0.0; 6];
+    setpoint[2] = 5.0;
+    config.controller.selection = selection;
+    config.controller.setpoint = setpoint;
+    if scenario == Scenario::Hammer {
+        plant.obstacles.push(ObstacleSpec {
+            name: "hammer".into(),
+            shape: ObstacleShape::HAMMER,
+            pose: Pose::translation(px - 0.15, py + 0.01, target_z + 0.001),
+            mass_kg: 0.6,
+            mount: spring([0.0, 0.0, -1.0], k, 0.6),
+        });
+        config.contact.after = AfterContact::HoldThenEnd;
+        place_check = None;
+    } else {
+        config.contact.after = AfterContact::HoldThenRelease;
+        config.contact.hold_s = config.contact.hold_s.min(1.0);
+    }
+    Ok(Built {
+        plant,
+        path,
+        config,
+        place_check,
+    })
+}

@@ -1,0 +1,96 @@
+//! The rapier plant as a [`Cell`]: the adapter between `cellsim` and the runtime.
+
+use cellsim::Plant;
+
+use cellctl_runtime::cell::{Cell, Pose, WrenchSample};
+use cellctl_runtime::force_loop::VACUUM_OUTPUT;
+use cellctl_runtime::{Error, Result};
+
+/// The simulated cell: one plant step per base tick, one sensor sample per step. A command is
+/// acknowledged when it reaches the servo (after the link delay), as a robot controller's reply
+/// would arrive.
+pub struct SimCell {
+    plant: Plant,
+    in_flight: std::collections::VecDeque<(f64, u64)>,
+    acked: Option<u64>,
+    seq: u64,
+    sample: Option<WrenchSample>,
+}
+
+impl SimCell {
+    /// Wraps a plant.
+    pub fn new(plant: Plant) -> SimCell {
+        SimCell {
+            plant,
+            in_flight: Default::default(),
+            acked: None,
+            seq: 0,
+            sample: None,
+        }
+    }
+
+    /// The plant (for scenario checks after a run).
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+}
+
+impl Cell for SimCell {
+    fn tick(&mut self, tick: u64, dt_s: f64) -> Result<()> {
+        let _ = (tick, dt_s); // the plant keeps its own step, fixed at construction
+        self.plant
+            .step()
+            .map_err(|e| Error::cell_from("plant step", e))?;
+        let now = self.plant.time_s();
+        while let Some(&(due, seq)) = self.in_flight.front() {
+            if due > now + 1e-9 {
+                break;
+            }
+            self.acked = Some(seq);
+            self.in_flight.pop_front();
+        }
+        let r = self.plant.read_sensor();
+        self.seq += 1;
+        self.sample = Some(WrenchSample {
+            seq: self.seq,
+            t_ns: (r.t_s * 1e9).round() as u64,
+            wrench: r.wrench,
+        });
+        Ok(())
+    }
+
+    fn latest_wrench(&mut self) -> Option<WrenchSample> {
+        self.sample.take()
+    }
+
+    fn measured_tcp(&self) -> Pose {
+        self.plant.tcp()
+    }
+
+    fn command_tcp(&mut self, seq: u64, pose: &Pose) -> Result<()> {
+        self.plant.command_tcp(*pose);
+        let due = self.plant.time_s() + self.plant.config().servo.delay_s;
+        self.in_flight.push_back((due, seq));
+        Ok(())
+    }
+
+    fn acked_seq(&self) -> Option<u64> {
+        self.acked
+    }
+
+    fn set_output(&mut self, output: u16, on: bool) -> Result<()> {
+        if output != VACUUM_OUTPUT {
+            return Err(Error::cell(format!(
+                "digital output {output} is not wired in the simulated cell (vacuum is {VACUUM_OUTPUT})"
+            )));
+        }
+        self.plant.set_vacuum(on);
+        Ok(())
+    }
+}
+
+impl std::fmt::Debug for SimCell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SimCell").finish_non_exhaustive()
+    }
+}

@@ -1,0 +1,162 @@
+//! The live cell as a [`Cell`]: the F/T stream from iceoryx2, the robot over HSES.
+//!
+//! Each command is one HSES linear move (0x8A, base frame, absolute) to the corrected TCP. Its
+//! speed is the distance from the previous command over the time since it (capped at
+//! `max_move_speed_mm_s`), so the controller's interpolator moves continuously instead of sprinting
+//! to each target and waiting — a 1 kHz stop-go that would shake the tool and show on the F/T
+//! sensor as inertial force. The controller's reply is the acknowledgement. After each move the
+//! measured TCP is read back (0x75, instance 101). The vacuum valve is network input byte 2701
+//! bit 0 (the only I/O area HSES may write; the controller's ladder maps it to the valve).
+//! A move or read that fails or times out is a cell error, which ends the run.
+
+use nx100::client::Client;
+use nx100::command::MoveCartesian;
+use nx100::pose::{mm_deg_from_pose, pose_from_mm_deg};
+
+use crate::signals::StopFlag;
+use crate::stream::{FtSubscriber, StreamStats};
+use cellctl_runtime::cell::{Cell, Pose, WrenchSample};
+use cellctl_runtime::force_loop::VACUUM_OUTPUT;
+use cellctl_runtime::{Error, Result};
+
+/// The I/O byte whose bit 0 drives the vacuum: a network input, the one I/O area HSES may write
+/// (the controller's ladder maps it to the valve).
+pub const VACUUM_IO_BYTE: u16 = 2701;
+
+/// The robot and sensor of a real (or emulated) cell.
+pub struct LiveCell {
+    robot: Client,
+    sensor: FtSubscriber,
+    newest: Option<WrenchSample>,
+    measured: Pose,
+    acked: Option<u64>,
+    move_speed_mm_s: f64,
+    last_command: Option<(Pose, std::time::Instant)>,
+    stop: StopFlag,
+    /// Moves sent.
+    pub moves: u64,
+}
+
+/// A robot-link error as a cell error, its source kept.
+fn robot_err(what: &'static str) -> impl FnOnce(nx100::client::ClientError) -> Error {
+    move |e| Error::cell_from(what, e)
+}
+
+/// TCP pose from a base-frame HSES position record.
+pub fn pose_of(p: &nx100::command::Position) -> Pose {
+    let (xyz, r) = p.mm_deg();
+    pose_from_mm_deg(&[xyz[0], xyz[1], xyz[2], r[0], r[1], r[2]])
+}
+
+/// The HSES move to `pose` at `speed_mm_s` (base frame, linear, absolute).
+pub fn move_to(pose: &Pose, speed_mm_s: f64) -> Result<MoveCartesian> {
+    let v = mm_deg_from_pose(pose);
+    MoveCartesian::base_mm_deg(&v, speed_mm_s, false, false)
+        .ok_or_else(|| Error::cell(format!("move to {v:?} at {speed_mm_s} mm/s: out of range")))
+}
+
+impl LiveCell {
+    /// A cell from a connected robot and sensor. `stop` (set by SIGINT) ends the run.
+    pub fn new(
+        mut robot: Client,
+        sensor: FtSubscriber,
+        move_speed_mm_s: f64,
+        stop: StopFlag,
+    ) -> Result<LiveCell> {
+        let measured = pose_of(
+            &robot
+                .position(true)
+                .map_err(robot_err("reading the TCP position"))?,
+        );
+        Ok(LiveCell {
+            robot,
+            sensor,
+            newest: None,
+            measured,
+            acked: None,
+            move_speed_mm_s,
+            last_command: None,
+            stop,
+            moves: 0,
+        })
+    }
+
+    /// The robot link (for the stop sequence after the run).
+    pub fn robot(&mut self) -> &mut Client {
+        &mut self.robot
+    }
+
+    /// The sensor stream's counters.
+    pub fn stream_stats(&self) -> StreamStats {
+        self.sensor.stats
+    }
+}
+
+impl Cell for LiveCell {
+    fn tick(&mut self, _tick: u64, _dt_s: f64) -> Result<()> {
+        if self.stop.is_set() {
+            return Err(Error::cell("interrupted (SIGINT/SIGTERM)"));
+        }
+        if let Some(s) = self
+            .sensor
+            .drain_latest()
+            .map_err(|e| Error::cell_from("reading the sensor stream", e))?
+        {
+            self.newest = Some(WrenchSample {
+                seq: s.seq,
+                t_ns: s.t_ns,
+                wrench: s.wrench(),
+            });
+        }
+        Ok(())
+    }
+
+    fn latest_wrench(&mut self) -> Option<WrenchSample> {
+        self.newest.take()
+    }
+
+    fn measured_tcp(&self) -> Pose {
+        self.measured
+    }
+
+    fn command_tcp(&mut self, seq: u64, pose: &Pose) -> Result<()> {
+        let now = std::time::Instant::now();
+        let speed = match self.last_command {
+            Some((last, at)) => {
+                let dist_mm = (pose.translation.vector - last.translation.vector).norm() * 1e3;
+                let dt = now.duration_since(at).as_secs_f64().max(1e-4);
+                (dist_mm / dt).clamp(0.1, self.move_speed_mm_s)
+            }
+            None => self.move_speed_mm_s,
+        };
+        self.last_command = Some((*pose, now));
+        let m = move_to(pose, speed)?;
+        self.robot
+            .move_cartesian(m)
+            .map_err(robot_err("sending a move"))?;
+        self.moves += 1;
+        self.acked = Some(seq);
+        self.measured = pose_of(
+            &self
+                .robot
+                .position(true)
+                .map_err(robot_err("reading the TCP position"))?,
+        );
+        Ok(())
+    }
+
+    fn acked_seq(&self) -> Option<u64> {
+        self.acked
+    }
+
+    fn set_output(&mut self, output: u16, on: bool) -> Result<()> {
+        if output != VACUUM_OUTPUT {
+            return Err(Error::cell(format!(
+                "digital output {output} is not wired (vacuum is {VACUUM_OUTPUT})"
+            )));
+        }
+        self.robot
+            .write_io(VACUUM_IO_BYTE, u8::from(on))
+            .map_err(robot_err("switching the vacuum"))
+    }
+}

@@ -1,0 +1,387 @@
+//! The controller process of the live cell (`cellctl run`): connect to the robot, then either run
+//! the force loop on the real clock along a nominal path ([`run_path`]) or let the controller
+//! execute a job under F/T supervision ([`run_job`]).
+//!
+//! Stop behaviour: on a latched fault the force loop first runs its stop sequence (hold the
+//! measured pose, back off along tool −Z, vacuum kept), then HOLD ON is set; the servo is left on
+//! so the operator can inspect and recover. On SIGINT/SIGTERM HOLD ON is set at once, the log is
+//! finished and the exit code is [`exit::INTERRUPTED`].
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use cellctl_runtime::cell::{Pose, WrenchSample};
+use cellctl_runtime::clock::{ClockStats, RealClock};
+use cellctl_runtime::config::LoopConfig;
+use cellctl_runtime::exit;
+use cellctl_runtime::force_loop::{self, RunOutcome};
+use cellctl_runtime::job::{self, JobOutcome, JobRobot, JobState, WrenchSource};
+use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
+use cellctl_runtime::path::{NominalPath, Waypoints};
+use cellctl_runtime::record::{EndReason, MemoryLog, NullSink, RecordSink, Tee};
+use cellctl_runtime::recorder::{Backpressure, McapRecorder};
+use nx100::client::{Client, ClientConfig, ROBOT_PORT};
+use serde::Serialize;
+
+use crate::livecell::{move_to, pose_of, LiveCell};
+use crate::rt::RtReport;
+use crate::signals::StopFlag;
+use crate::stream::{FtSubscriber, StreamStats};
+use crate::{Error, Result};
+
+/// How long to wait for the first sensor sample.
+const FIRST_SAMPLE_WAIT: Duration = Duration::from_secs(3);
+/// Longest move to the path start.
+const MOVE_TO_START_WAIT: Duration = Duration::from_secs(60);
+/// Speed of the move to the path start (mm/s).
+const MOVE_TO_START_MM_S: f64 = 100.0;
+
+/// `HOST` or `HOST:PORT` (the HSES robot port when none is given).
+pub fn robot_addr(s: &str) -> (String, u16) {
+    match s.rsplit_once(':') {
+        Some((h, p)) if !h.is_empty() => match p.parse::<u16>() {
+            Ok(port) => (h.to_string(), port),
+            Err(_) => (s.to_string(), ROBOT_PORT),
+        },
+        _ => (s.to_string(), ROBOT_PORT),
+    }
+}
+
+/// Connects to the controller at `robot` (`HOST[:PORT]`) and makes it ready to move: play mode,
+/// command remote and no alarm are required; the servo is switched on and HOLD released.
+pub fn connect_ready(robot: &str, file_port: u16, timeout: Duration) -> Result<Client> {
+    let (host, port) = robot_addr(robot);
+    let ccfg = ClientConfig {
+        timeout,
+        ..ClientConfig::default()
+    };
+    let mut robot = Client::connect_ports(&host, port, file_port, ccfg)?;
+    let s = robot.status()?;
+    if !s.remote() || !s.play() {
+        return Err(Error::Invalid {
+            what: format!(
+                "robot {}: status data1 {:#04x}",
+                robot.robot_addr(),
+                s.data1
+            ),
+            expected: "play mode and command remote".into(),
+        });
+    }
+    if s.alarm() || s.error() {
+        return Err(Error::Invalid {
+            what: format!("robot {}: an alarm or error is active", robot.robot_addr()),
+            expected: "no alarm (reset it first)".into(),
+        });
+    }
+    if !s.servo_on() {
+        eprintln!("servo off: turning it on");
+        robot.servo(true)?;
+    }
+    robot.hold(false)?;
+    Ok(robot)
+}
+
+/// Subscribes to `service` and waits for its first sample.
+pub fn subscribe_live(service: &str) -> Result<FtSubscriber> {
+    let mut sub = FtSubscriber::new(service)?;
+    let waited = Instant::now();
+    while sub.drain_latest()?.is_none() {
+        if waited.elapsed() > FIRST_SAMPLE_WAIT {
+            return Err(Error::Timeout {
+                what: format!("no samples on `{service}` (is `cellctl sensor` running?)"),
+                waited_s: FIRST_SAMPLE_WAIT.as_secs_f64(),
+            });
+        }
+        sub.wait(Duration::from_millis(50))?;
+    }
+    Ok(sub)
+}
+
+/// A force-loop run on the live cell.
+#[derive(Debug)]
+pub struct PathRun<'a> {
+    /// The loop configuration (validated by the run).
+    pub cfg: &'a LoopConfig,
+    /// The nominal path.
+    pub path: &'a Waypoints,
+    /// The F/T stream's service.
+    pub sensor: &'a str,
+    /// Highest speed of a corrective move (mm/s).
+    pub move_speed_mm_s: f64,
+    /// Record the run here (MCAP, drop-and-count under back-pressure).
+    pub record: Option<&'a Path>,
+    /// SIGINT/SIGTERM.
+    pub stop: StopFlag,
+    /// Real-time hygiene applied before the run, if asked for.
+    pub rt: Option<RtReport>,
+}
+
+/// What a live force-loop run did (the JSON of `cellctl run --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct PathSummary {
+    /// Controller name.
+    pub controller: &'static str,
+    /// Why the run ended.
+    pub end: EndReason,
+    /// The process exit code.
+    pub exit_code: i32,
+    /// Whether contact was declared.
+    pub contact: bool,
+    /// When (s).
+    pub contact_time_s: Option<f64>,
+    /// Latched faults by name.
+    pub faults: Vec<&'static str>,
+    /// The cell's error, if it failed.
+    pub cell_error: Option<String>,
+    /// Per force-controlled axis metrics.
+    pub axes: Vec<AxisMetrics>,
+    /// Ticks run; on the real clock late ticks are skipped, so wall time is the run's length.
+    pub ticks_run: u64,
+    /// Wall time (s).
+    pub wall_time_s: f64,
+    /// Moves sent.
+    pub moves: u64,
+    /// Tick lateness.
+    pub jitter: ClockStats,
+    /// Sensor stream counters.
+    pub stream: StreamStats,
+    /// Records the recorder dropped.
+    pub records_dropped: u64,
+    /// Real-time hygiene applied.
+    pub rt: Option<RtReport>,
+}
+
+/// Moves `robot` to `start` unless it is there already (within 2 mm and 1°), waiting for the move to
+/// end; a stop request or the deadline holds the robot. `Ok(false)` when interrupted.
+fn move_to_start(robot: &mut Client, start: &Pose, stop: &StopFlag) -> Result<bool> {
+    let here = pose_of(&robot.position(true)?);
+    if (here.translation.vector - start.translation.vector).norm() <= 0.002
+        && here.rotation.angle_to(&start.rotation) <= 1f64.to_radians()
+    {
+        return Ok(true);
+    }
+    eprintln!("moving to the path start");
+    robot.move_cartesian(move_to(start, MOVE_TO_START_MM_S)?)?;
+    let t0 = Instant::now();
+    while robot.status()?.running() {
+        if stop.is_set() {
+            robot.hold(true)?;
+            eprintln!("interrupted: robot held");
+            return Ok(false);
+        }
+        if t0.elapsed() > MOVE_TO_START_WAIT {
+            robot.hold(true)?;
+            return Err(Error::Timeout {
+                what: "the move to the path start did not finish (robot held)".into(),
+                waited_s: MOVE_TO_START_WAIT.as_secs_f64(),
+            });
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    Ok(true)
+}
+
+/// Runs the force loop on the real clock: to the path start, wait for the stream, then the loop;
+/// HOLD ON after a fault, a cell error or a stop request. `Ok(None)` when a stop request came
+/// during the move to the start (robot held, no loop run).
+pub fn run_path(mut robot: Client, r: PathRun<'_>) -> Result<Option<PathSummary>> {
+    r.cfg.validate()?;
+    let start = r.path.sample(0.0).pose;
+    if !move_to_start(&mut robot, &start, &r.stop)? {
+        return Ok(None);
+    }
+    let sensor = subscribe_live(r.sensor)?;
+    let mut cell = LiveCell::new(robot, sensor, r.move_speed_mm_s, r.stop.clone())?;
+    let mut clock = RealClock::new(r.cfg.schedule.tick_us as u64 * 1000);
+    let mut memory = MemoryLog::new(false);
+    let wall = Instant::now();
+    let outcome: RunOutcome = match r.record {
+        Some(p) => {
+            let mut mcap = McapRecorder::create(p, Backpressure::Drop)?;
+            let out = {
+                let mut tee = Tee(&mut memory, &mut mcap as &mut dyn RecordSink);
+                force_loop::run(r.cfg, &mut cell, r.path, &mut clock, &mut tee)
+            };
+            mcap.finish()?;
+            out?
+        }
+        None => force_loop::run(r.cfg, &mut cell, r.path, &mut clock, &mut memory)?,
+    };
+    let interrupted = r.stop.is_set();
+    if outcome.first_fault.is_some() || outcome.cell_error.is_some() || interrupted {
+        // Stop the robot where the stop sequence left it; the servo stays on.
+        if let Err(e) = cell.robot().hold(true) {
+            eprintln!("warning: HOLD ON failed: {e}");
+        }
+    }
+    let series = LogSeries::from_records(&memory.records);
+    Ok(Some(PathSummary {
+        controller: r.cfg.controller.kind.name(),
+        end: outcome.end,
+        exit_code: if interrupted {
+            exit::INTERRUPTED
+        } else {
+            outcome.exit_code
+        },
+        contact: outcome.contact_time_s.is_some(),
+        contact_time_s: outcome.contact_time_s,
+        faults: outcome.faults.iter().map(|f| f.cause.name()).collect(),
+        cell_error: outcome.cell_error.clone(),
+        axes: series.axis_metrics(),
+        ticks_run: outcome.ticks,
+        wall_time_s: wall.elapsed().as_secs_f64(),
+        moves: cell.moves,
+        jitter: outcome.clock,
+        stream: cell.stream_stats(),
+        records_dropped: outcome.dropped,
+        rt: r.rt,
+    }))
+}
+
+/// What a supervised job did (the JSON of `cellctl run --job --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct JobSummary {
+    /// The job's name on the controller.
+    pub job: String,
+    /// Why supervision ended.
+    pub end: EndReason,
+    /// The process exit code.
+    pub exit_code: i32,
+    /// Latched faults by name.
+    pub faults: Vec<&'static str>,
+    /// The controller alarm that ended the job.
+    pub alarm: Option<String>,
+    /// Largest |F| while the job ran (N).
+    pub peak_force_n: f64,
+    /// Wall time (s).
+    pub seconds: f64,
+    /// Sensor stream counters.
+    pub stream: StreamStats,
+}
+
+/// The HSES controller as the job supervisor's robot.
+struct HsesJob<'a> {
+    robot: &'a mut Client,
+    name: &'a str,
+}
+
+impl JobRobot for HsesJob<'_> {
+    fn start_job(&mut self) -> cellctl_runtime::Result<()> {
+        self.robot
+            .select_job(self.name)
+            .and_then(|_| self.robot.start_job())
+            .map_err(|e| {
+                cellctl_runtime::Error::cell_from(format!("starting job {}", self.name), e)
+            })
+    }
+    fn job_state(&mut self) -> cellctl_runtime::Result<JobState> {
+        let cell = |e| cellctl_runtime::Error::cell_from("reading the controller's status", e);
+        let st = self.robot.status().map_err(cell)?;
+        let alarm = if st.alarm() {
+            let alarms = self.robot.alarms().map_err(cell)?;
+            Some(alarms.first().map_or("(no alarm listed)".to_string(), |a| {
+                format!("{} {}", a.code, a.name)
+            }))
+        } else {
+            None
+        };
+        Ok(JobState {
+            running: st.running(),
+            alarm,
+        })
+    }
+    fn measured_tcp(&mut self) -> cellctl_runtime::Result<Pose> {
+        self.robot
+            .position(true)
+            .map(|p| pose_of(&p))
+            .map_err(|e| cellctl_runtime::Error::cell_from("reading the TCP position", e))
+    }
+    fn hold(&mut self) -> cellctl_runtime::Result<()> {
+        self.robot
+            .hold(true)
+            .map_err(|e| cellctl_runtime::Error::cell_from("HOLD ON", e))
+    }
+}
+
+/// The F/T stream as the job supervisor's sensor.
+struct Stream<'a>(&'a mut FtSubscriber);
+
+impl WrenchSource for Stream<'_> {
+    fn latest(&mut self) -> cellctl_runtime::Result<Option<WrenchSample>> {
+        let s = self
+            .0
+            .drain_latest()
+            .map_err(|e| cellctl_runtime::Error::cell_from("reading the sensor stream", e))?;
+        Ok(s.map(|s| WrenchSample {
+            seq: s.seq,
+            t_ns: s.t_ns,
+            wrench: s.wrench(),
+        }))
+    }
+}
+
+/// Uploads `job` (replacing a job of that name), then runs it on the controller under F/T
+/// supervision ([`cellctl_runtime::job::supervise`]).
+pub fn run_job(
+    mut robot: Client,
+    job_file: &Path,
+    sensor: &str,
+    cfg: &LoopConfig,
+    record: Option<&Path>,
+    stop: &StopFlag,
+) -> Result<JobSummary> {
+    let text = std::fs::read(job_file).map_err(|source| Error::Io {
+        path: job_file.to_path_buf(),
+        source,
+    })?;
+    let name = job_file
+        .file_name()
+        .map(|n| n.to_string_lossy().to_ascii_uppercase())
+        .ok_or_else(|| Error::Invalid {
+            what: format!("--job {}", job_file.display()),
+            expected: "a file name".into(),
+        })?;
+    if robot
+        .files("")?
+        .iter()
+        .any(|f| f.eq_ignore_ascii_case(&name))
+    {
+        robot.delete(&name)?;
+    }
+    robot.upload(&name, &text)?;
+    let mut sub = subscribe_live(sensor)?;
+    let mut mcap = record
+        .map(|p| McapRecorder::create(p, Backpressure::Drop))
+        .transpose()?;
+    let mut none = NullSink;
+    let sink: &mut dyn RecordSink = match &mut mcap {
+        Some(m) => m,
+        None => &mut none,
+    };
+    let start = Instant::now();
+    let mut clock = RealClock::new(job::PERIOD_US * 1000);
+    let outcome: JobOutcome = job::supervise(
+        cfg,
+        &mut HsesJob {
+            robot: &mut robot,
+            name: &name,
+        },
+        &mut Stream(&mut sub),
+        &mut clock,
+        sink,
+        &|| stop.is_set(),
+    )?;
+    if let Some(m) = mcap {
+        m.finish()?;
+    }
+    Ok(JobSummary {
+        job: name,
+        end: outcome.end,
+        exit_code: outcome.exit_code,
+        faults: outcome.faults.iter().map(|f| f.cause.name()).collect(),
+        alarm: outcome.alarm,
+        peak_force_n: outcome.peak_force_n,
+        seconds: start.elapsed().as_secs_f64(),
+        stream: sub.stats,
+    })
+}

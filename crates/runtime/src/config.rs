@@ -1,0 +1,480 @@
+//! The force loop's configuration: TOML, every field defaulted, unknown fields rejected by name.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::conditioning::{Conditioner, ToolLoad};
+use crate::safety::SafetyLimits;
+
+use crate::{Error, Result};
+use fuzzy_pi::{Defuzz, RuleBase, MACVICAR_WHELAN, TABLE_1};
+
+/// Which controller runs on each force-controlled axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// The paper's fuzzy-PI.
+    #[default]
+    FuzzyPi,
+    /// The PI baseline.
+    Pi,
+}
+
+impl ControllerKind {
+    /// CLI/JSON name.
+    pub fn name(self) -> &'static str {
+        crate::named::Named::name(self)
+    }
+}
+
+crate::named_enum!(ControllerKind, "controller", { FuzzyPi => "fuzzy-pi", Pi => "pi" });
+crate::named_enum!(ContactAxes, "contact axes", { All => "all", Selected => "selected" });
+crate::named_enum!(RulesName, "rule base", { Table1 => "table1", MacvicarWhelan => "macvicar-whelan" });
+crate::named_enum!(DefuzzName, "defuzzifier", { Singleton => "singleton", Centroid => "centroid" });
+
+/// The whole loop configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct LoopConfig {
+    /// Rates.
+    pub schedule: Schedule,
+    /// Sensor conditioning.
+    pub conditioning: Conditioning,
+    /// The controller.
+    pub controller: ControllerConfig,
+    /// Contact detection and what happens after.
+    pub contact: Contact,
+    /// Hard limits.
+    pub safety: Safety,
+    /// Recording.
+    pub record: Record,
+}
+
+/// Rates of the cyclic executive.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Schedule {
+    /// Base tick (µs); the sensor is read every tick. Default 125 µs = 8 kHz.
+    pub tick_us: u32,
+    /// Controller period in ticks. Default 8 (1 kHz).
+    pub controller_every: u32,
+    /// Robot command period in ticks. Default 8 (1 kHz).
+    pub command_every: u32,
+    /// Longest run (s) before the loop stops by itself.
+    pub max_time_s: f64,
+}
+
+impl Default for Schedule {
+    fn default() -> Self {
+        Schedule {
+            tick_us: 125,
+            controller_every: 8,
+            command_every: 8,
+            max_time_s: 30.0,
+        }
+    }
+}
+
+/// Sensor conditioning.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Conditioning {
+    /// Low-pass cut-off (Hz).
+    pub lowpass_hz: f64,
+    /// Tool (gripper) mass (kg).
+    pub tool_mass_kg: f64,
+    /// Tool centre of mass in the sensor frame (m).
+    pub tool_com_m: [f64; 3],
+    /// Samples averaged by the tare at the start of a run.
+    pub tare_samples: u32,
+}
+
+impl Default for Conditioning {
+    fn default() -> Self {
+        Conditioning {
+            lowpass_hz: 150.0,
+            tool_mass_kg: 0.4,
+            tool_com_m: [0.0, 0.0, 0.05],
+            tare_samples: 400,
+        }
+    }
+}
+
+/// Gains of one axis group. Fuzzy-PI: ē = K_I·e and dē = K_P·de (1/N or 1/(N·m)), Δu = K_X·FLC
+/// (mm or degrees). PI: Δu = K_P·de + K_I·e (mm/N or deg/(N·m)); `kx` unused.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GainSet {
+    /// K_P.
+    pub kp: f64,
+    /// K_I.
+    pub ki: f64,
+    /// K_X (fuzzy-PI only).
+    #[serde(default)]
+    pub kx: f64,
+}
+
+/// Gains for forces and torques.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisGains {
+    /// Fx Fy Fz.
+    pub force: GainSet,
+    /// Mx My Mz.
+    pub torque: GainSet,
+}
+
+/// The controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerConfig {
+    /// `fuzzy-pi` or `pi`.
+    pub kind: ControllerKind,
+    /// Rule base for fuzzy-PI.
+    pub rules: RulesName,
+    /// Defuzzifier for fuzzy-PI.
+    pub defuzz: DefuzzName,
+    /// Fuzzy-PI gains.
+    pub fuzzy_pi: AxisGains,
+    /// PI gains.
+    pub pi: AxisGains,
+    /// Which axes are force-controlled (Fx Fy Fz Mx My Mz).
+    pub selection: [bool; 6],
+    /// Desired contact wrench (N, N·m), contact-wrench convention (pressing down with the tool
+    /// pointing down is +Fz).
+    pub setpoint: [f64; 6],
+    /// Deadband per axis (N, N·m).
+    pub deadband: [f64; 6],
+    /// Largest correction step per control period: translation (mm).
+    pub du_max_mm: f64,
+    /// Largest total correction: translation (mm).
+    pub u_max_mm: f64,
+    /// Largest correction step per control period: rotation (degrees).
+    pub du_max_deg: f64,
+    /// Largest total correction: rotation (degrees).
+    pub u_max_deg: f64,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        ControllerConfig {
+            kind: ControllerKind::FuzzyPi,
+            rules: RulesName::Table1,
+            defuzz: DefuzzName::Singleton,
+            fuzzy_pi: AxisGains {
+                force: GainSet {
+                    kp: 0.05,
+                    ki: 0.1,
+                    kx: 0.02,
+                },
+                torque: GainSet {
+                    kp: 0.5,
+                    ki: 1.0,
+                    kx: 0.02,
+                },
+            },
+            pi: AxisGains {
+                force: GainSet {
+                    kp: 0.01,
+                    ki: 0.002,
+                    kx: 0.0,
+                },
+                torque: GainSet {
+                    kp: 0.1,
+                    ki: 0.02,
+                    kx: 0.0,
+                },
+            },
+            selection: [false, false, true, false, false, false],
+            setpoint: [0.0, 0.0, 5.0, 0.0, 0.0, 0.0],
+            deadband: [0.1, 0.1, 0.1, 0.01, 0.01, 0.01],
+            du_max_mm: 0.05,
+            u_max_mm: 20.0,
+            du_max_deg: 0.05,
+            u_max_deg: 5.0,
+        }
+    }
+}
+
+/// What the loop does after contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AfterContact {
+    /// Freeze the nominal path where contact happened, hold the force for `hold_s`, end the run.
+    #[default]
+    HoldThenEnd,
+    /// Freeze the path, hold the force for `hold_s`, then open the vacuum (place) and end.
+    HoldThenRelease,
+}
+
+/// Contact detection.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Contact {
+    /// Contact-force magnitude threshold (N).
+    pub threshold_n: f64,
+    /// Consecutive controller samples above the threshold to declare contact.
+    pub samples: u32,
+    /// Time to hold the force after contact (s).
+    pub hold_s: f64,
+    /// What to do after the hold.
+    pub after: AfterContact,
+    /// Which force components the threshold applies to.
+    pub axes: ContactAxes,
+}
+
+impl Default for Contact {
+    fn default() -> Self {
+        Contact {
+            threshold_n: 1.5,
+            samples: 3,
+            hold_s: 2.0,
+            after: AfterContact::HoldThenEnd,
+            axes: ContactAxes::All,
+        }
+    }
+}
+
+/// Which force components contact detection looks at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactAxes {
+    /// |F| over Fx, Fy, Fz.
+    #[default]
+    All,
+    /// |F| over the force-controlled axes only (all three if none is selected): inertial forces
+    /// of free-space motion on the other axes cannot fake a contact. The live cell uses it, because
+    /// scheduling stalls of a shared host make the free-space motion jerky.
+    Selected,
+}
+
+/// Hard limits of the safety monitor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Safety {
+    /// Largest |F| component (N).
+    pub max_force_n: f64,
+    /// Largest |M| component (N·m).
+    pub max_torque_nm: f64,
+    /// Longest gap between sensor samples (ms).
+    pub sensor_timeout_ms: f64,
+    /// Largest commanded deviation from the nominal path (mm).
+    pub max_deviation_mm: f64,
+    /// Largest commanded rotation away from the nominal orientation (degrees).
+    pub max_rotation_deg: f64,
+    /// Longest wait for a command acknowledgement (ms).
+    pub ack_timeout_ms: f64,
+    /// Back-off distance along the tool's −Z after a fault (mm; 0 = hold only).
+    pub back_off_mm: f64,
+    /// Back-off speed (mm/s).
+    pub back_off_speed_mm_s: f64,
+}
+
+impl Default for Safety {
+    fn default() -> Self {
+        Safety {
+            max_force_n: 60.0,
+            max_torque_nm: 6.0,
+            sensor_timeout_ms: 2.0,
+            max_deviation_mm: 25.0,
+            max_rotation_deg: 10.0,
+            ack_timeout_ms: 40.0,
+            back_off_mm: 5.0,
+            back_off_speed_mm_s: 20.0,
+        }
+    }
+}
+
+/// Recording.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Record {
+    /// Raw wrench recorded every N sensor samples (1 = every sample).
+    pub raw_every: u32,
+}
+
+impl Default for Record {
+    fn default() -> Self {
+        Record { raw_every: 1 }
+    }
+}
+
+impl LoopConfig {
+    /// Parses TOML; `origin` names the file or string in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<LoopConfig> {
+        let cfg: LoopConfig = toml::from_str(text).map_err(|e| Error::Config {
+            path: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks ranges the types cannot express.
+    pub fn validate(&self) -> Result<()> {
+        let pos = |field: &'static str, v: f64| -> Result<()> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::ConfigValue {
+                    field,
+                    value: v.to_string(),
+                    expected: "a finite number > 0",
+                })
+            }
+        };
+        let s = &self.schedule;
+        if s.tick_us == 0 || s.controller_every == 0 || s.command_every == 0 {
+            return Err(Error::ConfigValue {
+                field: "schedule",
+                value: format!("{s:?}"),
+                expected: "tick_us, controller_every and command_every >= 1",
+            });
+        }
+        pos("schedule.max_time_s", s.max_time_s)?;
+        pos("conditioning.lowpass_hz", self.conditioning.lowpass_hz)?;
+        pos("safety.max_force_n", self.safety.max_force_n)?;
+        pos("safety.max_torque_nm", self.safety.max_torque_nm)?;
+        pos("safety.sensor_timeout_ms", self.safety.sensor_timeout_ms)?;
+        pos("safety.max_deviation_mm", self.safety.max_deviation_mm)?;
+        pos("safety.max_rotation_deg", self.safety.max_rotation_deg)?;
+        pos("safety.ack_timeout_ms", self.safety.ack_timeout_ms)?;
+        pos(
+            "safety.back_off_speed_mm_s",
+            self.safety.back_off_speed_mm_s,
+        )?;
+        pos("contact.threshold_n", self.contact.threshold_n)?;
+        if !(self.conditioning.tool_mass_kg.is_finite() && self.conditioning.tool_mass_kg >= 0.0) {
+            return Err(Error::ConfigValue {
+                field: "conditioning.tool_mass_kg",
+                value: self.conditioning.tool_mass_kg.to_string(),
+                expected: "a finite mass >= 0",
+            });
+        }
+        Ok(())
+    }
+
+    /// Tick period (s).
+    pub fn dt_s(&self) -> f64 {
+        self.schedule.tick_us as f64 * 1e-6
+    }
+
+    /// Milliseconds to whole ticks (rounded up, at least 1).
+    pub fn ms_to_ticks(&self, ms: f64) -> u64 {
+        ((ms * 1e3 / self.schedule.tick_us as f64).ceil() as u64).max(1)
+    }
+
+    /// The safety monitor's limits for a loop that checks every `period_us` (the force loop's
+    /// base tick, or a supervisor's own period).
+    pub fn safety_limits(&self, period_us: f64) -> SafetyLimits {
+        let s = &self.safety;
+        let ticks = |ms: f64| ((ms * 1e3 / period_us).ceil() as u64).max(1);
+        SafetyLimits {
+            max_force_n: s.max_force_n,
+            max_torque_nm: s.max_torque_nm,
+            sensor_timeout_ticks: ticks(s.sensor_timeout_ms),
+            max_deviation_m: s.max_deviation_mm * 1e-3,
+            max_rotation_rad: s.max_rotation_deg.to_radians(),
+            ack_timeout_ticks: ticks(s.ack_timeout_ms),
+        }
+    }
+
+    /// The sensor conditioner (tool load, low-pass, tare) for samples arriving at `sample_hz`.
+    pub fn conditioner(&self, sample_hz: f64) -> Conditioner {
+        let c = &self.conditioning;
+        let mut conditioner = Conditioner::new(
+            ToolLoad {
+                mass_kg: c.tool_mass_kg,
+                com_m: c.tool_com_m,
+            },
+            c.lowpass_hz,
+            sample_hz,
+        );
+        conditioner.tare(c.tare_samples);
+        conditioner
+    }
+
+    /// The configuration as TOML (every field written).
+    pub fn to_toml(&self) -> Result<String> {
+        toml::to_string(self).map_err(|e| Error::Config {
+            path: "(serialising)".into(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Loads a configuration: the file at `path` if one is given, else the shipped `fallback`.
+    pub fn load(path: Option<&Path>, fallback: Shipped) -> Result<LoopConfig> {
+        match path {
+            Some(p) => {
+                let text = std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?;
+                LoopConfig::from_toml(&text, &p.display().to_string())
+            }
+            None => fallback.config(),
+        }
+    }
+}
+
+/// The configurations the project ships.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shipped {
+    /// Every field at its default ([`LoopConfig::default`]).
+    Default,
+    /// `examples/tuned.toml`: the gains `cellctl tune --scenario hammer --grid 5` chose.
+    Tuned,
+}
+
+/// The text of `examples/tuned.toml`, built in.
+pub const TUNED_TOML: &str = include_str!("../../../examples/tuned.toml");
+
+impl Shipped {
+    /// The configuration.
+    pub fn config(self) -> Result<LoopConfig> {
+        match self {
+            Shipped::Default => Ok(LoopConfig::default()),
+            Shipped::Tuned => LoopConfig::from_toml(TUNED_TOML, "examples/tuned.toml"),
+        }
+    }
+}
+
+/// Which rule base to use, by its CLI/config name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RulesName {
+    /// The paper's Table I as printed.
+    #[default]
+    Table1,
+    /// The MacVicar-Whelan diagonal table.
+    MacvicarWhelan,
+}
+
+impl RulesName {
+    /// The rule base.
+    pub fn rules(self) -> RuleBase {
+        match self {
+            RulesName::Table1 => TABLE_1,
+            RulesName::MacvicarWhelan => MACVICAR_WHELAN,
+        }
+    }
+}
+
+/// Which defuzzifier to use, by its CLI/config name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DefuzzName {
+    /// Equation (5).
+    #[default]
+    Singleton,
+    /// Exact centre of area.
+    Centroid,
+}
+
+impl DefuzzName {
+    /// The defuzzifier.
+    pub fn defuzz(self) -> Defuzz {
+        match self {
+            DefuzzName::Singleton => Defuzz::Singleton,
+            DefuzzName::Centroid => Defuzz::Centroid,
+        }
+    }
+}

@@ -1,0 +1,522 @@
+//! The force loop: conditioning → contact detection → wrench controller → corrected TCP command,
+//! with the safety monitor watching and the recorder listening. The same code drives the simulated
+//! and the live cell; only the [`Cell`] and the [`Clock`] differ.
+//!
+//! Tasks, in the order they run within a base tick (all start at phase 0):
+//! 1. `plant`     — every tick: [`Cell::tick`] (integrate the plant / poll the hardware);
+//! 2. `sensor`    — every tick: read the newest sample, check it, condition it (gravity, tare, low-pass),
+//!    check the wrench limits, record the raw sample;
+//! 3. `control`   — every `controller_every` ticks (decimation): contact detection, then the wrench
+//!    controller; advances the nominal path time in free motion;
+//! 4. `command`   — every `command_every` ticks: nominal point ⊕ correction (or the stop pose) to the
+//!    robot; deviation check; vacuum output;
+//! 5. `safety`    — every tick: acknowledgement deadline; on a latched fault switch to the stop
+//!    sequence; end the run when due;
+//! 6. `telemetry` — every `controller_every` ticks: scheduler timing record.
+//!
+//! The correction is applied in the sensor (tool) frame: translation in mm along the tool axes and
+//! rotation in degrees about them, `target = nominal · Δ(correction)`.
+
+use fuzzy_pi::{
+    AxisConfig, AxisController, FuzzyPi, Gains, Limits, Mamdani, Pi, WrenchController, WrenchStep,
+    AXES,
+};
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+
+use crate::cell::{Cell, Pose};
+use crate::clock::{Clock, ClockStats, TickInfo};
+use crate::conditioning::Conditioner;
+use crate::config::{AfterContact, ContactAxes, ControllerKind, LoopConfig};
+use crate::exit;
+use crate::path::{NominalPath, PathPoint};
+use crate::record::{EndReason, Event, Mode, Record, RecordSink, TcpKind};
+use crate::safety::{Fault, SafetyMonitor};
+use crate::scheduler::{Executive, Flow, TaskSpec};
+use crate::Result;
+
+/// The digital output that drives the vacuum valve.
+pub const VACUUM_OUTPUT: u16 = 1;
+
+/// How a run ended, with everything a report needs.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RunOutcome {
+    /// Why it ended.
+    pub end: EndReason,
+    /// Base ticks run.
+    pub ticks: u64,
+    /// Run time (s) = ticks × period.
+    pub time_s: f64,
+    /// The fault that decided the exit code.
+    pub first_fault: Option<Fault>,
+    /// Every latched fault.
+    pub faults: Vec<Fault>,
+    /// Process exit code for this outcome ([`crate::exit`]).
+    pub exit_code: i32,
+    /// Run time at which contact was declared (s).
+    pub contact_time_s: Option<f64>,
+    /// Whether the vacuum was released while in controlled contact.
+    pub released: bool,
+    /// Clock statistics.
+    pub clock: ClockStats,
+    /// Records the sink dropped.
+    pub dropped: u64,
+    /// The cell's error message, if it failed.
+    pub cell_error: Option<String>,
+}
+
+/// Builds the 6-axis controller the configuration asks for.
+pub fn build_controller(cfg: &LoopConfig) -> Result<WrenchController> {
+    let c = &cfg.controller;
+    let gains = match c.kind {
+        ControllerKind::FuzzyPi => c.fuzzy_pi,
+        ControllerKind::Pi => c.pi,
+    };
+    let mut axes = [AxisController::Pi(Pi::new(
+        Gains::new(0.0, 0.0, 0.0)?,
+        Limits::symmetric(0.0, 0.0)?,
+    )); AXES];
+    let mut config = [AxisConfig::OFF; AXES];
+    for i in 0..AXES {
+        let g = if i < 3 { gains.force } else { gains.torque };
+        let g = Gains::new(g.kp, g.ki, g.kx)?;
+        let lim = if i < 3 {
+            Limits::symmetric(c.du_max_mm, c.u_max_mm)?
+        } else {
+            Limits::symmetric(c.du_max_deg, c.u_max_deg)?
+        };
+        axes[i] = match c.kind {
+            ControllerKind::FuzzyPi => AxisController::FuzzyPi(FuzzyPi::new(
+                Mamdani::new(c.rules.rules(), c.defuzz.defuzz()),
+                g,
+                lim,
+            )),
+            ControllerKind::Pi => AxisController::Pi(Pi::new(g, lim)),
+        };
+        config[i] = AxisConfig {
+            selected: c.selection[i],
+            setpoint: c.setpoint[i],
+            deadband: c.deadband[i],
+        };
+    }
+    Ok(WrenchController::new(axes, config))
+}
+
+/// The correction as a rigid displacement in the tool frame (mm → m, degrees → rad).
+pub fn correction_isometry(correction: &[f64; 6]) -> Pose {
+    let t = Vector3::new(correction[0], correction[1], correction[2]) * 1e-3;
+    let r =
+        Vector3::new(correction[3], correction[4], correction[5]) * (std::f64::consts::PI / 180.0);
+    Pose::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(r))
+}
+
+#[derive(Debug, Clone, Copy)]
+struct StopPlan {
+    start: Pose,
+    dir: Vector3<f64>,
+    distance_m: f64,
+    speed_m_s: f64,
+    start_tick: u64,
+}
+
+impl StopPlan {
+    fn pose_at(&self, tick: u64, dt_s: f64) -> Pose {
+        let s = ((tick.saturating_sub(self.start_tick)) as f64 * dt_s * self.speed_m_s)
+            .min(self.distance_m);
+        Pose::from_parts(
+            Translation3::from(self.start.translation.vector + self.dir * s),
+            self.start.rotation,
+        )
+    }
+}
+
+/// The loop's state: a plain struct the tasks below operate on.
+struct ForceLoop {
+    dt_s: f64,
+    period_ns: u64,
+    ctrl_dt_s: f64,
+    cfg: LoopConfig,
+    conditioner: Conditioner,
+    controller: WrenchController,
+    safety: SafetyMonitor,
+    mode: Mode,
+    above: u32,
+    contact_tick: Option<u64>,
+    path_t_s: f64,
+    last_step: WrenchStep,
+    seq: u64,
+    vacuum: Option<bool>,
+    released: bool,
+    stop: Option<StopPlan>,
+    end: Option<(EndReason, u64)>,
+    cell_error: Option<String>,
+    raw_seen: u64,
+    faults_logged: usize,
+    overruns: u64,
+    skipped: u64,
+}
+
+struct Ctx<'a> {
+    lp: ForceLoop,
+    cell: &'a mut dyn Cell,
+    path: &'a dyn NominalPath,
+    sink: &'a mut dyn RecordSink,
+}
+
+impl Ctx<'_> {
+    fn t_ns(&self, tick: u64) -> u64 {
+        tick * self.lp.period_ns
+    }
+    fn event(&mut self, tick: u64, event: Event) {
+        let t_ns = self.t_ns(tick);
+        self.sink.record(&Record::Event { t_ns, event });
+    }
+    fn set_mode(&mut self, tick: u64, mode: Mode) {
+        if self.lp.mode != mode {
+            self.lp.mode = mode;
+            self.event(tick, Event::Mode { mode });
+        }
+    }
+    fn end_at(&mut self, reason: EndReason, tick: u64) {
+        if self.lp.end.is_none() {
+            self.lp.end = Some((reason, tick));
+        }
+    }
+}
+
+fn task_plant(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
+    if let Err(e) = c.cell.tick(t.tick, c.lp.dt_s) {
+        c.lp.cell_error = Some(crate::error::chain(&e));
+        c.lp.end = Some((EndReason::CellError, t.tick));
+        c.event(
+            t.tick,
+            Event::End {
+                reason: EndReason::CellError,
+            },
+        );
+        return Flow::Stop;
+    }
+    Flow::Continue
+}
+
+fn task_sensor(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
+    let sample = c.cell.latest_wrench();
+    c.lp.safety
+        .on_sample(t.tick, sample.as_ref().map(|s| &s.wrench));
+    if let Some(s) = sample {
+        if c.lp
+            .raw_seen
+            .is_multiple_of(c.lp.cfg.record.raw_every.max(1) as u64)
+        {
+            c.sink.record(&Record::RawWrench {
+                t_ns: c.t_ns(t.tick),
+                seq: s.seq,
+                wrench: s.wrench,
+            });
+        }
+        c.lp.raw_seen += 1;
+        if s.wrench.iter().all(|v| v.is_finite()) {
+            let q = c.cell.measured_tcp().rotation;
+            let f = c.lp.conditioner.push(&s.wrench, &q);
+            c.lp.safety.on_wrench(t.tick, &f);
+        }
+    }
+    Flow::Continue
+}
+
+fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
+    let tick = t.tick;
+    let f = c.lp.conditioner.filtered();
+    match c.lp.mode {
+        Mode::Taring => {
+            if !c.lp.conditioner.taring() {
+                let bias = c.lp.conditioner.bias();
+                c.event(tick, Event::Tare { bias });
+                c.set_mode(tick, Mode::FreeMotion);
+            }
+        }
+        Mode::FreeMotion => {
+            let sel = c.lp.cfg.controller.selection;
+            let any = sel[..3].iter().any(|&s| s);
+            let use_axis = |i: usize| c.lp.cfg.contact.axes == ContactAxes::All || !any || sel[i];
+            let mag = (0..3)
+                .filter(|&i| use_axis(i))
+                .map(|i| f[i] * f[i])
+                .sum::<f64>()
+                .sqrt();
+            if mag > c.lp.cfg.contact.threshold_n && c.path.guarded(c.lp.path_t_s) {
+                c.lp.above += 1;
+            } else {
+                c.lp.above = 0;
+            }
+            if c.lp.above >= c.lp.cfg.contact.samples.max(1) {
+                c.lp.contact_tick = Some(tick);
+                c.lp.controller.reset();
+                c.event(tick, Event::Contact { force_n: mag });
+                c.set_mode(tick, Mode::ForceControl);
+            } else {
+                c.lp.path_t_s += c.lp.ctrl_dt_s;
+                if c.lp.path_t_s >= c.path.duration_s() {
+                    c.lp.path_t_s = c.path.duration_s();
+                    c.end_at(EndReason::PathComplete, tick);
+                }
+            }
+        }
+        Mode::ForceControl => {
+            // The conditioner only ever holds finite values, so the controller cannot reject them.
+            if let Ok(s) = c.lp.controller.step(&f) {
+                c.lp.last_step = s;
+            }
+            let since = tick - c.lp.contact_tick.unwrap_or(tick);
+            if since as f64 * c.lp.dt_s >= c.lp.cfg.contact.hold_s {
+                match c.lp.cfg.contact.after {
+                    AfterContact::HoldThenEnd => c.end_at(EndReason::ContactHeld, tick),
+                    AfterContact::HoldThenRelease => {
+                        if !c.lp.released {
+                            c.lp.released = true;
+                            // Give the valve and the part 0.25 s before ending.
+                            let dwell = (0.25 / c.lp.dt_s) as u64;
+                            c.end_at(EndReason::Released, tick + dwell);
+                        }
+                    }
+                }
+            }
+        }
+        Mode::Stopping => {}
+    }
+    let t_ns = c.t_ns(tick);
+    let cfg = &c.lp.cfg.controller;
+    let (setpoint, selection) = (cfg.setpoint, cfg.selection);
+    let mode = c.lp.mode;
+    let steps = c.lp.last_step.axes;
+    c.sink.record(&Record::FilteredWrench { t_ns, wrench: f });
+    c.sink.record(&Record::Setpoint {
+        t_ns,
+        setpoint,
+        selection,
+    });
+    c.sink.record(&Record::Controller { t_ns, mode, steps });
+    Flow::Continue
+}
+
+fn task_command(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
+    let tick = t.tick;
+    let nominal: PathPoint = c.path.sample(c.lp.path_t_s);
+    let target = match (c.lp.mode, &c.lp.stop) {
+        (Mode::Stopping, Some(stop)) => stop.pose_at(tick, c.lp.dt_s),
+        (Mode::ForceControl, _) => nominal.pose * correction_isometry(&c.lp.last_step.correction),
+        _ => nominal.pose,
+    };
+    if c.lp.mode != Mode::Stopping {
+        let dev = (target.translation.vector - nominal.pose.translation.vector).norm();
+        let rot = target.rotation.angle_to(&nominal.pose.rotation);
+        c.lp.safety.on_deviation(tick, dev, rot);
+    }
+    let seq = c.lp.seq;
+    c.lp.seq += 1;
+    if let Err(e) = c.cell.command_tcp(seq, &target) {
+        c.lp.cell_error = Some(crate::error::chain(&e));
+        c.end_at(EndReason::CellError, tick);
+    }
+    c.lp.safety.on_command(tick, seq);
+    // A stop keeps whatever the gripper holds: dropping a part is never the safe reaction.
+    let want_vacuum = match c.lp.mode {
+        Mode::Stopping => c.lp.vacuum.unwrap_or(false),
+        _ => nominal.vacuum && !c.lp.released,
+    };
+    if c.lp.vacuum != Some(want_vacuum) {
+        if let Err(e) = c.cell.set_output(VACUUM_OUTPUT, want_vacuum) {
+            c.lp.cell_error = Some(crate::error::chain(&e));
+            c.end_at(EndReason::CellError, tick);
+        }
+        c.lp.vacuum = Some(want_vacuum);
+        c.event(tick, Event::Vacuum { on: want_vacuum });
+    }
+    let t_ns = c.t_ns(tick);
+    let measured = c.cell.measured_tcp();
+    for (which, pose) in [
+        (TcpKind::Commanded, target),
+        (TcpKind::Nominal, nominal.pose),
+        (TcpKind::Measured, measured),
+    ] {
+        c.sink.record(&Record::Tcp { t_ns, which, pose });
+    }
+    Flow::Continue
+}
+
+fn task_safety(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
+    let tick = t.tick;
+    if let Some(a) = c.cell.acked_seq() {
+        c.lp.safety.on_ack(a);
+    }
+    c.lp.safety.check_ack(tick);
+    let faults: Vec<Fault> = if c.lp.safety.faults().count() > c.lp.faults_logged {
+        c.lp.safety.faults().collect()
+    } else {
+        Vec::new()
+    };
+    if !faults.is_empty() {
+        // Log each latched fault once, in cause order, when first seen.
+        let logged = c.lp.faults_logged;
+        c.lp.faults_logged = faults.len();
+        for f in faults.iter().skip(logged) {
+            c.event(tick, Event::from(*f));
+        }
+    }
+    if c.lp.safety.is_faulted() && c.lp.mode != Mode::Stopping {
+        let start = c.cell.measured_tcp();
+        let s = &c.lp.cfg.safety;
+        let distance_m = s.back_off_mm.max(0.0) * 1e-3;
+        let speed_m_s = s.back_off_speed_mm_s * 1e-3;
+        // Back off along the tool's −Z: away from whatever the tool is pressing on.
+        let dir = -(start.rotation * Vector3::z());
+        // The back-off starts at the next command tick, so the first stop command is exactly the
+        // hold pose (the measured pose when the fault latched).
+        let every = c.lp.cfg.schedule.command_every as u64;
+        let start_tick = (tick / every + 1) * every;
+        c.lp.stop = Some(StopPlan {
+            start,
+            dir,
+            distance_m,
+            speed_m_s,
+            start_tick,
+        });
+        c.set_mode(tick, Mode::Stopping);
+        let settle_s = 0.05;
+        let ticks = ((distance_m / speed_m_s + settle_s) / c.lp.dt_s).ceil() as u64 + every;
+        c.lp.end = Some((EndReason::Fault, start_tick + ticks));
+    }
+    if let Some((reason, at)) = c.lp.end {
+        if tick >= at {
+            c.event(tick, Event::End { reason });
+            return Flow::Stop;
+        }
+    }
+    Flow::Continue
+}
+
+fn task_telemetry(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
+    let dropped = c.sink.dropped();
+    c.sink.record(&Record::Scheduler {
+        t_ns: c.t_ns(t.tick),
+        lateness_ns: t.lateness_ns,
+        overruns: c.lp.overruns,
+        skipped: c.lp.skipped,
+        dropped,
+    });
+    Flow::Continue
+}
+
+fn task_timing(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
+    if t.skipped > 0 || t.lateness_ns > c.lp.period_ns {
+        c.lp.overruns += 1;
+    }
+    c.lp.skipped += t.skipped;
+    Flow::Continue
+}
+
+/// Runs the loop until the path completes, the contact hold ends, a fault stops it, or the time
+/// limit. The clock's period must equal `cfg.schedule.tick_us`.
+pub fn run(
+    cfg: &LoopConfig,
+    cell: &mut dyn Cell,
+    path: &dyn NominalPath,
+    clock: &mut dyn Clock,
+    sink: &mut dyn RecordSink,
+) -> Result<RunOutcome> {
+    cfg.validate()?;
+    let period_ns = cfg.schedule.tick_us as u64 * 1000;
+    if clock.period_ns() != period_ns {
+        return Err(crate::Error::ConfigValue {
+            field: "schedule.tick_us",
+            value: format!(
+                "{} (clock period {} ns)",
+                cfg.schedule.tick_us,
+                clock.period_ns()
+            ),
+            expected: "the clock's period",
+        });
+    }
+    let dt_s = cfg.dt_s();
+    let limits = cfg.safety_limits(cfg.schedule.tick_us as f64);
+    let conditioner = cfg.conditioner(1.0 / dt_s);
+    let lp = ForceLoop {
+        dt_s,
+        period_ns,
+        ctrl_dt_s: dt_s * cfg.schedule.controller_every as f64,
+        cfg: cfg.clone(),
+        conditioner,
+        controller: build_controller(cfg)?,
+        safety: SafetyMonitor::new(limits, 0),
+        mode: Mode::Taring,
+        above: 0,
+        contact_tick: None,
+        path_t_s: 0.0,
+        last_step: WrenchStep::default(),
+        seq: 0,
+        vacuum: None,
+        released: false,
+        stop: None,
+        end: None,
+        cell_error: None,
+        raw_seen: 0,
+        faults_logged: 0,
+        overruns: 0,
+        skipped: 0,
+    };
+    let mut exec = Executive::new();
+    let every = |name, n: u32| TaskSpec {
+        name,
+        period_ticks: n,
+        phase: 0,
+    };
+    exec.add(every("timing", 1), task_timing)?;
+    exec.add(every("plant", 1), task_plant)?;
+    exec.add(every("sensor", 1), task_sensor)?;
+    exec.add(
+        every("control", cfg.schedule.controller_every),
+        task_control,
+    )?;
+    exec.add(every("command", cfg.schedule.command_every), task_command)?;
+    exec.add(every("safety", 1), task_safety)?;
+    exec.add(
+        every("telemetry", cfg.schedule.controller_every),
+        task_telemetry,
+    )?;
+
+    let mut ctx = Ctx {
+        lp,
+        cell,
+        path,
+        sink,
+    };
+    let max_ticks = (cfg.schedule.max_time_s / dt_s).ceil() as u64;
+    let end = exec.run(clock, &mut ctx, max_ticks);
+    let lp = &ctx.lp;
+    let reason = match (end.stopped, lp.end) {
+        (true, Some((r, _))) => r,
+        _ => EndReason::TimeLimit,
+    };
+    if !end.stopped {
+        ctx.event(end.last_tick, Event::End { reason });
+    }
+    let lp = &ctx.lp;
+    let first_fault = lp.safety.first_fault();
+    let exit_code = match (first_fault, &lp.cell_error) {
+        (Some(f), _) => exit::for_fault(f.cause),
+        (None, Some(_)) => exit::CELL_ERROR,
+        _ => exit::OK,
+    };
+    Ok(RunOutcome {
+        end: reason,
+        ticks: end.ticks,
+        time_s: end.ticks as f64 * dt_s,
+        first_fault,
+        faults: lp.safety.faults().collect(),
+        exit_code,
+        contact_time_s: lp.contact_tick.map(|t| t as f64 * dt_s),
+        released: lp.released,
+        clock: clock.stats(),
+        dropped: ctx.sink.dropped(),
+        cell_error: lp.cell_error.clone(),
+    })
+}
