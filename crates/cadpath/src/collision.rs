@@ -12,6 +12,7 @@ use crate::trajectory::TrajPoint;
 use crate::CadError;
 
 /// A solid placed in the cell.
+#[derive(Debug, Clone)]
 pub struct Solid {
     /// Part name.
     pub name: String,
@@ -72,6 +73,7 @@ fn solid(shape: &Shape, bottom: &Pose, shrink_m: f64) -> Option<(Box<dyn PShape>
 }
 
 /// What moves with the flange.
+#[derive(Debug, Clone, Copy)]
 pub struct Tool {
     /// Flange to TCP distance (m).
     pub length_m: f64,

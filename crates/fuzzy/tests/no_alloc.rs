@@ -1,5 +1,8 @@
 //! Proves the control step allocates nothing: a counting global allocator in this test binary.
 
+// A counting `GlobalAlloc` needs `unsafe`; it forwards to `System` unchanged.
+#![allow(unsafe_code)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 

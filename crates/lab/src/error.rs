@@ -11,7 +11,7 @@ pub enum Error {
     Runtime(#[from] cellctl_runtime::Error),
     /// The plant's sensor stream failed.
     #[error(transparent)]
-    Live(#[from] cellctl_live::Error),
+    Live(Box<cellctl_live::Error>),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -28,7 +28,7 @@ pub enum Error {
         path: PathBuf,
         /// What the planner said.
         #[source]
-        source: cadpath::CadError,
+        source: Box<cadpath::CadError>,
     },
     /// The plan of a cell file lacks what a scenario needs.
     #[error("{path}: {message}")]
@@ -63,6 +63,12 @@ pub enum Error {
 
 /// Result alias for this crate.
 pub type Result<T> = std::result::Result<T, Error>;
+
+impl From<cellctl_live::Error> for Error {
+    fn from(e: cellctl_live::Error) -> Error {
+        Error::Live(Box::new(e))
+    }
+}
 
 impl Error {
     /// A file error.

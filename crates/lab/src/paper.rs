@@ -118,7 +118,29 @@ pub fn run_paper(
     let mut table_md = comparison_table(&results);
     // Robustness: the same (tuned) gains on hammers of other stiffness — the paper's point is that a
     // fixed-gain controller meets environments it was not tuned for.
-    let mut sweep = Vec::new();
+    let sweep = stiffness_sweep(cfg, seed, progress)?;
+    table_md.push_str("\nSame gains, other hammer stiffness (robustness):\n\n");
+    table_md.push_str(&comparison_table(&sweep));
+    let md_path = out.join("comparison.md");
+    std::fs::write(
+        &md_path,
+        format!("# Hammer scenario: fuzzy-PI vs PI\n\nsetpoint Fz = 5 N (pressing down), seed {seed}\n\n{table_md}"),
+    )
+    .map_err(|e| Error::io(&md_path, e))?;
+    files.push(md_path);
+    Ok(PaperRun {
+        results,
+        table_md,
+        files,
+    })
+}
+
+/// Both controllers with the same gains on hammers of 10³ … 3·10⁵ N/m, on two threads.
+fn stiffness_sweep(
+    cfg: &LoopConfig,
+    seed: u64,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<ExperimentResult>> {
     let ks = [1e3, 3e3, 1e4, 2e4, 1e5, 3e5];
     let specs: Vec<ExperimentSpec> = ks
         .iter()
@@ -161,21 +183,5 @@ pub fn run_paper(
             })
             .collect()
     });
-    for r in done {
-        sweep.push(r?);
-    }
-    table_md.push_str("\nSame gains, other hammer stiffness (robustness):\n\n");
-    table_md.push_str(&comparison_table(&sweep));
-    let md_path = out.join("comparison.md");
-    std::fs::write(
-        &md_path,
-        format!("# Hammer scenario: fuzzy-PI vs PI\n\nsetpoint Fz = 5 N (pressing down), seed {seed}\n\n{table_md}"),
-    )
-    .map_err(|e| Error::io(&md_path, e))?;
-    files.push(md_path);
-    Ok(PaperRun {
-        results,
-        table_md,
-        files,
-    })
+    done.into_iter().collect()
 }

@@ -121,6 +121,48 @@ fn tray(top_z: f64, k: f64) -> ObstacleSpec {
     }
 }
 
+/// The hammer lying on a surface at height `z` (1 mm above it: its own mount is its support), its
+/// handle under a descent at (`x`, `y`), on a spring of stiffness `k`.
+fn hammer_on(x: f64, y: f64, z: f64, k: f64) -> ObstacleSpec {
+    ObstacleSpec {
+        name: "hammer".into(),
+        shape: ObstacleShape::HAMMER,
+        pose: Pose::translation(x - 0.15, y + 0.01, z + 0.001),
+        mass_kg: 0.6,
+        mount: spring([0.0, 0.0, -1.0], k, 0.6),
+    }
+}
+
+/// The lateral-contact scene: the tray, a wall of stiffness `k` across +X, and the path that pushes
+/// the cup sideways into it (guarded from 3.2 s).
+fn stiff_wall(plant: &mut PlantConfig, k: f64, y: f64, place_tcp_z: f64) -> Result<Waypoints> {
+    plant.obstacles.push(tray(PLACE_TARGET_M[2], 5e4));
+    let face_x = 0.64;
+    let half = [0.01, 0.12, 0.12];
+    plant.obstacles.push(ObstacleSpec {
+        name: "wall".into(),
+        shape: ObstacleShape::Box {
+            half_extents_m: half,
+        },
+        pose: Pose::translation(face_x + half[0], y, 0.03 + half[2]),
+        mass_kg: 2.0,
+        mount: spring([1.0, 0.0, 0.0], k, 2.0),
+    });
+    let z = place_tcp_z + 0.06;
+    let from_x = face_x - 0.035 - 0.03;
+    let to_x = face_x - 0.035 + 0.02;
+    Ok(Waypoints::down_through(
+        &[
+            (START_M, 0.0, Interp::MinJerk),
+            ([from_x, y, START_M[2]], 2.0, Interp::MinJerk),
+            ([from_x, y, z], 3.2, Interp::MinJerk),
+            ([to_x, y, z], 3.2 + (to_x - from_x) / 0.02, Interp::Linear),
+        ],
+        true,
+    )?
+    .guarded_from(3.2))
+}
+
 /// Builds `scenario` with environment stiffness `k`, place-target offset `offset_mm` (offset
 /// scenario only), robot-base calibration error `base_error_mm`, sensor seed `seed`, on top of `cfg`.
 pub fn build(
@@ -173,13 +215,7 @@ pub fn build(
             plant.obstacles.push(tray(PLACE_TARGET_M[2], 5e4));
             // The hammer lies on the tray (1 mm above it: its own mount is its support), its
             // handle under the cup's descent.
-            plant.obstacles.push(ObstacleSpec {
-                name: "hammer".into(),
-                shape: ObstacleShape::HAMMER,
-                pose: Pose::translation(x - 0.15, y + 0.01, PLACE_TARGET_M[2] + 0.001),
-                mass_kg: 0.6,
-                mount: spring([0.0, 0.0, -1.0], k, 0.6),
-            });
+            plant.obstacles.push(hammer_on(x, y, PLACE_TARGET_M[2], k));
             selection[2] = true;
             setpoint[2] = 5.0;
             config.contact.after = AfterContact::HoldThenEnd;
@@ -201,34 +237,10 @@ pub fn build(
             vertical(2.0)?
         }
         Scenario::StiffWall => {
-            plant.obstacles.push(tray(PLACE_TARGET_M[2], 5e4));
-            let face_x = 0.64;
-            let half = [0.01, 0.12, 0.12];
-            plant.obstacles.push(ObstacleSpec {
-                name: "wall".into(),
-                shape: ObstacleShape::Box {
-                    half_extents_m: half,
-                },
-                pose: Pose::translation(face_x + half[0], y, 0.03 + half[2]),
-                mass_kg: 2.0,
-                mount: spring([1.0, 0.0, 0.0], k, 2.0),
-            });
             selection[0] = true;
             setpoint[0] = 5.0;
             config.contact.after = AfterContact::HoldThenEnd;
-            let z = place_tcp_z + 0.06;
-            let from_x = face_x - 0.035 - 0.03;
-            let to_x = face_x - 0.035 + 0.02;
-            Waypoints::down_through(
-                &[
-                    (START_M, 0.0, Interp::MinJerk),
-                    ([from_x, y, START_M[2]], 2.0, Interp::MinJerk),
-                    ([from_x, y, z], 3.2, Interp::MinJerk),
-                    ([to_x, y, z], 3.2 + (to_x - from_x) / 0.02, Interp::Linear),
-                ],
-                true,
-            )?
-            .guarded_from(3.2)
+            stiff_wall(&mut plant, k, y, place_tcp_z)?
         }
         Scenario::SpringContact => {
             return Err(crate::Error::Value {
@@ -266,7 +278,7 @@ pub fn build_from_cell(
     use cadpath::plan::Shape;
     let cad = |source: cadpath::CadError| crate::Error::Cad {
         path: cell.to_path_buf(),
-        source,
+        source: Box::new(source),
     };
     let missing = |message: String| crate::Error::CellPlan {
         path: cell.to_path_buf(),
@@ -283,21 +295,115 @@ pub fn build_from_cell(
     let kin = cadpath::plan::kinematics_for(cell, None).map_err(cad)?;
     let (spec_parts, first) = cadpath::plan::resolved_parts(cell).map_err(cad)?;
     let part = &plan.parts[0];
+    let (px, py, place_z) = (
+        part.place[0] * 1e-3,
+        part.place[1] * 1e-3,
+        part.place[2] * 1e-3,
+    );
+    let (path, start_tcp) = cad_path(&plan, &kin).map_err(|e| match e {
+        CadPathError::Cad(source) => cad(source),
+        CadPathError::Missing(m) => missing(m),
+        CadPathError::Runtime(e) => e.into(),
+    })?;
+    let mut plant = base_plant(seed, base_error_mm);
+    plant.start_tcp = start_tcp;
+    let held = &spec_parts[first];
+    let held_h = match held.shape {
+        Shape::Box { size_m } => size_m[2],
+        Shape::Cylinder { height_m, .. } => height_m,
+        Shape::Frame => CUP_HEIGHT_M,
+    };
+    let start_world = plant.robot_base * plant.start_tcp;
+    let t = start_world.translation.vector;
+    let mut cup = CupSpec::at(&held.name, [t.x, t.y, t.z - held_h]);
+    cup.height_m = held_h;
+    plant.cups.push(cup);
+    let dz = if scenario == Scenario::Offset {
+        offset_mm * 1e-3
+    } else {
+        0.0
+    };
+    let target_z = place_z - held_h;
+    let tray_k = if scenario == Scenario::Hammer { 5e4 } else { k };
+    let place = [px, py, target_z];
+    let tray_found = cell_scene(
+        &mut plant,
+        &plan,
+        &spec_parts,
+        &held.name,
+        place,
+        dz,
+        tray_k,
+    );
+    let mut place_check = tray_found.then_some([px, py, target_z + dz]);
+    if !tray_found {
+        return Err(crate::Error::CellPlan {
+            path: cell.to_path_buf(),
+            message: format!(
+                "no box part under target `{}` to act as the place surface",
+                part.target
+            ),
+        });
+    }
+    let mut config = carrying_cup(cfg, &plant);
+    let mut selection = [false; 6];
+    selection[2] = true;
+    let mut setpoint = [0.0; 6];
+    setpoint[2] = 5.0;
+    config.controller.selection = selection;
+    config.controller.setpoint = setpoint;
+    if scenario == Scenario::Hammer {
+        plant.obstacles.push(hammer_on(px, py, target_z, k));
+        config.contact.after = AfterContact::HoldThenEnd;
+        place_check = None;
+    } else {
+        config.contact.after = AfterContact::HoldThenRelease;
+        config.contact.hold_s = config.contact.hold_s.min(1.0);
+    }
+    Ok(Built {
+        plant,
+        path,
+        config,
+        place_check,
+    })
+}
+
+/// Why [`cad_path`] failed.
+enum CadPathError {
+    Cad(cadpath::CadError),
+    Missing(String),
+    Runtime(cellctl_runtime::Error),
+}
+
+/// The nominal path from a plan: the first part's transfer from its lift point to above its target
+/// (cadpath's timed trajectory at 100 Hz), then the guarded descent through the place point at
+/// 20 mm/s. Returns it with the start TCP.
+fn cad_path(
+    plan: &cadpath::plan::Plan,
+    kin: &cadpath::Kinematics,
+) -> std::result::Result<(Waypoints, Pose), CadPathError> {
+    let part = &plan.parts[0];
     let segs = &plan.trajectory.segments;
     let find = |label: String| {
         segs.iter()
             .position(|s| s.label == label)
-            .ok_or_else(|| missing(format!("the plan has no move `{label}`")))
+            .ok_or_else(|| CadPathError::Missing(format!("the plan has no move `{label}`")))
     };
     let lift = find(format!("lift {}", part.name))?;
     let above = find(format!("above {}", part.target))?;
-    let samples = plan.trajectory.sample(&kin, 100.0).map_err(cad)?;
+    let samples = plan
+        .trajectory
+        .sample(kin, 100.0)
+        .map_err(CadPathError::Cad)?;
     let transfer: Vec<_> = samples
         .iter()
         .filter(|s| s.segment > lift && s.segment <= above)
         .collect();
     let (Some(first_s), Some(last_s)) = (transfer.first(), transfer.last()) else {
-        return Err(missing(format!("empty transfer for {}", part.name)));
+        return Err(CadPathError::Missing(format!(
+            "empty transfer for {}",
+            part.name
+        )));
     };
     let place_z = part.place[2] * 1e-3;
     let (px, py) = (part.place[0] * 1e-3, part.place[1] * 1e-3);
@@ -328,30 +434,29 @@ pub fn build_from_cell(
         vacuum: true,
         interp: Interp::Linear,
     });
-    let path = Waypoints::new(points)?.guarded_from(t_slow);
+    let path = Waypoints::new(points)
+        .map_err(CadPathError::Runtime)?
+        .guarded_from(t_slow);
+    Ok((path, first_s.tcp))
+}
 
-    let mut plant = base_plant(seed, base_error_mm);
-    plant.start_tcp = first_s.tcp;
-    let held = &spec_parts[first];
-    let held_h = match held.shape {
-        Shape::Box { size_m } => size_m[2],
-        Shape::Cylinder { height_m, .. } => height_m,
-        Shape::Frame => CUP_HEIGHT_M,
-    };
-    let start_world = plant.robot_base * plant.start_tcp;
-    let t = start_world.translation.vector;
-    let mut cup = CupSpec::at(&held.name, [t.x, t.y, t.z - held_h]);
-    cup.height_m = held_h;
-    plant.cups.push(cup);
-    let dz = if scenario == Scenario::Offset {
-        offset_mm * 1e-3
-    } else {
-        0.0
-    };
-    let target_z = place_z - held_h;
+/// The cell's box parts as the plant's scene: other parts to pick become cups, a `table*` part the
+/// table, the first box under the place point `place` (its top at the held part's bottom) the
+/// compliant tray (raised by `dz`, stiffness `tray_k`), the rest fixed obstacles. True when a
+/// tray was found.
+fn cell_scene(
+    plant: &mut PlantConfig,
+    plan: &cadpath::plan::Plan,
+    spec_parts: &[cadpath::plan::PartSpec],
+    held: &str,
+    place: [f64; 3],
+    dz: f64,
+    tray_k: f64,
+) -> bool {
+    use cadpath::plan::Shape;
+    let [px, py, target_z] = place;
     let mut tray_found = false;
-    let mut place_check = None;
-    for p in &spec_parts {
+    for p in spec_parts {
         let Shape::Box { size_m } = p.shape else {
             continue;
         };
@@ -359,7 +464,7 @@ pub fn build_from_cell(
         let top = z + size_m[2];
         let is_pick = plan.parts.iter().any(|pp| pp.name == p.name);
         if is_pick {
-            if p.name != held.name {
+            if p.name != held {
                 let mut c = CupSpec::at(&p.name, [x, y, z]);
                 c.radius_m = 0.5 * size_m[0].min(size_m[1]);
                 c.height_m = size_m[2];
@@ -379,10 +484,8 @@ pub fn build_from_cell(
             continue;
         }
         let half = [0.5 * size_m[0], 0.5 * size_m[1], 0.5 * size_m[2]];
-        let tray_k = if scenario == Scenario::Hammer { 5e4 } else { k };
         let (pose, mount, mass) = if under_target && !tray_found {
             tray_found = true;
-            place_check = Some([px, py, target_z + dz]);
             (
                 Pose::translation(x, y, z + dz + half[2]),
                 spring([0.0, 0.0, -1.0], tray_k, TRAY_MASS_KG),
@@ -405,40 +508,5 @@ pub fn build_from_cell(
             mount,
         });
     }
-    if !tray_found {
-        return Err(crate::Error::CellPlan {
-            path: cell.to_path_buf(),
-            message: format!(
-                "no box part under target `{}` to act as the place surface",
-                part.target
-            ),
-        });
-    }
-    let mut config = carrying_cup(cfg, &plant);
-    let mut selection = [false; 6];
-    selection[2] = true;
-    let mut setpoint = [0.0; 6];
-    setpoint[2] = 5.0;
-    config.controller.selection = selection;
-    config.controller.setpoint = setpoint;
-    if scenario == Scenario::Hammer {
-        plant.obstacles.push(ObstacleSpec {
-            name: "hammer".into(),
-            shape: ObstacleShape::HAMMER,
-            pose: Pose::translation(px - 0.15, py + 0.01, target_z + 0.001),
-            mass_kg: 0.6,
-            mount: spring([0.0, 0.0, -1.0], k, 0.6),
-        });
-        config.contact.after = AfterContact::HoldThenEnd;
-        place_check = None;
-    } else {
-        config.contact.after = AfterContact::HoldThenRelease;
-        config.contact.hold_s = config.contact.hold_s.min(1.0);
-    }
-    Ok(Built {
-        plant,
-        path,
-        config,
-        place_check,
-    })
+    tray_found
 }

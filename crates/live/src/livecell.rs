@@ -160,3 +160,12 @@ impl Cell for LiveCell {
             .map_err(robot_err("switching the vacuum"))
     }
 }
+
+impl std::fmt::Debug for LiveCell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LiveCell")
+            .field("sensor", &self.sensor)
+            .field("moves", &self.moves)
+            .finish_non_exhaustive()
+    }
+}

@@ -330,32 +330,6 @@ pub fn cleanup_dead_nodes() -> usize {
     n
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sequence_accounting_counts_gaps_duplicates_and_reordering() {
-        let mut s = StreamStats::default();
-        let mut last = None;
-        for seq in [1, 2, 5, 5, 4, 6] {
-            s.account(&mut last, seq);
-        }
-        assert_eq!(s.received, 6);
-        assert_eq!(s.duplicates, 1);
-        assert_eq!(s.out_of_order, 1);
-        // 3 and 4 were missing after 5; 4 arrived late: one lost.
-        assert_eq!(s.lost, 1);
-        assert_eq!(last, Some(6));
-    }
-
-    #[test]
-    fn the_sample_layout_is_fixed() {
-        assert_eq!(std::mem::size_of::<FtSample>(), 72);
-        assert_eq!(std::mem::align_of::<FtSample>(), 8);
-    }
-}
-
 impl std::fmt::Debug for FtPublisher {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("FtPublisher")
@@ -464,4 +438,30 @@ pub fn bench(rate_hz: f64, duration_s: f64) -> Result<BenchReport> {
         p99_us: pct(0.99),
         max_us: pct(1.0),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sequence_accounting_counts_gaps_duplicates_and_reordering() {
+        let mut s = StreamStats::default();
+        let mut last = None;
+        for seq in [1, 2, 5, 5, 4, 6] {
+            s.account(&mut last, seq);
+        }
+        assert_eq!(s.received, 6);
+        assert_eq!(s.duplicates, 1);
+        assert_eq!(s.out_of_order, 1);
+        // 3 and 4 were missing after 5; 4 arrived late: one lost.
+        assert_eq!(s.lost, 1);
+        assert_eq!(last, Some(6));
+    }
+
+    #[test]
+    fn the_sample_layout_is_fixed() {
+        assert_eq!(std::mem::size_of::<FtSample>(), 72);
+        assert_eq!(std::mem::align_of::<FtSample>(), 8);
+    }
 }

@@ -803,3 +803,13 @@ fn short(req: &Request) -> &'static str {
 }
 
 const _: () = assert!(HEADER_LEN + MAX_DATA == 511);
+
+impl std::fmt::Debug for Client {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Client")
+            .field("robot", &self.robot)
+            .field("file", &self.file)
+            .field("cfg", &self.cfg)
+            .finish_non_exhaustive()
+    }
+}

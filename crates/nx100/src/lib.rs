@@ -6,10 +6,10 @@
 //! Layers, each behind the one before (features in `Cargo.toml`):
 //! - the codec, always built and free of I/O: [`header`], [`command`], [`reply`], [`file`],
 //!   [`units`], [`pose`]. Every datagram is a 32-byte header plus 0–479 bytes of data,
-//! little-endian. [`header`] encodes and decodes the header; [`command`] maps typed requests to
-//! (command, instance, attribute, service, data) and back; [`reply`] decodes reply payloads. Decoding
-//! never panics and never reads out of bounds: every malformed datagram is a [`CodecError`].
-//!
+//!   little-endian. [`header`] encodes and decodes the header; [`command`] maps typed requests to
+//!   (command, instance, attribute, service, data) and back; [`reply`] decodes reply payloads.
+//!   Decoding never panics and never reads out of bounds: every malformed datagram is a
+//!   [`CodecError`].
 //! - `client` (default feature): the blocking UDP client over the codec.
 //! - `emulator` (default feature): an emulated controller with a file store, INFORM job execution
 //!   and robot models; the only part that uses kinematics and the JBI parser (cadpath).

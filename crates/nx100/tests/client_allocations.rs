@@ -2,6 +2,9 @@
 //! cycle, as `cellctl run` does — allocates nothing on the calling thread once warm. Counted with a
 //! global allocator that counts per thread, so the emulator's own threads do not disturb the count.
 
+// A counting `GlobalAlloc` needs `unsafe`; it forwards to `System` unchanged.
+#![allow(unsafe_code)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

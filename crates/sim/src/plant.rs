@@ -576,3 +576,13 @@ impl Plant {
         self.steps
     }
 }
+
+impl std::fmt::Debug for Plant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Plant")
+            .field("t_s", &self.t_s)
+            .field("steps", &self.steps)
+            .field("vacuum", &self.vacuum)
+            .finish_non_exhaustive()
+    }
+}

@@ -175,6 +175,10 @@ impl JobRun {
     }
 
     /// Runs until an instruction blocks (at most 64 instructions per tick).
+    #[allow(
+        clippy::too_many_lines,
+        reason = "the INFORM interpreter: one arm per instruction the emulator runs"
+    )]
     pub(crate) fn tick(
         &mut self,
         dt_s: f64,
@@ -317,6 +321,15 @@ impl JobRun {
             }
         }
         Outcome::Continue
+    }
+}
+
+impl std::fmt::Debug for JobRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("JobRun")
+            .field("name", &self.name)
+            .field("pc", &self.pc)
+            .finish_non_exhaustive()
     }
 }
 

@@ -12,7 +12,7 @@ pub mod server;
 use std::collections::{BTreeMap, HashMap};
 use std::net::SocketAddr;
 
-use crate::command::{Cycle, Record, Request, Value, Var};
+use crate::command::{Cycle, MoveCartesian, MovePulse, Record, Request, Value, Var};
 use crate::file::{self, FileService, LAST_BLOCK};
 use crate::header::{Division, ReplyHeader, RequestHeader, HEADER_LEN, MAX_DATA};
 use crate::reply::{field, Alarm, AlarmDetailed, ExecutingJob, ManagementTime, Status, SystemInfo};
@@ -741,34 +741,8 @@ impl Controller {
                 self.set_var(index, value);
                 Ok(Vec::new())
             }
-            Request::ReadVars { var, first, count } => {
-                let last = first as u32 + count - 1;
-                if last > u16::MAX as u32 {
-                    return Err(self.instance_error());
-                }
-                let values: Vec<Value> = (first..=last as u16)
-                    .map(|i| {
-                        self.check_var_index(var, i, false)?;
-                        Ok(self.get_var(var, i))
-                    })
-                    .collect::<Result<_, Refusal>>()?;
-                crate::reply::encode_plural(&values).map_err(|_| refuse(code::DATA_SIZE))
-            }
-            Request::WriteVars { first, values } => {
-                let n = values.len() as u32;
-                if first as u32 + n - 1 > u16::MAX as u32 {
-                    return Err(self.instance_error());
-                }
-                for i in 0..n as u16 {
-                    self.check_var_index(values[0].var(), first + i, true)?;
-                }
-                self.write_check()?;
-                for (i, v) in values.into_iter().enumerate() {
-                    self.set_var(first + i as u16, v);
-                }
-                // §4.8: the write reply is empty by default.
-                Ok(Vec::new())
-            }
+            Request::ReadVars { var, first, count } => self.read_vars(var, first, count),
+            Request::WriteVars { first, values } => self.write_vars(first, values),
             Request::ResetAlarm => {
                 self.alarms.clear();
                 Ok(Vec::new())
@@ -787,24 +761,7 @@ impl Controller {
                 }
                 Ok(Vec::new())
             }
-            Request::Servo(on) => {
-                if on {
-                    if !self.remote {
-                        return Err(refuse(code::NOT_REMOTE));
-                    }
-                    if self.cfg.estop {
-                        return Err(refuse(code::SERVO_CANNOT_ON));
-                    }
-                    if !self.alarms.is_empty() {
-                        return Err(refuse(code::ALARM));
-                    }
-                    self.servo = true;
-                } else {
-                    self.servo = false;
-                    self.halt();
-                }
-                Ok(Vec::new())
-            }
+            Request::Servo(on) => self.servo_request(on),
             Request::HLock(on) => {
                 self.hlock = on;
                 Ok(Vec::new())
@@ -823,117 +780,173 @@ impl Controller {
                 self.message = m;
                 Ok(Vec::new())
             }
-            Request::StartJob => {
-                self.motion_preconditions()?;
-                if self.running() {
-                    return Err(refuse(code::RUNNING));
-                }
-                let name = self
-                    .selected
-                    .clone()
-                    .ok_or_else(|| refuse(code::NO_JOB_SELECTED))?;
-                match &mut self.run {
-                    Some(r) if r.name == name && r.paused => r.resume(),
-                    _ => {
-                        let text = self
-                            .files
-                            .get(&format!("{name}.JBI"))
-                            .ok_or_else(|| refuse(code::NO_SUCH_JOB))?;
-                        let run =
-                            JobRun::new(&name, text).map_err(|_| refuse(code::NO_SUCH_JOB))?;
-                        self.run = Some(run);
-                    }
-                }
-                Ok(Vec::new())
-            }
+            Request::StartJob => self.start_job(),
             Request::SelectJob {
                 instance,
                 name,
                 line,
-            } => {
-                if instance != 1 && !(10..=25).contains(&instance) {
-                    return Err(self.instance_error());
-                }
-                if self.running() {
-                    return Err(refuse(code::RUNNING));
-                }
-                if !self.remote {
-                    return Err(refuse(code::NOT_REMOTE));
-                }
-                let ok_char = |c: &u8| c.is_ascii_alphanumeric() || *c == b'-' || *c == b'_';
-                if name.is_empty() || !name.iter().all(ok_char) {
-                    return Err(refuse(code::BAD_JOB_NAME));
-                }
-                let upper = String::from_utf8_lossy(&name).to_ascii_uppercase();
-                if !self.files.contains_key(&format!("{upper}.JBI")) {
-                    return Err(refuse(code::NO_SUCH_JOB));
-                }
-                let _ = line; // jobs start from their first instruction; the line is accepted
-                self.run = None;
-                self.selected = Some(upper);
-                Ok(Vec::new())
+            } => self.select_job(instance, &name, line),
+            Request::MoveCartesian(m) => self.move_cartesian(&m),
+            Request::MovePulse(m) => self.move_pulse(&m),
+        }
+    }
+
+    fn read_vars(&self, var: Var, first: u16, count: u32) -> Result<Vec<u8>, Refusal> {
+        let last = first as u32 + count - 1;
+        if last > u16::MAX as u32 {
+            return Err(self.instance_error());
+        }
+        let values: Vec<Value> = (first..=last as u16)
+            .map(|i| {
+                self.check_var_index(var, i, false)?;
+                Ok(self.get_var(var, i))
+            })
+            .collect::<Result<_, Refusal>>()?;
+        crate::reply::encode_plural(&values).map_err(|_| refuse(code::DATA_SIZE))
+    }
+
+    fn write_vars(&mut self, first: u16, values: Vec<Value>) -> Result<Vec<u8>, Refusal> {
+        let n = values.len() as u32;
+        if first as u32 + n - 1 > u16::MAX as u32 {
+            return Err(self.instance_error());
+        }
+        for i in 0..n as u16 {
+            self.check_var_index(values[0].var(), first + i, true)?;
+        }
+        self.write_check()?;
+        for (i, v) in values.into_iter().enumerate() {
+            self.set_var(first + i as u16, v);
+        }
+        // §4.8: the write reply is empty by default.
+        Ok(Vec::new())
+    }
+
+    fn servo_request(&mut self, on: bool) -> Result<Vec<u8>, Refusal> {
+        if on {
+            if !self.remote {
+                return Err(refuse(code::NOT_REMOTE));
             }
-            Request::MoveCartesian(m) => {
-                self.motion_preconditions()?;
-                self.move_checks(m.robot_group, m.speed)?;
-                if !(16..=19).contains(&m.frame) {
-                    return Err(refuse(code::FRAME));
-                }
-                if m.frame != 16 {
-                    // Only the base frame is modelled: robot/user/tool frames are not taught.
-                    return Err(refuse(if m.frame == 18 {
-                        code::USER_FRAME
-                    } else {
-                        code::FRAME
-                    }));
-                }
-                if m.tool > 63 {
-                    return Err(refuse(code::TOOL));
-                }
-                let mut target: [f64; 6] = [
-                    m.xyz[0].mm(),
-                    m.xyz[1].mm(),
-                    m.xyz[2].mm(),
-                    m.rxyz[0].deg(),
-                    m.rxyz[1].deg(),
-                    m.rxyz[2].deg(),
-                ];
-                let kind = match m.kind {
-                    1 => MoveKind::Joint,
-                    2 => MoveKind::Linear,
-                    3 => {
-                        let here = self.robot.cartesian();
-                        for i in 0..6 {
-                            target[i] += here[i];
-                        }
-                        MoveKind::Linear
-                    }
-                    _ => return Err(self.instance_error()),
-                };
-                self.start_motion(MoveSpec {
-                    kind,
-                    target: MoveTarget::Cartesian(target),
-                    speed: m.speed,
-                })
+            if self.cfg.estop {
+                return Err(refuse(code::SERVO_CANNOT_ON));
             }
-            Request::MovePulse(m) => {
-                self.motion_preconditions()?;
-                self.move_checks(m.robot_group, m.speed)?;
-                if m.tool > 63 {
-                    return Err(refuse(code::TOOL));
-                }
-                let kind = match m.kind {
-                    1 => MoveKind::Joint,
-                    2 => MoveKind::Linear,
-                    _ => return Err(self.instance_error()),
-                };
-                self.start_motion(MoveSpec {
-                    kind,
-                    target: MoveTarget::Pulse(m.axes),
-                    speed: m.speed,
-                })
+            if !self.alarms.is_empty() {
+                return Err(refuse(code::ALARM));
+            }
+            self.servo = true;
+        } else {
+            self.servo = false;
+            self.halt();
+        }
+        Ok(Vec::new())
+    }
+
+    fn start_job(&mut self) -> Result<Vec<u8>, Refusal> {
+        self.motion_preconditions()?;
+        if self.running() {
+            return Err(refuse(code::RUNNING));
+        }
+        let name = self
+            .selected
+            .clone()
+            .ok_or_else(|| refuse(code::NO_JOB_SELECTED))?;
+        match &mut self.run {
+            Some(r) if r.name == name && r.paused => r.resume(),
+            _ => {
+                let text = self
+                    .files
+                    .get(&format!("{name}.JBI"))
+                    .ok_or_else(|| refuse(code::NO_SUCH_JOB))?;
+                let run = JobRun::new(&name, text).map_err(|_| refuse(code::NO_SUCH_JOB))?;
+                self.run = Some(run);
             }
         }
+        Ok(Vec::new())
+    }
+
+    fn select_job(&mut self, instance: u16, name: &[u8], line: u32) -> Result<Vec<u8>, Refusal> {
+        if instance != 1 && !(10..=25).contains(&instance) {
+            return Err(self.instance_error());
+        }
+        if self.running() {
+            return Err(refuse(code::RUNNING));
+        }
+        if !self.remote {
+            return Err(refuse(code::NOT_REMOTE));
+        }
+        let ok_char = |c: &u8| c.is_ascii_alphanumeric() || *c == b'-' || *c == b'_';
+        if name.is_empty() || !name.iter().all(ok_char) {
+            return Err(refuse(code::BAD_JOB_NAME));
+        }
+        let upper = String::from_utf8_lossy(name).to_ascii_uppercase();
+        if !self.files.contains_key(&format!("{upper}.JBI")) {
+            return Err(refuse(code::NO_SUCH_JOB));
+        }
+        let _ = line; // jobs start from their first instruction; the line is accepted
+        self.run = None;
+        self.selected = Some(upper);
+        Ok(Vec::new())
+    }
+
+    fn move_cartesian(&mut self, m: &MoveCartesian) -> Result<Vec<u8>, Refusal> {
+        self.motion_preconditions()?;
+        self.move_checks(m.robot_group, m.speed)?;
+        if !(16..=19).contains(&m.frame) {
+            return Err(refuse(code::FRAME));
+        }
+        if m.frame != 16 {
+            // Only the base frame is modelled: robot/user/tool frames are not taught.
+            return Err(refuse(if m.frame == 18 {
+                code::USER_FRAME
+            } else {
+                code::FRAME
+            }));
+        }
+        if m.tool > 63 {
+            return Err(refuse(code::TOOL));
+        }
+        let mut target: [f64; 6] = [
+            m.xyz[0].mm(),
+            m.xyz[1].mm(),
+            m.xyz[2].mm(),
+            m.rxyz[0].deg(),
+            m.rxyz[1].deg(),
+            m.rxyz[2].deg(),
+        ];
+        let kind = match m.kind {
+            1 => MoveKind::Joint,
+            2 => MoveKind::Linear,
+            3 => {
+                let here = self.robot.cartesian();
+                for i in 0..6 {
+                    target[i] += here[i];
+                }
+                MoveKind::Linear
+            }
+            _ => return Err(self.instance_error()),
+        };
+        self.start_motion(MoveSpec {
+            kind,
+            target: MoveTarget::Cartesian(target),
+            speed: m.speed,
+        })
+    }
+
+    fn move_pulse(&mut self, m: &MovePulse) -> Result<Vec<u8>, Refusal> {
+        self.motion_preconditions()?;
+        self.move_checks(m.robot_group, m.speed)?;
+        if m.tool > 63 {
+            return Err(refuse(code::TOOL));
+        }
+        let kind = match m.kind {
+            1 => MoveKind::Joint,
+            2 => MoveKind::Linear,
+            _ => return Err(self.instance_error()),
+        };
+        self.start_motion(MoveSpec {
+            kind,
+            target: MoveTarget::Pulse(m.axes),
+            speed: m.speed,
+        })
     }
 
     /// §5 for 0x86 and the moves, in the table's order.
@@ -987,6 +1000,10 @@ impl Controller {
         Ok(Vec::new())
     }
 
+    #[allow(
+        clippy::too_many_lines,
+        reason = "one short arm per status record of the reference, read as one table"
+    )]
     fn record(&self, record: Record, instance: u16) -> Result<Vec<u8>, Refusal> {
         let eight = |w: [i32; 8]| -> Vec<u8> { w.iter().flat_map(|v| v.to_le_bytes()).collect() };
         let group_ok = |i: u16| i == 1 || i == 101;
@@ -1151,6 +1168,10 @@ impl Controller {
 
     /// Handles one datagram received on the file-control port from `peer` at simulated time
     /// `now_s`; returns the packets to send back (none, or one).
+    #[allow(
+        clippy::too_many_lines,
+        reason = "the file-transfer exchange in the reference's order of checks, kept in one place"
+    )]
     pub fn handle_file(&mut self, peer: SocketAddr, b: &[u8]) -> Option<Vec<u8>> {
         self.expire_transfers();
         if b.len() < 12 {
@@ -1419,5 +1440,15 @@ impl Controller {
     /// The pendant message last displayed (0x85).
     pub fn message(&self) -> &[u8] {
         &self.message
+    }
+}
+
+impl std::fmt::Debug for Controller {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Controller")
+            .field("robot", &self.robot.describe())
+            .field("servo", &self.servo)
+            .field("remote", &self.remote)
+            .finish_non_exhaustive()
     }
 }

@@ -398,3 +398,12 @@ impl RobotModel for ArmRobot {
         self.fault.take()
     }
 }
+
+impl std::fmt::Debug for ArmRobot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ArmRobot")
+            .field("q", &self.q)
+            .field("pulses_per_deg", &self.pulses_per_deg)
+            .finish_non_exhaustive()
+    }
+}

@@ -281,6 +281,21 @@ pub fn parse_banner(line: &str) -> Option<(SocketAddr, SocketAddr)> {
     Some((addr("robot-control")?, addr("file-control")?))
 }
 
+impl std::fmt::Debug for Emulator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Emulator")
+            .field("robot_addr", &self.robot_addr)
+            .field("file_addr", &self.file_addr)
+            .finish_non_exhaustive()
+    }
+}
+
+impl std::fmt::Debug for ControllerGuard<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_tuple("ControllerGuard").finish()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
