@@ -1,19 +1,11 @@
 //! The command line, end to end: plan, fuzzy surface, experiment JSON, exit codes.
 
-use std::process::Command;
+mod common;
 
-fn cellctl(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_cellctl"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run cellctl")
-}
+use common::cellctl;
 
 fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("cellctl-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    common::tmp("cli", name)
 }
 
 #[test]

@@ -3,6 +3,9 @@
 //! global counting allocator; the sink counts records without storing them. (The live cell's HSES
 //! client still allocates per request: that is outside this guarantee and said in the README.)
 
+// A counting `GlobalAlloc` needs `unsafe`; it forwards to `System` unchanged.
+#![allow(unsafe_code)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 

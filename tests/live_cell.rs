@@ -5,9 +5,12 @@
 //! the sensor-fault exit code within the deadline. Shared memory of killed processes is cleaned up
 //! even when an assertion fails (the guard's Drop).
 
-use std::io::{BufRead, BufReader};
+mod common;
+
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
+
+use common::{bin, Procs};
 use std::time::{Duration, Instant};
 
 use cellctl_runtime::metrics::LogSeries;
@@ -21,47 +24,20 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-struct Procs(Vec<Child>);
-
-impl Drop for Procs {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-        cellctl_live::stream::cleanup_dead_nodes();
-    }
-}
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_cellctl"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
-
 /// Starts the emulator with the plant and the sensor relay; returns (robot port, file port, service).
 fn start_cell(tag: &str, procs: &mut Procs) -> (String, String, String) {
     let plant = format!("{tag}-{}", std::process::id());
-    let mut emu = bin()
-        .args([
-            "emulate",
-            "--port",
-            "0",
-            "--file-port",
-            "0",
+    let (robot, file) = common::emulate(
+        &[
             "--plant",
             "hammer",
-        ])
-        .args(["--plant-name", &plant, "--duration-s", "90"])
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("start cellctl emulate");
-    let mut line = String::new();
-    BufReader::new(emu.stdout.as_mut().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    procs.0.push(emu);
-    let (robot_addr, file_addr) = nx100::emulator::server::parse_banner(&line).expect(&line);
+            "--plant-name",
+            &plant,
+            "--duration-s",
+            "90",
+        ],
+        procs,
+    );
     let service = format!("cellctl/ft/{plant}");
     let sensor = bin()
         .args(["sensor", "--source", "sim", "--plant-name", &plant])
@@ -70,11 +46,7 @@ fn start_cell(tag: &str, procs: &mut Procs) -> (String, String, String) {
         .spawn()
         .expect("start cellctl sensor");
     procs.0.push(sensor);
-    (
-        robot_addr.port().to_string(),
-        file_addr.port().to_string(),
-        service,
-    )
+    (robot, file, service)
 }
 
 fn run_cmd(robot: &str, file: &str, service: &str, record: &std::path::Path) -> Command {
@@ -112,9 +84,7 @@ fn assert_held(robot: &str, file: &str) {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cellctl-live-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    common::tmp("live", name)
 }
 
 #[test]

@@ -11,10 +11,10 @@ fn spec(controller: ControllerKind) -> ExperimentSpec {
     ExperimentSpec::new(Scenario::SpringContact, controller)
 }
 
+mod common;
+
 fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("cellctl-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::tmp("test", name)
 }
 
 /// Pinned digest of `cellctl experiment --scenario spring-contact --controller fuzzy-pi --seed 1`.

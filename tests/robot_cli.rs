@@ -1,40 +1,23 @@
 //! `cellctl robot` against `cellctl emulate`, both as processes on loopback: a planned job is
 //! uploaded, listed, run, and its motion is visible in position reads; refusals exit with 3.
 
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
+mod common;
 
-struct Emulate(Child, String, String);
+use std::process::Command;
 
-impl Drop for Emulate {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+/// An emulator process and its robot and file ports.
+struct Emulate(
+    #[allow(dead_code, reason = "held for its Drop, which kills the emulator")] common::Procs,
+    String,
+    String,
+);
 
 fn emulate(extra: &[&str]) -> Emulate {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_cellctl"))
-        .args([
-            "emulate",
-            "--port",
-            "0",
-            "--file-port",
-            "0",
-            "--duration-s",
-            "120",
-        ])
-        .args(extra)
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("start cellctl emulate");
-    let mut line = String::new();
-    BufReader::new(child.stdout.as_mut().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let (robot_addr, file_addr) = nx100::emulator::server::parse_banner(&line).expect(&line);
-    let (r, f) = (robot_addr.port().to_string(), file_addr.port().to_string());
-    Emulate(child, r, f)
+    let mut procs = common::Procs::default();
+    let mut args = vec!["--duration-s", "120"];
+    args.extend_from_slice(extra);
+    let (r, f) = common::emulate(&args, &mut procs);
+    Emulate(procs, r, f)
 }
 
 fn robot(e: &Emulate, args: &[&str]) -> (i32, serde_json::Value) {

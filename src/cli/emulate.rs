@@ -123,6 +123,31 @@ fn robot_model(spec: &str) -> anyhow::Result<Box<dyn RobotModel>> {
     })
 }
 
+/// The controller's state at start and its strictness, from the arguments.
+fn emulator_config(a: &EmulateArgs) -> EmulatorConfig {
+    EmulatorConfig {
+        family: match a.family {
+            FamilyArg::Dx100 => Family::Dx100,
+            FamilyArg::Dx200 => Family::Dx200,
+        },
+        teach: a.teach,
+        remote: !a.remote_off,
+        servo: a.servo_on,
+        hold: a.hold,
+        alarm: a.alarm,
+        estop: a.estop,
+        strict_status: a.strict,
+        strict_sizes: a.strict_sizes,
+        strict_overwrite: a.strict_overwrite,
+        writable_inputs: a.writable_inputs,
+        start_unix_s: std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0),
+        ..EmulatorConfig::default()
+    }
+}
+
 pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     for (name, v) in [
         ("--drop-pct", a.drop_pct),
@@ -143,52 +168,15 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
             a.bind
         );
     }
-    let cfg = EmulatorConfig {
-        family: match a.family {
-            FamilyArg::Dx100 => Family::Dx100,
-            FamilyArg::Dx200 => Family::Dx200,
-        },
-        teach: a.teach,
-        remote: !a.remote_off,
-        servo: a.servo_on,
-        hold: a.hold,
-        alarm: a.alarm,
-        estop: a.estop,
-        strict_status: a.strict,
-        strict_sizes: a.strict_sizes,
-        strict_overwrite: a.strict_overwrite,
-        writable_inputs: a.writable_inputs,
-        start_unix_s: std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_secs())
-            .unwrap_or(0),
-        ..EmulatorConfig::default()
-    };
+    let cfg = emulator_config(&a);
     let robot: Box<dyn RobotModel> = match a.plant {
-        Some(scenario) => {
-            let k = a.stiffness.unwrap_or(scenario.default_stiffness_n_per_m());
-            let cfg = cellctl_runtime::config::LoopConfig::default();
-            let built = match &a.plant_cell {
-                Some(cell) => cellctl_lab::scenarios::build_from_cell(
-                    scenario,
-                    cell,
-                    k,
-                    0.0,
-                    [0.0; 3],
-                    a.plant_seed,
-                    &cfg,
-                )?,
-                None => {
-                    cellctl_lab::scenarios::build(scenario, k, 0.0, [0.0; 3], a.plant_seed, &cfg)?
-                }
-            };
-            let plant = cellsim::Plant::new(built.plant)?;
-            let service = cellctl_lab::plantrobot::plant_service(&a.plant_name);
-            Box::new(cellctl_lab::plantrobot::PlantRobot::new(
-                plant,
-                Some(&service),
-            )?)
-        }
+        Some(scenario) => Box::new(cellctl_lab::plantrobot::for_scenario(
+            scenario,
+            a.plant_cell.as_deref(),
+            a.stiffness,
+            a.plant_seed,
+            &a.plant_name,
+        )?),
         None => robot_model(&a.robot)?,
     };
     let described = robot.describe();
@@ -198,26 +186,7 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
         ctl.set_io(cellctl_lab::plantrobot::VACUUM_IO_BYTE, 1);
     }
     if let Some(dir) = &a.jobs {
-        let entries =
-            std::fs::read_dir(dir).with_context(|| format!("reading --jobs {}", dir.display()))?;
-        for e in entries {
-            let path = e?.path();
-            let is_job = path
-                .extension()
-                .is_some_and(|x| x.eq_ignore_ascii_case("jbi"));
-            if !is_job {
-                continue;
-            }
-            let text =
-                std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
-            let name = path
-                .file_name()
-                .map(|n| n.to_string_lossy().to_string())
-                .unwrap_or_default();
-            ctl.install_job(&name, &text).map_err(|(code, why)| {
-                anyhow::anyhow!("{}: refused with {code:#06x}: {why}", path.display())
-            })?;
-        }
+        ctl.install_jobs_dir(dir).map_err(anyhow::Error::msg)?;
     }
     let server = ServerConfig {
         robot: SocketAddr::new(a.bind, a.port),

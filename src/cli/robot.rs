@@ -316,27 +316,230 @@ pub fn run(a: RobotArgs) -> anyhow::Result<i32> {
     }
 }
 
+fn var_cmd(c: &mut Client, op: VarOp, out: &Out) -> anyhow::Result<()> {
+    match op {
+        VarOp::Get { var, count } => {
+            let (kind, n) = parse_var(&var)?;
+            let values = if count == 1 {
+                vec![c.read_var(kind, n)?]
+            } else {
+                c.read_vars(kind, n, count)?
+            };
+            let j: Vec<_> = values.iter().map(value_json).collect();
+            out.emit(if count == 1 { j[0].clone() } else { json!(j) }, || {
+                values
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| {
+                        format!(
+                            "{}{} = {}",
+                            kind.letter(),
+                            n as u32 + i as u32,
+                            value_json(v)
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            });
+        }
+        VarOp::Set { var, value } => {
+            let (kind, n) = parse_var(&var)?;
+            let v = parse_value(kind, &value)?;
+            c.write_var(n, v.clone())?;
+            out.emit(json!({"var": var, "value": value_json(&v)}), || {
+                format!("{}{n} = {}", kind.letter(), value_json(&v))
+            });
+        }
+    };
+    Ok(())
+}
+
+fn io_cmd(c: &mut Client, op: IoOp, out: &Out) -> anyhow::Result<()> {
+    match op {
+        IoOp::Get { byte } => {
+            let v = c.read_io(byte)?;
+            out.emit(json!({"byte": byte, "value": v}), || {
+                format!("I/O byte {byte} = {v:#010b}")
+            });
+        }
+        IoOp::Set { byte, value } => {
+            c.write_io(byte, value)?;
+            out.emit(json!({"byte": byte, "value": value}), || {
+                format!("I/O byte {byte} = {value:#010b}")
+            });
+        }
+    };
+    Ok(())
+}
+
+fn move_cartesian_cmd(
+    c: &mut Client,
+    pose: &[f64],
+    speed: f64,
+    (joint, incremental): (bool, bool),
+    no_wait: bool,
+    out: &Out,
+) -> anyhow::Result<()> {
+    if joint && incremental {
+        bail!("move-cartesian: --joint and --incremental cannot be combined (HSES has no incremental joint move)");
+    }
+    let pose: [f64; 6] = [pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]];
+    let m = MoveCartesian::base_mm_deg(&pose, speed, joint, incremental).context(
+        "move-cartesian: pose values must be finite and in range, --speed finite and > 0",
+    )?;
+    c.check_ready()?;
+    c.move_cartesian(m)?;
+    if !no_wait {
+        wait_motion(c, Duration::from_secs(600))?;
+    }
+    let (xyz, rxyz) = c.position(true)?.mm_deg();
+    out.emit(json!({"xyz_mm": xyz, "rxyz_deg": rxyz}), || {
+        format!(
+            "at X {:.3} Y {:.3} Z {:.3} mm  Rx {:.4} Ry {:.4} Rz {:.4} deg",
+            xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2]
+        )
+    });
+    Ok(())
+}
+
+fn move_pulse_cmd(
+    c: &mut Client,
+    pulses: &[i32],
+    speed_pct: f64,
+    no_wait: bool,
+    out: &Out,
+) -> anyhow::Result<()> {
+    if !(speed_pct > 0.0 && speed_pct <= 100.0) {
+        bail!("move-pulse: --speed-pct {speed_pct}: expected 0 < pct <= 100");
+    }
+    let mut axes = [0i32; 8];
+    axes[..6].copy_from_slice(pulses);
+    c.check_ready()?;
+    c.move_pulse(MovePulse {
+        kind: 1,
+        robot_group: 1,
+        speed: Speed::joint_pct(speed_pct),
+        axes,
+        tool: 0,
+    })?;
+    if !no_wait {
+        wait_motion(c, Duration::from_secs(600))?;
+    }
+    let p = c.position(false)?;
+    out.emit(json!({"pulses": p.axes}), || {
+        format!("at pulses {:?}", p.axes)
+    });
+    Ok(())
+}
+
+fn upload_cmd(
+    c: &mut Client,
+    file: &std::path::Path,
+    name: Option<String>,
+    replace: bool,
+    out: &Out,
+) -> anyhow::Result<()> {
+    let data = std::fs::read(file).with_context(|| format!("reading {}", file.display()))?;
+    let name = name.unwrap_or_else(|| {
+        file.file_name()
+            .map(|n| n.to_string_lossy().to_ascii_uppercase())
+            .unwrap_or_default()
+    });
+    if replace && c.files("")?.iter().any(|f| f.eq_ignore_ascii_case(&name)) {
+        c.delete(&name)?;
+    }
+    c.upload(&name, &data)?;
+    out.emit(json!({"uploaded": name, "bytes": data.len()}), || {
+        format!("uploaded {name} ({} bytes)", data.len())
+    });
+    Ok(())
+}
+
+fn position_cmd(c: &mut Client, out: &Out) -> anyhow::Result<()> {
+    let cart = c.position(true)?;
+    let pulse = c.position(false)?;
+    let (xyz, rxyz) = cart.mm_deg();
+    out.emit(
+            json!({"xyz_mm": xyz, "rxyz_deg": rxyz, "tool": cart.tool, "figure": cart.figure,
+                   "pulses": pulse.axes}),
+            || {
+                format!(
+                    "X {:.3} Y {:.3} Z {:.3} mm  Rx {:.4} Ry {:.4} Rz {:.4} deg  (tool {})\npulses {:?}",
+                    xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2], cart.tool, pulse.axes
+                )
+            },
+        );
+    Ok(())
+}
+
+fn alarms_cmd(c: &mut Client, out: &Out) -> anyhow::Result<()> {
+    let alarms = c.alarms()?;
+    let j: Vec<_> = alarms
+            .iter()
+            .map(|a| json!({"code": a.code, "data": a.data, "type": a.data_type, "time": a.time, "name": a.name}))
+            .collect();
+    out.emit(json!(j), || {
+        if alarms.is_empty() {
+            "no alarm".into()
+        } else {
+            alarms
+                .iter()
+                .map(|a| format!("{:4} {}  {} (data {})", a.code, a.time, a.name, a.data))
+                .collect::<Vec<_>>()
+                .join("\n")
+        }
+    });
+    Ok(())
+}
+
+fn start_cmd(
+    c: &mut Client,
+    job: &str,
+    wait_timeout_s: Option<f64>,
+    out: &Out,
+) -> anyhow::Result<()> {
+    let wait = wait_timeout_s.is_some();
+    c.select_job(job)?;
+    c.start_job()?;
+    if let Some(t) = wait_timeout_s {
+        wait_motion(c, Duration::from_secs_f64(t.max(0.1)))?;
+    }
+    let j = c.executing_job()?;
+    let stem = job_stem(job);
+    out.emit(
+        json!({"job": stem, "finished": wait, "line": j.line, "step": j.step}),
+        || {
+            if wait {
+                format!("{stem} finished")
+            } else {
+                format!("{stem} started")
+            }
+        },
+    );
+    Ok(())
+}
+
+fn bench_cmd(c: &mut Client, requests: usize, out: &Out) -> anyhow::Result<()> {
+    if requests == 0 {
+        bail!("bench --requests 0: expected at least 1");
+    }
+    let r = c.bench_position_reads(requests)?;
+    let (p50, p99, max, rate, retries) = (r.p50_us, r.p99_us, r.max_us, r.rate_per_s, r.retries);
+    out.emit(
+            json!({"requests": requests, "p50_us": p50, "p99_us": p99, "max_us": max,
+                   "rate_per_s": rate, "retries": retries}),
+            || format!("{requests} read-position round trips: p50 {p50:.1} µs, p99 {p99:.1} µs, max {max:.1} µs; {rate:.0} requests/s sustained ({retries} retries)"),
+        );
+    Ok(())
+}
+
 fn execute(c: &mut Client, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
     match cmd {
         RobotCmd::Status => {
             let s = c.status()?;
             out.emit(status_json(&s), || status_text(&s));
         }
-        RobotCmd::Position => {
-            let cart = c.position(true)?;
-            let pulse = c.position(false)?;
-            let (xyz, rxyz) = cart.mm_deg();
-            out.emit(
-                json!({"xyz_mm": xyz, "rxyz_deg": rxyz, "tool": cart.tool, "figure": cart.figure,
-                       "pulses": pulse.axes}),
-                || {
-                    format!(
-                        "X {:.3} Y {:.3} Z {:.3} mm  Rx {:.4} Ry {:.4} Rz {:.4} deg  (tool {})\npulses {:?}",
-                        xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2], cart.tool, pulse.axes
-                    )
-                },
-            );
-        }
+        RobotCmd::Position => position_cmd(c, out)?,
         RobotCmd::Servo { state } => {
             c.servo(matches!(state, OnOff::On))?;
             let s = c.status()?;
@@ -353,125 +556,21 @@ fn execute(c: &mut Client, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
             let s = c.status()?;
             out.emit(status_json(&s), || status_text(&s));
         }
-        RobotCmd::Alarms => {
-            let alarms = c.alarms()?;
-            let j: Vec<_> = alarms
-                .iter()
-                .map(|a| json!({"code": a.code, "data": a.data, "type": a.data_type, "time": a.time, "name": a.name}))
-                .collect();
-            out.emit(json!(j), || {
-                if alarms.is_empty() {
-                    "no alarm".into()
-                } else {
-                    alarms
-                        .iter()
-                        .map(|a| format!("{:4} {}  {} (data {})", a.code, a.time, a.name, a.data))
-                        .collect::<Vec<_>>()
-                        .join("\n")
-                }
-            });
-        }
-        RobotCmd::Var { op } => match op {
-            VarOp::Get { var, count } => {
-                let (kind, n) = parse_var(&var)?;
-                let values = if count == 1 {
-                    vec![c.read_var(kind, n)?]
-                } else {
-                    c.read_vars(kind, n, count)?
-                };
-                let j: Vec<_> = values.iter().map(value_json).collect();
-                out.emit(if count == 1 { j[0].clone() } else { json!(j) }, || {
-                    values
-                        .iter()
-                        .enumerate()
-                        .map(|(i, v)| {
-                            format!(
-                                "{}{} = {}",
-                                kind.letter(),
-                                n as u32 + i as u32,
-                                value_json(v)
-                            )
-                        })
-                        .collect::<Vec<_>>()
-                        .join("\n")
-                });
-            }
-            VarOp::Set { var, value } => {
-                let (kind, n) = parse_var(&var)?;
-                let v = parse_value(kind, &value)?;
-                c.write_var(n, v.clone())?;
-                out.emit(json!({"var": var, "value": value_json(&v)}), || {
-                    format!("{}{n} = {}", kind.letter(), value_json(&v))
-                });
-            }
-        },
-        RobotCmd::Io { op } => match op {
-            IoOp::Get { byte } => {
-                let v = c.read_io(byte)?;
-                out.emit(json!({"byte": byte, "value": v}), || {
-                    format!("I/O byte {byte} = {v:#010b}")
-                });
-            }
-            IoOp::Set { byte, value } => {
-                c.write_io(byte, value)?;
-                out.emit(json!({"byte": byte, "value": value}), || {
-                    format!("I/O byte {byte} = {value:#010b}")
-                });
-            }
-        },
+        RobotCmd::Alarms => alarms_cmd(c, out)?,
+        RobotCmd::Var { op } => var_cmd(c, op, out)?,
+        RobotCmd::Io { op } => io_cmd(c, op, out)?,
         RobotCmd::MoveCartesian {
             pose,
             speed,
             joint,
             incremental,
             no_wait,
-        } => {
-            if joint && incremental {
-                bail!("move-cartesian: --joint and --incremental cannot be combined (HSES has no incremental joint move)");
-            }
-            let pose: [f64; 6] = [pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]];
-            let m = MoveCartesian::base_mm_deg(&pose, speed, joint, incremental).context(
-                "move-cartesian: pose values must be finite and in range, --speed finite and > 0",
-            )?;
-            c.check_ready()?;
-            c.move_cartesian(m)?;
-            if !no_wait {
-                wait_motion(c, Duration::from_secs(600))?;
-            }
-            let (xyz, rxyz) = c.position(true)?.mm_deg();
-            out.emit(json!({"xyz_mm": xyz, "rxyz_deg": rxyz}), || {
-                format!(
-                    "at X {:.3} Y {:.3} Z {:.3} mm  Rx {:.4} Ry {:.4} Rz {:.4} deg",
-                    xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2]
-                )
-            });
-        }
+        } => move_cartesian_cmd(c, &pose, speed, (joint, incremental), no_wait, out)?,
         RobotCmd::MovePulse {
             pulses,
             speed_pct,
             no_wait,
-        } => {
-            if !(speed_pct > 0.0 && speed_pct <= 100.0) {
-                bail!("move-pulse: --speed-pct {speed_pct}: expected 0 < pct <= 100");
-            }
-            let mut axes = [0i32; 8];
-            axes[..6].copy_from_slice(&pulses);
-            c.check_ready()?;
-            c.move_pulse(MovePulse {
-                kind: 1,
-                robot_group: 1,
-                speed: Speed::joint_pct(speed_pct),
-                axes,
-                tool: 0,
-            })?;
-            if !no_wait {
-                wait_motion(c, Duration::from_secs(600))?;
-            }
-            let p = c.position(false)?;
-            out.emit(json!({"pulses": p.axes}), || {
-                format!("at pulses {:?}", p.axes)
-            });
-        }
+        } => move_pulse_cmd(c, &pulses, speed_pct, no_wait, out)?,
         RobotCmd::Files { pattern } => {
             let names = c.files(pattern.as_deref().unwrap_or(""))?;
             out.emit(json!(names), || names.join("\n"));
@@ -480,22 +579,7 @@ fn execute(c: &mut Client, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
             file,
             name,
             replace,
-        } => {
-            let data =
-                std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
-            let name = name.unwrap_or_else(|| {
-                file.file_name()
-                    .map(|n| n.to_string_lossy().to_ascii_uppercase())
-                    .unwrap_or_default()
-            });
-            if replace && c.files("")?.iter().any(|f| f.eq_ignore_ascii_case(&name)) {
-                c.delete(&name)?;
-            }
-            c.upload(&name, &data)?;
-            out.emit(json!({"uploaded": name, "bytes": data.len()}), || {
-                format!("uploaded {name} ({} bytes)", data.len())
-            });
-        }
+        } => upload_cmd(c, &file, name, replace, out)?,
         RobotCmd::Download { name, out: path } => {
             let data = c.download(&name)?;
             let path = path.unwrap_or_else(|| PathBuf::from(&name));
@@ -513,25 +597,7 @@ fn execute(c: &mut Client, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
             job,
             wait,
             wait_timeout_s,
-        } => {
-            c.select_job(&job)?;
-            c.start_job()?;
-            if wait {
-                wait_motion(c, Duration::from_secs_f64(wait_timeout_s.max(0.1)))?;
-            }
-            let j = c.executing_job()?;
-            let stem = job_stem(&job);
-            out.emit(
-                json!({"job": stem, "finished": wait, "line": j.line, "step": j.step}),
-                || {
-                    if wait {
-                        format!("{stem} finished")
-                    } else {
-                        format!("{stem} started")
-                    }
-                },
-            );
-        }
+        } => start_cmd(c, &job, wait.then_some(wait_timeout_s), out)?,
         RobotCmd::Cycle { mode } => {
             c.cycle(match mode {
                 CycleArg::Step => Cycle::Step,
@@ -548,33 +614,7 @@ fn execute(c: &mut Client, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
                 || format!("{} line {} step {} override {:.2} %", j.name, j.line, j.step, j.speed_override as f64 / 100.0),
             );
         }
-        RobotCmd::Bench { requests } => {
-            if requests == 0 {
-                bail!("bench --requests 0: expected at least 1");
-            }
-            // Warm up the path (ARP/neighbour entries, caches) before timing.
-            for _ in 0..100.min(requests) {
-                c.read(nx100::command::Record::Position, 101, 0)?;
-            }
-            let mut us = Vec::with_capacity(requests);
-            let start = std::time::Instant::now();
-            for _ in 0..requests {
-                let t = std::time::Instant::now();
-                c.read(nx100::command::Record::Position, 101, 0)?;
-                us.push(t.elapsed().as_secs_f64() * 1e6);
-            }
-            let total = start.elapsed().as_secs_f64();
-            us.sort_by(f64::total_cmp);
-            let pct = |p: f64| us[((us.len() as f64 * p) as usize).min(us.len() - 1)];
-            let (p50, p99, max) = (pct(0.50), pct(0.99), us[us.len() - 1]);
-            let rate = requests as f64 / total;
-            let retries = c.stats.retries;
-            out.emit(
-                json!({"requests": requests, "p50_us": p50, "p99_us": p99, "max_us": max,
-                       "rate_per_s": rate, "retries": retries}),
-                || format!("{requests} read-position round trips: p50 {p50:.1} µs, p99 {p99:.1} µs, max {max:.1} µs; {rate:.0} requests/s sustained ({retries} retries)"),
-            );
-        }
+        RobotCmd::Bench { requests } => bench_cmd(c, requests, out)?,
         RobotCmd::Info => {
             let i = c.system_info(11)?;
             let t = c.management_time(1)?;

@@ -48,7 +48,7 @@ pub struct RunArgs {
     /// since the previous one, up to this.
     #[arg(long, default_value_t = 1500.0)]
     move_speed_mm_s: f64,
-    /// Sensor deadline (ms). The default allows for this VM's scheduling stalls (tick lateness of
+    /// Sensor deadline (ms). The default allows for a shared host's scheduling stalls (tick lateness of
     /// up to ~100 ms, and the stream crosses two processes); a real-time host can use the
     /// configuration's 2 ms.
     #[arg(long, default_value_t = 250.0)]

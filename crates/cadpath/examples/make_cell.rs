@@ -12,6 +12,10 @@ fn gl(p: [f64; 3]) -> [f64; 3] {
     [p[0], p[2], -p[1]]
 }
 
+#[allow(
+    clippy::too_many_lines,
+    reason = "an example that writes one glTF document top to bottom"
+)]
 fn main() {
     // Meshes: a unit cube centred on the origin, and a unit cylinder (radius 1, y from 0 to 1).
     let mut pos: Vec<[f32; 3]> = Vec::new();

@@ -44,6 +44,10 @@ fn io(path: &Path, message: impl Into<String>) -> CadError {
 }
 
 /// Reads every named node of the default (or first) scene.
+#[allow(
+    clippy::too_many_lines,
+    reason = "buffers, accessors and the node walk of one glTF file, in the order the format defines them"
+)]
 pub fn load(path: &Path, up: UpAxis, metres_per_unit: f64) -> Result<Vec<AssemblyNode>, CadError> {
     let bytes = std::fs::read(path).map_err(|e| io(path, e.to_string()))?;
     let gltf = gltf::Gltf::from_slice(&bytes)

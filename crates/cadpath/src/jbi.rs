@@ -251,6 +251,10 @@ impl Job {
     /// Parses a job; `file` names it in errors. Lenient as docs/jbi.md §9.2 asks: LF or CR LF,
     /// trailing spaces, `///FRAME` or `////FRAME`, RCONF with 5-24 fields, 2-4 decimals; unknown
     /// lines are kept verbatim; NPOS mismatches and missing NOP/END are reported.
+    #[allow(
+        clippy::too_many_lines,
+        reason = "one pass over the sections of a job file, in file order"
+    )]
     pub fn parse(text: &str, file: &str) -> Result<Job, CadError> {
         let lines: Vec<&str> = text
             .split('\n')

@@ -1,9 +1,9 @@
-//! From CAD to robot programs: robot kinematics read from URDF (forward kinematics, closed-form OPW
-//! inverse kinematics with limits and singularity margins) and INFORM `.JBI` jobs (writer and
-//! parser).
-//!
-//! Not yet here (issue 5): glTF / STL assemblies, task derivation from CAD, trajectory timing and
-//! collision checks.
+//! From CAD to robot programs, in data-flow order: the cell file's schema and its resolution
+//! ([`spec`]: parts, roles, pairs, motion, robot), importers ([`assembly`] glTF 2.0, [`mesh`]
+//! STL/OBJ, [`robot`] URDF), kinematics ([`kinematics`], closed-form [`opw`] IK with limits and
+//! singularity margins), the planner ([`plan`]: pick/place frames → moves), timed trajectories
+//! ([`trajectory`]), the swept-path collision check ([`collision`], parry) and INFORM `.JBI` jobs
+//! ([`jbi`], writer and parser; facts in `docs/jbi.md`).
 
 pub mod assembly;
 pub mod collision;

@@ -65,6 +65,10 @@ impl Robot {
     }
 
     /// Parses URDF text; `source_name` names it in errors.
+    #[allow(
+        clippy::too_many_lines,
+        reason = "the chain walk from base to flange with its checks, each naming the joint or link"
+    )]
     pub fn from_urdf_str(
         text: &str,
         source_name: &str,

@@ -49,6 +49,14 @@ pub enum Error {
         /// The backend's message.
         message: String,
     },
+    /// The planned job did not run on the emulated controller.
+    #[error("job {job} on the emulated controller: {message}")]
+    Emulated {
+        /// The job.
+        job: String,
+        /// What went wrong.
+        message: String,
+    },
     /// A value given to an experiment is outside its range.
     #[error("{field} = {value}: expected {expected}")]
     Value {

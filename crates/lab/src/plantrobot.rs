@@ -21,6 +21,27 @@ pub use cellctl_live::source::plant_service;
 /// bursts rather than all at once.
 const MAX_CATCH_UP_S: f64 = 0.05;
 
+/// The plant of `scenario` (built in, or from the cell file `cell`) at stiffness `k` (default: the
+/// scenario's) with sensor seed `seed`, publishing its raw F/T on the service of `plant_name`.
+pub fn for_scenario(
+    scenario: crate::scenarios::Scenario,
+    cell: Option<&std::path::Path>,
+    k: Option<f64>,
+    seed: u64,
+    plant_name: &str,
+) -> crate::Result<PlantRobot> {
+    let k = k.unwrap_or(scenario.default_stiffness_n_per_m());
+    let cfg = cellctl_runtime::config::LoopConfig::default();
+    let built = match cell {
+        Some(cell) => {
+            crate::scenarios::build_from_cell(scenario, cell, k, 0.0, [0.0; 3], seed, &cfg)?
+        }
+        None => crate::scenarios::build(scenario, k, 0.0, [0.0; 3], seed, &cfg)?,
+    };
+    let plant = Plant::new(built.plant)?;
+    PlantRobot::new(plant, Some(&plant_service(plant_name)))
+}
+
 /// A rapier plant as the emulator's robot.
 pub struct PlantRobot {
     plant: Plant,

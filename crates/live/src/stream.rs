@@ -4,9 +4,8 @@
 //! One fixed-size `#[repr(C)]` sample ([`FtSample`]) per sensor reading on the service
 //! `cellctl/ft/<sensor>` ([`service_name`]). QoS: each subscriber buffers 1024 samples (128 ms at
 //! 8 kHz) with safe overflow — when a reader falls further behind, the oldest samples are
-//! overwritten and the loss shows as a sequence gap. The buffer is that deep because this VM stalls
-//! threads for tens of ms (`cellctl stream-bench`: max latency 74 ms; with 64 samples it lost
-//! 3 560 of 40 000 at 8 kHz); the controller only
+//! overwritten and the loss shows as a sequence gap. The buffer is that deep because a host that is
+//! not real-time can stall a reader for tens of milliseconds; the controller only
 //! ever acts on the newest sample, so depth costs no latency. No history for late joiners (a
 //! controller must never act on an old sample); one publisher, up to 8 subscribers. A matching
 //! event service of the same name lets a reader block until a sample arrives instead of spinning.

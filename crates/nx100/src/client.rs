@@ -128,6 +128,23 @@ pub struct ClientStats {
     pub malformed: u64,
 }
 
+/// What [`Client::bench_position_reads`] measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoundTrips {
+    /// Requests timed.
+    pub requests: usize,
+    /// Median round trip (µs).
+    pub p50_us: f64,
+    /// 99th percentile (µs).
+    pub p99_us: f64,
+    /// Longest (µs).
+    pub max_us: f64,
+    /// Sustained requests per second.
+    pub rate_per_s: f64,
+    /// Retries during the timed requests.
+    pub retries: u64,
+}
+
 /// A blocking HSES client.
 pub struct Client {
     sock: UdpSocket,
@@ -594,6 +611,39 @@ impl Client {
             }
             std::thread::sleep(poll);
         }
+    }
+
+    /// Times `requests` read-position round trips after a warm-up of up to 100 (neighbour
+    /// entries, caches): latency percentiles and the sustained rate.
+    pub fn bench_position_reads(&mut self, requests: usize) -> Result<RoundTrips, ClientError> {
+        if requests == 0 {
+            return Err(ClientError::Codec(CodecError::Encode {
+                what: "bench",
+                reason: "0 requests; expected at least 1".into(),
+            }));
+        }
+        for _ in 0..100.min(requests) {
+            self.read(Record::Position, 101, 0)?;
+        }
+        let retries_before = self.stats.retries;
+        let mut us = Vec::with_capacity(requests);
+        let start = Instant::now();
+        for _ in 0..requests {
+            let t = Instant::now();
+            self.read(Record::Position, 101, 0)?;
+            us.push(t.elapsed().as_secs_f64() * 1e6);
+        }
+        let total = start.elapsed().as_secs_f64();
+        us.sort_by(f64::total_cmp);
+        let pct = |p: f64| us[((us.len() as f64 * p) as usize).min(us.len() - 1)];
+        Ok(RoundTrips {
+            requests,
+            p50_us: pct(0.50),
+            p99_us: pct(0.99),
+            max_us: us[us.len() - 1],
+            rate_per_s: requests as f64 / total,
+            retries: self.stats.retries - retries_before,
+        })
     }
 
     // ----- files ----------------------------------------------------------------------------

@@ -14,6 +14,8 @@
 //! - `emulator` (default feature): an emulated controller with a file store, INFORM job execution
 //!   and robot models; the only part that uses kinematics and the JBI parser (cadpath).
 //!
+//! Section references (`§n`) in this crate are to `docs/hses.md`, the facts it relies on.
+//!
 //! Units cross the wire as integers and are converted to mm / degrees in [`units`] only.
 
 #[cfg(feature = "client")]

@@ -157,6 +157,10 @@ fn spring_joint(
 
 impl Plant {
     /// Builds the plant from `cfg`.
+    #[allow(
+        clippy::too_many_lines,
+        reason = "the scene is built body by body in one fixed order, which the determinism tests depend on"
+    )]
     pub fn new(cfg: PlantConfig) -> Result<Plant, SimError> {
         positive("physics_dt_s", cfg.physics_dt_s)?;
         positive("sensor.stiffness_n_per_m", cfg.sensor.stiffness_n_per_m)?;

@@ -362,6 +362,37 @@ impl Controller {
     }
 
     /// Stores a job file directly (as if loaded), after the same checks as an HSES load.
+    /// Installs every `.JBI` file of `dir` (as if loaded over HSES, with the same load check).
+    /// Returns the names installed; the error names the file and the refusal.
+    pub fn install_jobs_dir(&mut self, dir: &std::path::Path) -> Result<Vec<String>, String> {
+        let entries =
+            std::fs::read_dir(dir).map_err(|e| format!("reading --jobs {}: {e}", dir.display()))?;
+        let mut names = Vec::new();
+        for e in entries {
+            let path = e
+                .map_err(|e| format!("reading --jobs {}: {e}", dir.display()))?
+                .path();
+            let is_job = path
+                .extension()
+                .is_some_and(|x| x.eq_ignore_ascii_case("jbi"));
+            if !is_job {
+                continue;
+            }
+            let text =
+                std::fs::read(&path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+            let name = path
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default();
+            self.install_job(&name, &text).map_err(|(code, why)| {
+                format!("{}: refused with {code:#06x}: {why}", path.display())
+            })?;
+            names.push(name);
+        }
+        Ok(names)
+    }
+
+    /// Installs one job file as if it had been loaded over HSES (the load check included).
     pub fn install_job(&mut self, name: &str, text: &[u8]) -> Result<(), (u16, String)> {
         let key = name.to_ascii_uppercase();
         load_check(&key, text, self.cfg.family)?;
