@@ -1,13 +1,15 @@
 //! The force loop allocates nothing per tick once it runs: two runs that differ only in how long
 //! they hold the contact (3× the ticks) make the same number of heap allocations. Counted with a
-//! global counting allocator; the sink counts records without storing them. (The live cell's HSES
+//! global allocator that counts per thread (the test harness's own threads may allocate at any
+//! time, which made a process-wide count flaky under load); the sink counts records without
+//! storing them. (The live cell's HSES
 //! client still allocates per request: that is outside this guarantee and said in the README.)
 
 // A counting `GlobalAlloc` needs `unsafe`; it forwards to `System` unchanged.
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::cell::Cell;
 
 use cellctl_lab::testplant::{SpringCell, SpringPlant};
 use cellctl_runtime::clock::SimClock;
@@ -16,20 +18,27 @@ use cellctl_runtime::force_loop::run;
 use cellctl_runtime::path::Waypoints;
 use cellctl_runtime::record::{EndReason, Record, RecordSink};
 
+thread_local! {
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn allocs() -> u64 {
+    ALLOCS.with(Cell::get)
+}
+
 struct Counting;
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
 
 // SAFETY: forwards to the system allocator unchanged; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -52,9 +61,9 @@ fn allocations_for(hold_s: f64) -> (u64, u64, EndReason) {
     let mut cell = SpringCell::new(SpringPlant::default());
     let mut clock = SimClock::new(cfg.schedule.tick_us as u64 * 1000);
     let mut sink = CountSink::default();
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocs();
     let out = run(&cfg, &mut cell, &path, &mut clock, &mut sink).unwrap();
-    (ALLOCS.load(Ordering::Relaxed) - before, out.ticks, out.end)
+    (allocs() - before, out.ticks, out.end)
 }
 
 #[test]
