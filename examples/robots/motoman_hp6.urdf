@@ -19,6 +19,8 @@
   Velocities: the MH6 successor's 220, 200, 220, 410, 410, 610 deg/s, as labelled defaults (the HP6's
   were not found). Masses and inertias are placeholders: this model is for kinematics only.
   tool0: the flange, Z out of the flange face.
+  base: the controller's robot frame (jobs and reported positions are in it), on the S axis at the
+  L-axis height, 0.450 m above the mounting face, as ROS-Industrial's Motoman packages model it.
 -->
 <robot name="motoman_hp6">
   <link name="base_link"/>
@@ -29,6 +31,7 @@
   <link name="link_b"/>
   <link name="link_t"/>
   <link name="tool0"/>
+  <link name="base"/>
 
   <joint name="joint_s" type="revolute">
     <parent link="base_link"/>
@@ -76,5 +79,10 @@
     <parent link="link_t"/>
     <child link="tool0"/>
     <origin xyz="0 0 -0.095" rpy="3.141592653589793 0 0"/>
+  </joint>
+  <joint name="base_link-base" type="fixed">
+    <parent link="base_link"/>
+    <child link="base"/>
+    <origin xyz="0 0 0.450" rpy="0 0 0"/>
   </joint>
 </robot>

@@ -19,6 +19,17 @@ class Plan:
         self.tcp_m = raw["tcp_m"]
         self.joints_rad = raw["joints_rad"]
         self.vacuum = raw["vacuum"]
+        #: TCP orientation of each trajectory sample (quaternion x, y, z, w).
+        self.tcp_quat_xyzw = raw["tcp_quat_xyzw"]
+        #: Which frame the parts, moves, job positions and trajectory are in (the controller's).
+        self.frame = raw["frame"]
+        #: The robot frame's origin in the URDF root (mounting-face) frame (m).
+        self.robot_frame_xyz_m = raw["robot_frame_xyz_m"]
+        #: How the flange frame was found.
+        self.flange = raw["flange"]
+        #: The job's tool number and the tool file to enter for it (X Y Z mm, Rx Ry Rz deg).
+        self.tool = raw["tool"]
+        self.tool_file = raw["tool_file"]
 
     def to_jbi(self):
         """The INFORM job text (CR LF line ends)."""

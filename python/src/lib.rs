@@ -538,14 +538,33 @@ fn plan<'py>(
         "t",
         PyArray1::from_vec(py, samples.iter().map(|s| s.t_s).collect()),
     )?;
-    let tcp: Vec<Vec<f64>> = samples
+    // Samples in the controller's robot frame, as the job's positions are.
+    let in_robot: Vec<_> = samples.iter().map(|s| p.in_robot_frame(&s.tcp)).collect();
+    let tcp: Vec<Vec<f64>> = in_robot
         .iter()
-        .map(|s| {
-            let t = s.tcp.translation.vector;
+        .map(|t| {
+            let t = t.translation.vector;
             vec![t.x, t.y, t.z]
         })
         .collect();
     d.set_item("tcp_m", PyArray2::from_vec2(py, &tcp).map_err(value_err)?)?;
+    let quat: Vec<Vec<f64>> = in_robot
+        .iter()
+        .map(|t| {
+            let q = t.rotation.quaternion();
+            vec![q.i, q.j, q.k, q.w]
+        })
+        .collect();
+    d.set_item(
+        "tcp_quat_xyzw",
+        PyArray2::from_vec2(py, &quat).map_err(value_err)?,
+    )?;
+    d.set_item("frame", &p.frame)?;
+    d.set_item("flange", &p.flange)?;
+    d.set_item("tool", p.tool)?;
+    d.set_item("tool_file", p.tool_file.to_vec())?;
+    let f = p.robot_frame.translation.vector;
+    d.set_item("robot_frame_xyz_m", vec![f.x, f.y, f.z])?;
     let q: Vec<Vec<f64>> = samples.iter().map(|s| s.joints.to_vec()).collect();
     d.set_item(
         "joints_rad",

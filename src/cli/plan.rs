@@ -22,7 +22,7 @@ pub struct PlanArgs {
     /// Sample rate of the CSV trajectory (Hz).
     #[arg(long, default_value_t = 100.0)]
     rate: f64,
-    /// Controller generation: 6-field RCONF and 8-character names for the NX100.
+    /// Controller generation: 8-field RCONF and 8-character names for the NX100.
     #[arg(long)]
     nx100: bool,
     /// Print the summary as JSON.
@@ -39,9 +39,11 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
         let kin = cadpath::plan::kinematics_for(&a.cell, a.robot.as_deref())?;
         let samples = plan.trajectory.sample(&kin, a.rate)?;
         let mut out = String::from("t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,q1_deg,q2_deg,q3_deg,q4_deg,q5_deg,q6_deg,vacuum\n");
+        // In the controller's robot frame, as the job's positions are.
         for s in &samples {
-            let t = s.tcp.translation.vector * 1000.0;
-            let (r, p, y) = s.tcp.rotation.euler_angles();
+            let tcp = plan.in_robot_frame(&s.tcp);
+            let t = tcp.translation.vector * 1000.0;
+            let (r, p, y) = tcp.rotation.euler_angles();
             let q = s.joints.map(f64::to_degrees);
             out.push_str(&format!(
                 "{:.4},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{}\n",
@@ -94,6 +96,10 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
                 "checks": { "reachable": true, "within_limits": true, "collision_free": true },
                 "job": plan.job.name,
                 "out": a.out,
+                "frame": plan.frame,
+                "flange": plan.flange,
+                "tool": plan.tool,
+                "tool_file": plan.tool_file,
             })
         );
     } else {
@@ -107,6 +113,15 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
             "{} moves, cycle time {:.1} s; reachable, within limits, collision free",
             plan.moves.len(),
             plan.cycle_time_s
+        );
+        println!(
+            "positions (mm, deg) in the {}; flange: {}",
+            plan.frame, plan.flange
+        );
+        let t = plan.tool_file;
+        println!(
+            "on the controller, tool file {}: X {:.3} Y {:.3} Z {:.3} mm, Rx {:.4} Ry {:.4} Rz {:.4} deg",
+            plan.tool, t[0], t[1], t[2], t[3], t[4], t[5]
         );
         match &a.out {
             Some(out) => println!("wrote {}", out.display()),

@@ -6,7 +6,7 @@ use crate::CadError;
 /// Which controller generation the job is written for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Target {
-    /// NX100: names ≤ 8 characters, 6 RCONF fields.
+    /// NX100: names ≤ 8 characters, 8 RCONF fields (the form NX100-era job files carry).
     Nx100,
     /// DX100 and later: names ≤ 32 characters, 24 RCONF fields.
     Dx100,
@@ -197,7 +197,7 @@ impl Job {
             "//POS".into(),
         ];
         l.push(format!("///NPOS {},0,0,0,0,0", self.positions.len()));
-        let fields = if target == Target::Nx100 { 6 } else { 24 };
+        let fields = if target == Target::Nx100 { 8 } else { 24 };
         let mut block: Option<(u8, [u8; 6])> = None;
         for (i, p) in self.positions.iter().enumerate() {
             if block.map(|b| b.0) != Some(p.tool) {

@@ -25,7 +25,7 @@ use crate::{CadError, Kinematics, OpwParams, Robot};
 pub struct Move {
     /// `joint` or `linear`.
     pub kind: &'static str,
-    /// TCP [x, y, z mm, rx, ry, rz deg].
+    /// TCP [x, y, z mm, rx, ry, rz deg] in the controller's robot frame.
     pub tcp: [f64; 6],
     /// Joint values (degrees).
     pub joints_deg: [f64; 6],
@@ -38,10 +38,16 @@ pub struct PartPlan {
     pub name: String,
     /// Target name.
     pub target: String,
-    /// Pick TCP [mm, deg].
+    /// Pick TCP [mm, deg] in the controller's robot frame.
     pub pick: [f64; 6],
-    /// Place TCP [mm, deg].
+    /// Place TCP [mm, deg] in the controller's robot frame.
     pub place: [f64; 6],
+    /// Pick TCP [mm, deg] in the URDF root frame (the mounting face: the cell's own frame).
+    #[serde(skip)]
+    pub pick_mount: [f64; 6],
+    /// Place TCP [mm, deg] in the URDF root frame.
+    #[serde(skip)]
+    pub place_mount: [f64; 6],
 }
 
 /// The plan.
@@ -57,9 +63,28 @@ pub struct Plan {
     /// The INFORM job.
     #[serde(skip)]
     pub job: Job,
-    /// The timed trajectory (sample it with [`Trajectory::sample`]).
+    /// The timed trajectory (sample it with [`Trajectory::sample`]), in the URDF root frame.
     #[serde(skip)]
     pub trajectory: Trajectory,
+    /// Which frame `parts`, `moves` and the job's positions are in.
+    pub frame: String,
+    /// The robot frame in the URDF root frame (mounting face → robot frame).
+    #[serde(skip)]
+    pub robot_frame: Pose,
+    /// How the flange frame was found.
+    pub flange: String,
+    /// The controller tool number of the job's positions (`///TOOL`).
+    pub tool: u8,
+    /// The tool file to enter on the controller for that number: the TCP in the flange frame,
+    /// X Y Z (mm) Rx Ry Rz (deg).
+    pub tool_file: [f64; 6],
+}
+
+impl Plan {
+    /// `pose` (URDF root frame, as the trajectory's samples are) in the controller's robot frame.
+    pub fn in_robot_frame(&self, pose: &Pose) -> Pose {
+        self.robot_frame.inverse() * pose
+    }
 }
 
 fn mm_deg(p: &Pose) -> [f64; 6] {
@@ -180,6 +205,7 @@ impl MoveKind {
 /// (for the collision check).
 struct Planner<'a> {
     kin: &'a Kinematics,
+    tool: u8,
     motion: &'a Motion,
     tcp_offset: Pose,
     q: Joints,
@@ -241,8 +267,10 @@ impl<'a> Planner<'a> {
         });
         self.q = next;
         let pos = self.positions.len();
-        // Store exactly what the job file will say: mm to 3 decimals, degrees to 4.
-        let v = mm_deg(&tcp);
+        // Store exactly what the job file will say: mm to 3 decimals, degrees to 4, in the
+        // controller's robot frame.
+        let in_robot = kin.robot.to_robot_frame(&tcp);
+        let v = mm_deg(&in_robot);
         let values: [f64; 6] = std::array::from_fn(|i| {
             let scale = if i < 3 { 1e3 } else { 1e4 };
             let r = (v[i] * scale).round() / scale;
@@ -255,7 +283,7 @@ impl<'a> Planner<'a> {
         self.positions.push(Rectan {
             values,
             rconf: figure(&next),
-            tool: 1,
+            tool: self.tool,
         });
         self.insts.push(match kind {
             MoveKind::Joint => Inst::MovJ {
@@ -271,7 +299,7 @@ impl<'a> Planner<'a> {
         });
         self.moves.push(Move {
             kind: kind.name(),
-            tcp: mm_deg(&tcp),
+            tcp: mm_deg(&in_robot),
             joints_deg: next.map(f64::to_degrees),
         });
         self.note_segment();
@@ -345,8 +373,10 @@ impl<'a> Planner<'a> {
         Ok(PartPlan {
             name: part.name.clone(),
             target: target.name.clone(),
-            pick: mm_deg(&pick),
-            place: mm_deg(&place),
+            pick: mm_deg(&self.kin.robot.to_robot_frame(&pick)),
+            place: mm_deg(&self.kin.robot.to_robot_frame(&place)),
+            pick_mount: mm_deg(&pick),
+            place_mount: mm_deg(&place),
         })
     }
 }
@@ -414,6 +444,7 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
     kin.robot.check_limits(&home)?;
     let mut pl = Planner {
         kin,
+        tool: spec.robot.tool,
         motion: m,
         tcp_offset,
         q: home,
@@ -463,6 +494,11 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         cycle_time_s: trajectory.duration_s(),
         job,
         trajectory,
+        frame: format!("robot frame: {}", kin.robot.frame_rule),
+        robot_frame: kin.robot.robot_frame,
+        flange: kin.robot.flange_rule.to_string(),
+        tool: spec.robot.tool,
+        tool_file: [0.0, 0.0, spec.robot.tcp_z_m * 1e3, 0.0, 0.0, 0.0],
     })
 }
 
@@ -488,13 +524,25 @@ fn load_kinematics(
     dir: &Path,
     robot_urdf: Option<&Path>,
 ) -> Result<Kinematics, CadError> {
-    let robot = match robot_urdf {
-        Some(urdf) => Robot::from_urdf_file(urdf, None)?,
-        None if spec.robot.urdf.is_empty() => {
-            Robot::from_urdf_str(crate::HP6_URDF, "motoman_hp6.urdf (built in)", None)?
+    let (text, name) = match robot_urdf {
+        Some(urdf) => (read_urdf(urdf)?, urdf.display().to_string()),
+        None if spec.robot.urdf.is_empty() => (
+            crate::HP6_URDF.to_string(),
+            "motoman_hp6.urdf (built in)".to_string(),
+        ),
+        None => {
+            let p = dir.join(&spec.robot.urdf);
+            (read_urdf(&p)?, p.display().to_string())
         }
-        None => Robot::from_urdf_file(&dir.join(&spec.robot.urdf), None)?,
     };
+    let r = &spec.robot;
+    let mut robot = Robot::from_urdf_str(&text, &name, r.flange_link.as_deref())?;
+    if let Some(axis) = &r.tool_axis {
+        robot.set_tool_axis(&tool_axis(axis)?)?;
+    }
+    if let Some(frame) = &r.frame {
+        robot.set_robot_frame(frame.clone(), &text)?;
+    }
     match spec.robot.opw {
         Some(o) => Kinematics::new(
             robot,
@@ -510,6 +558,30 @@ fn load_kinematics(
         ),
         None => Kinematics::from_urdf(robot),
     }
+}
+
+fn read_urdf(path: &Path) -> Result<String, CadError> {
+    std::fs::read_to_string(path).map_err(|source| CadError::Read {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// `x`, `-x`, `y`, `-y`, `z`, `-z` as a unit vector.
+fn tool_axis(name: &str) -> Result<Vector3<f64>, CadError> {
+    Ok(match name.trim() {
+        "x" | "+x" => Vector3::x(),
+        "-x" => -Vector3::x(),
+        "y" | "+y" => Vector3::y(),
+        "-y" => -Vector3::y(),
+        "z" | "+z" => Vector3::z(),
+        "-z" => -Vector3::z(),
+        other => {
+            return Err(CadError::Cell {
+                message: format!("robot.tool_axis = `{other}`: expected x, -x, y, -y, z or -z"),
+            })
+        }
+    })
 }
 
 /// The kinematics `path` plans with (see [`plan_file_with_robot`]).

@@ -139,6 +139,17 @@ pub struct RobotSpec {
     pub base_xyz_m: [f64; 3],
     /// Robot base orientation in the cell/assembly frame (roll-pitch-yaw, degrees).
     pub base_rpy_deg: [f64; 3],
+    /// The controller's robot frame, which job positions are in: `"base_link"` (the URDF root),
+    /// a link name, or `{ xyz_m = [x, y, z] }` from the root. Default: the URDF's `base` link, else
+    /// the S axis at the L-axis height (`docs/jbi.md` §7).
+    pub frame: Option<crate::robot::RobotFrame>,
+    /// The flange link (default `tool0`, else the chain's last link).
+    pub flange_link: Option<String>,
+    /// The flange normal in the flange link's frame, when the URDF's is wrong: `x`, `-x`, `y`,
+    /// `-y`, `z` or `-z`. Default: the last joint's axis, pointing away from the wrist centre.
+    pub tool_axis: Option<String>,
+    /// The controller's tool number of the TCP (`///TOOL n`, 0–63; 0 is the bare flange).
+    pub tool: u8,
 }
 
 impl Default for RobotSpec {
@@ -150,6 +161,10 @@ impl Default for RobotSpec {
             tool_radius_m: 0.02,
             base_xyz_m: [0.0; 3],
             base_rpy_deg: [0.0; 3],
+            frame: None,
+            flange_link: None,
+            tool_axis: None,
+            tool: 1,
         }
     }
 }

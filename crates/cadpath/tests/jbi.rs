@@ -59,7 +59,7 @@ fn written_jobs_parse_back_to_the_same_job() {
         let rconf = text.lines().find(|l| l.starts_with("///RCONF")).unwrap();
         assert_eq!(
             rconf.split(',').count(),
-            if target == Target::Nx100 { 6 } else { 24 }
+            if target == Target::Nx100 { 8 } else { 24 }
         );
         assert!(text.contains("C00001=500.000,-200.000,120.500,180.0000,0.0000,0.0000"));
         assert!(text.contains("MOVL C00001 V=50.0 PL=0"));

@@ -17,15 +17,18 @@ fn the_example_cell_plans_into_a_job_that_parses_back() {
     assert_eq!(plan.moves.len(), 4 * 6 + 2);
     let p = &plan.parts[0];
     assert_eq!((p.name.as_str(), p.target.as_str()), ("cup1", "target1"));
-    // pick at the top centre of cup1: z = 0.2 + 0.09 m, tool pointing down
-    // (glTF stores f32: positions agree to about 1e-5 mm)
+    // pick at the top centre of cup1: z = 0.2 + 0.09 m above the mounting face, tool pointing
+    // down; the plan reports it in the controller's robot frame, the HP6's `base` link 0.450 m
+    // higher (glTF stores f32: positions agree to about 1e-5 mm)
+    assert!(plan.frame.contains("`base`"), "{}", plan.frame);
+    assert!((p.pick_mount[2] - 290.0).abs() < 1e-3, "{:?}", p.pick_mount);
     assert!(
         (p.pick[0] - 550.0).abs() < 1e-3 && (p.pick[1] - 250.0).abs() < 1e-3,
         "{:?}",
         p.pick
     );
     assert!(
-        (p.pick[2] - 290.0).abs() < 1e-3 && (p.pick[3].abs() - 180.0).abs() < 1e-6,
+        (p.pick[2] - (290.0 - 450.0)).abs() < 1e-3 && (p.pick[3].abs() - 180.0).abs() < 1e-6,
         "{:?}",
         p.pick
     );
@@ -35,11 +38,15 @@ fn the_example_cell_plans_into_a_job_that_parses_back() {
         "{:?}",
         p.place
     );
-    assert!((p.place[2] - 310.0).abs() < 1e-3, "{:?}", p.place);
+    assert!((p.place[2] - (310.0 - 450.0)).abs() < 1e-3, "{:?}", p.place);
     // the sampled trajectory starts and ends at home and passes through every planned pose
     let k = cadpath::hp6().unwrap();
     let samples = plan.trajectory.sample(&k, 250.0).unwrap();
-    let first = samples.first().unwrap().tcp.translation.vector * 1000.0;
+    let first = plan
+        .in_robot_frame(&samples.first().unwrap().tcp)
+        .translation
+        .vector
+        * 1000.0;
     assert!(
         (first.x - plan.moves[0].tcp[0]).abs() < 1e-6
             && (first.z - plan.moves[0].tcp[2]).abs() < 1e-6
@@ -193,10 +200,12 @@ xyz_m = [0.65, -0.25, 0.3]
     let plan = plan_file(&dir.join("cell.toml")).unwrap();
     let a = &plan.parts[0];
     assert_eq!((a.name.as_str(), a.target.as_str()), ("cup_a", "target_2"));
-    // top of the cup: 0.3 + 0.09 m in the cell, 0.1 m lower in the robot frame
-    assert!((a.pick[2] - 290.0).abs() < 1e-3, "{:?}", a.pick);
+    // top of the cup: 0.3 + 0.09 m in the cell, 0.1 m lower on the mounting face (the moved
+    // base), and the HP6's L-axis height (0.450 m) lower again in the controller's robot frame
+    assert!((a.pick_mount[2] - 290.0).abs() < 1e-3, "{:?}", a.pick_mount);
+    assert!((a.pick[2] - (290.0 - 450.0)).abs() < 1e-3, "{:?}", a.pick);
     assert!(
-        (a.place[0] - 650.0).abs() < 1e-6 && (a.place[2] - 290.0).abs() < 1e-3,
+        (a.place[0] - 650.0).abs() < 1e-6 && (a.place[2] - (290.0 - 450.0)).abs() < 1e-3,
         "{:?}",
         a.place
     );

@@ -296,9 +296,9 @@ pub fn build_from_cell(
     let (spec_parts, first) = cadpath::plan::resolved_parts(cell).map_err(cad)?;
     let part = &plan.parts[0];
     let (px, py, place_z) = (
-        part.place[0] * 1e-3,
-        part.place[1] * 1e-3,
-        part.place[2] * 1e-3,
+        part.place_mount[0] * 1e-3,
+        part.place_mount[1] * 1e-3,
+        part.place_mount[2] * 1e-3,
     );
     let (path, start_tcp) = cad_path(&plan, &kin).map_err(|e| match e {
         CadPathError::Cad(source) => cad(source),
@@ -405,8 +405,8 @@ fn cad_path(
             part.name
         )));
     };
-    let place_z = part.place[2] * 1e-3;
-    let (px, py) = (part.place[0] * 1e-3, part.place[1] * 1e-3);
+    let place_z = part.place_mount[2] * 1e-3;
+    let (px, py) = (part.place_mount[0] * 1e-3, part.place_mount[1] * 1e-3);
     let mut points: Vec<cellctl_runtime::path::Waypoint> = transfer
         .iter()
         .map(|s| cellctl_runtime::path::Waypoint {

@@ -251,8 +251,9 @@ impl RobotModel for ArmRobot {
     fn describe(&self) -> String {
         format!("6-axis arm `{}`", self.kin.robot.name)
     }
+    /// The flange in the controller's robot frame (`docs/jbi.md` §7), as 0x75 reports it.
     fn cartesian(&self) -> [f64; 6] {
-        mm_deg_from_pose(&self.kin.fk(&self.q))
+        mm_deg_from_pose(&self.kin.robot.to_robot_frame(&self.kin.fk(&self.q)))
     }
     fn pulses(&self) -> [i32; 8] {
         std::array::from_fn(|i| {
@@ -266,7 +267,8 @@ impl RobotModel for ArmRobot {
     fn start(&mut self, m: &MoveSpec) -> Result<(), MotionError> {
         let (target_q, target_pose) = match m.target {
             MoveTarget::Cartesian(c) => {
-                let pose = pose_from_mm_deg(&c);
+                // Cartesian targets are in the robot frame; the model moves in the URDF's.
+                let pose = self.kin.robot.from_robot_frame(&pose_from_mm_deg(&c));
                 let q = self
                     .kin
                     .ik(&pose, &self.q)
