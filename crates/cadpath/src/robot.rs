@@ -321,7 +321,7 @@ impl Robot {
             self.flange_rule = FlangeRule::LastLink(name);
             return;
         }
-        self.flange = self.flange * rotation_with_z(&(flange0.rotation.inverse() * n));
+        self.flange *= rotation_with_z(&(flange0.rotation.inverse() * n));
         self.flange_rule = FlangeRule::LastLinkNormal(name);
     }
 
@@ -335,7 +335,7 @@ impl Robot {
         if matches!(self.flange_rule, FlangeRule::LastLinkNormal(_)) {
             self.flange = Pose::from_parts(self.flange.translation, UnitQuaternion::identity());
         }
-        self.flange = self.flange * rotation_with_z(&n.into_inner());
+        self.flange *= rotation_with_z(&n.into_inner());
         self.flange_rule = FlangeRule::ToolAxis(rule_link);
         Ok(())
     }
