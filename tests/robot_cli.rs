@@ -123,3 +123,18 @@ fn a_silent_controller_is_a_timeout_with_exit_3_and_bad_arguments_exit_1() {
     let (code, v) = robot(&e, &["var", "set", "B1", "300"]);
     assert_eq!(code, 1, "{v}");
 }
+
+#[test]
+fn files_returns_within_its_timeout_from_a_one_block_0x8000_0000_sender() {
+    let e = emulate(&["--one-block-zero"]);
+    let t0 = std::time::Instant::now();
+    let (code, v) = robot(&e, &["--timeout-ms", "300", "files"]);
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(v, serde_json::json!([]));
+    // One round trip, not a timeout (300 ms per block, retried): generous for a loaded host.
+    assert!(
+        t0.elapsed() < std::time::Duration::from_secs(5),
+        "{:?}",
+        t0.elapsed()
+    );
+}

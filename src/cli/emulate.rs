@@ -61,6 +61,10 @@ pub struct EmulateArgs {
     /// Refuse a load over an existing job (E28C) instead of overwriting it.
     #[arg(long)]
     strict_overwrite: bool,
+    /// Number a one-block list or file 0x8000_0000 instead of 0x8000_0001, as some controller
+    /// emulators do (clients must take bit 31 as the end).
+    #[arg(long)]
+    one_block_zero: bool,
     /// Let HSES write general inputs (so job WAITs can be satisfied in tests).
     #[arg(long)]
     writable_inputs: bool,
@@ -139,6 +143,7 @@ fn emulator_config(a: &EmulateArgs) -> EmulatorConfig {
         strict_status: a.strict,
         strict_sizes: a.strict_sizes,
         strict_overwrite: a.strict_overwrite,
+        one_block_as_zero: a.one_block_zero,
         writable_inputs: a.writable_inputs,
         start_unix_s: std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)

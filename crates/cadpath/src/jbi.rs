@@ -12,11 +12,13 @@ pub enum Target {
     Dx100,
 }
 
-/// A rectangular robot position in the base frame.
+/// A robot step position: rectangular in the job's frame, or (`pulse`) axis pulses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rectan {
-    /// X Y Z (mm), Rx Ry Rz (degrees, fixed-axis X then Y then Z).
+    /// X Y Z (mm), Rx Ry Rz (degrees, fixed-axis X then Y then Z); or S L U R B T pulses.
     pub values: [f64; 6],
+    /// The values are encoder pulses (`///POSTYPE PULSE`), not a rectangular pose.
+    pub pulse: bool,
     /// Figure: flip, lower arm, rear, R ≥ 180°, T ≥ 180°, S ≥ 180° (0/1 each).
     pub rconf: [u8; 6],
     /// Tool number.
@@ -73,8 +75,21 @@ pub struct Job {
     pub comment: Option<String>,
     /// C positions, C00000 upwards.
     pub positions: Vec<Rectan>,
+    /// Lines of the position section this model does not interpret — position variables (P, BP,
+    /// EX) with their block headers, an `//ARGINFO` section — kept verbatim so a job read back
+    /// loses nothing (docs/jbi.md §9.2, P6). Counts of P, BP and EX for `///NPOS`.
+    pub kept: KeptPositions,
     /// Instructions between NOP and END.
     pub instructions: Vec<Inst>,
+}
+
+/// What the parser keeps of a position section without interpreting it.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct KeptPositions {
+    /// The lines, in file order.
+    pub lines: Vec<String>,
+    /// Robot, base and station position variables (the last three `///NPOS` counts).
+    pub variables: [usize; 3],
 }
 
 fn bad(file: &str, line: usize, column: usize, message: impl Into<String>) -> CadError {
@@ -89,13 +104,24 @@ fn bad(file: &str, line: usize, column: usize, message: impl Into<String>) -> Ca
 impl Job {
     /// Checks the generator rules that do not need a controller (G2, G5, G10, G11, G14).
     pub fn validate(&self, target: Target) -> Result<(), CadError> {
-        let file = format!("{}.JBI", self.name);
+        self.check(target, true)
+    }
+
+    /// The same rules as a controller's load check applies them to a file it is given: a
+    /// position that no move uses, or that two moves share, is the generator's rule (G5), not a
+    /// reason to refuse a job — files exported from controllers have both.
+    pub fn validate_loaded(&self, target: Target) -> Result<(), CadError> {
+        self.check(target, false)
+    }
+
+    /// G2: 1–8 (NX100) or 1–32 characters of A-Z 0-9 - _.
+    fn check_name(&self, target: Target, file: &str) -> Result<(), CadError> {
         let max = if target == Target::Nx100 { 8 } else { 32 };
         let ok_char =
             |c: char| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '-' || c == '_';
         if self.name.is_empty() || self.name.len() > max || !self.name.chars().all(ok_char) {
             return Err(bad(
-                &file,
+                file,
                 2,
                 8,
                 format!(
@@ -104,6 +130,12 @@ impl Job {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    fn check(&self, target: Target, one_move_per_position: bool) -> Result<(), CadError> {
+        let file = format!("{}.JBI", self.name);
+        self.check_name(target, &file)?;
         if let Some(c) = &self.comment {
             if c.len() > 32 || !c.is_ascii() {
                 return Err(bad(
@@ -172,7 +204,11 @@ impl Job {
                 Inst::Other(_) => {}
             }
         }
-        if let Some(p) = used.iter().position(|&n| n != 1) {
+        if let Some(p) = used
+            .iter()
+            .position(|&n| n != 1)
+            .filter(|_| one_move_per_position)
+        {
             return Err(bad(
                 &file,
                 0,
@@ -196,20 +232,39 @@ impl Job {
             format!("//NAME {}", self.name),
             "//POS".into(),
         ];
-        l.push(format!("///NPOS {},0,0,0,0,0", self.positions.len()));
+        let [pv, bp, ex] = self.kept.variables;
+        l.push(format!(
+            "///NPOS {},0,0,{pv},{bp},{ex}",
+            self.positions.len()
+        ));
         let fields = if target == Target::Nx100 { 8 } else { 24 };
-        let mut block: Option<(u8, [u8; 6])> = None;
+        let mut block: Option<(u8, [u8; 6], bool)> = None;
         for (i, p) in self.positions.iter().enumerate() {
-            if block.map(|b| b.0) != Some(p.tool) {
+            if p.pulse {
+                if block.map(|b| (b.0, b.2)) != Some((p.tool, true)) {
+                    l.push(format!("///TOOL {}", p.tool));
+                    l.push("///POSTYPE PULSE".into());
+                    l.push("///PULSE".into());
+                    block = Some((p.tool, p.rconf, true));
+                }
+                let v = p.values.map(|x| x.round() as i64);
+                l.push(format!(
+                    "C{i:05}={},{},{},{},{},{}",
+                    v[0], v[1], v[2], v[3], v[4], v[5]
+                ));
+                continue;
+            }
+            if block.map(|b| (b.0, b.2)) != Some((p.tool, false)) {
                 l.push(format!("///TOOL {}", p.tool));
                 l.push("///POSTYPE BASE".into());
                 l.push("///RECTAN".into());
+                block = None;
             }
-            if block != Some((p.tool, p.rconf)) {
+            if block.map(|b| (b.0, b.1)) != Some((p.tool, p.rconf)) {
                 let mut rc: Vec<String> = p.rconf.iter().map(|v| v.to_string()).collect();
                 rc.resize(fields, "0".into());
                 l.push(format!("///RCONF {}", rc.join(",")));
-                block = Some((p.tool, p.rconf));
+                block = Some((p.tool, p.rconf, false));
             }
             let v = &p.values;
             l.push(format!(
@@ -217,6 +272,7 @@ impl Job {
                 v[0], v[1], v[2], v[3], v[4], v[5]
             ));
         }
+        l.extend(self.kept.lines.iter().cloned());
         l.push("//INST".into());
         l.push(format!("///DATE {}", self.date));
         if let Some(c) = &self.comment {
@@ -307,6 +363,11 @@ impl Job {
         let mut positions = Vec::new();
         let mut tool = 0u8;
         let mut rconf = [0u8; 6];
+        let mut pulse = false;
+        let mut kept = KeptPositions::default();
+        // Block headers not yet followed by a C position: they belong to what follows them.
+        let mut headers: Vec<String> = Vec::new();
+        let mut arg_info = false;
         loop {
             let Some(&(_, l)) = body.get(cursor) else {
                 return Err(bad(
@@ -321,6 +382,31 @@ impl Job {
                 break;
             }
             let (n, l) = next(&mut cursor, "a position line")?;
+            if arg_info || l == "//ARGINFO" {
+                // The job's argument declarations (DX200 and later): kept as they are.
+                arg_info = true;
+                kept.lines.push(l.to_string());
+                continue;
+            }
+            let variable = ["P", "BP", "EX"].iter().position(|k| {
+                l.strip_prefix(k).is_some_and(|r| {
+                    r.split_once('=').is_some_and(|(d, _)| {
+                        !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit())
+                    })
+                })
+            });
+            if let Some(k) = variable {
+                kept.lines.append(&mut headers);
+                kept.lines.push(l.to_string());
+                kept.variables[k] += 1;
+                continue;
+            }
+            if l.starts_with("///") {
+                headers.push(l.to_string());
+            }
+            if l.starts_with("///POSTYPE ") {
+                pulse = l.trim_end() == "///POSTYPE PULSE";
+            }
             if let Some(v) = l.strip_prefix("///TOOL ") {
                 tool = v
                     .trim()
@@ -354,6 +440,7 @@ impl Job {
             } else if l.starts_with("///") {
                 // POSTYPE, RECTAN, USER and others: accepted (this parser reads base-frame RECTAN jobs)
             } else if let Some(rest) = l.strip_prefix('C') {
+                headers.clear();
                 let (idx, vals) = rest
                     .split_once('=')
                     .ok_or_else(|| bad(file, n, 1, "position line: expected C<nnnnn>=<values>"))?;
@@ -373,11 +460,16 @@ impl Job {
                 }
                 let v: Vec<&str> = vals.split(',').collect();
                 if v.len() != 6 {
+                    let expected = if pulse {
+                        "6 (S,L,U,R,B,T pulses)"
+                    } else {
+                        "6 (X,Y,Z,Rx,Ry,Rz)"
+                    };
                     return Err(bad(
                         file,
                         n,
                         idx.len() + 3,
-                        format!("{} values; expected 6 (X,Y,Z,Rx,Ry,Rz)", v.len()),
+                        format!("{} values; expected {expected}", v.len()),
                     ));
                 }
                 let mut values = [0.0; 6];
@@ -393,6 +485,7 @@ impl Job {
                 }
                 positions.push(Rectan {
                     values,
+                    pulse,
                     rconf,
                     tool,
                 });
@@ -415,6 +508,23 @@ impl Job {
                     positions.len()
                 ),
             ));
+        }
+        for (k, kind) in ["P", "BP", "EX"].iter().enumerate() {
+            let declared: usize = npos
+                .get(3 + k)
+                .and_then(|v| v.trim().parse().ok())
+                .unwrap_or(0);
+            if kept.variables[k] != declared {
+                return Err(bad(
+                    file,
+                    npos_line,
+                    9,
+                    format!(
+                        "NPOS declares {declared} {kind} variables, the file has {}",
+                        kept.variables[k]
+                    ),
+                ));
+            }
         }
         let mut date = String::new();
         let mut comment = None;
@@ -443,11 +553,13 @@ impl Job {
         if !seen_nop || !seen_end {
             return Err(bad(file, lines.len(), 1, "missing NOP or END"));
         }
+        kept.lines.append(&mut headers);
         Ok(Job {
             name,
             date,
             comment,
             positions,
+            kept,
             instructions,
         })
     }
@@ -523,6 +635,21 @@ fn parse_inst(l: &str, file: &str, n: usize, npos: usize) -> Result<Inst, CadErr
         }
         Ok(i)
     };
+    // Operands given by variables (`T=LI005`, `VJ=I000`, `MOVJ P001`) are beyond this model: the
+    // instruction is kept verbatim (§9.2, P6), as any other unknown one.
+    let by_variable = |prefix: &str| {
+        tag(prefix).is_some_and(|v| v.starts_with(|c: char| c.is_ascii_alphabetic()))
+    };
+    let target_is_c = words.get(1).is_some_and(|w| w.starts_with('C'));
+    let kept = match words.first().copied() {
+        Some("MOVJ") => by_variable("VJ=") || !target_is_c,
+        Some("MOVL") => by_variable("V=") || !target_is_c,
+        Some("TIMER") => by_variable("T="),
+        _ => false,
+    };
+    if kept {
+        return Ok(Inst::Other(l.to_string()));
+    }
     Ok(match words.first().copied() {
         Some("MOVJ") => Inst::MovJ {
             pos: pos()?,

@@ -282,6 +282,7 @@ impl<'a> Planner<'a> {
         });
         self.positions.push(Rectan {
             values,
+            pulse: false,
             rconf: figure(&next),
             tool: self.tool,
         });
@@ -485,6 +486,7 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         date: "2026/01/01 00:00".into(),
         comment: Some("CELLCTL PICK AND PLACE".into()),
         positions,
+        kept: Default::default(),
         instructions: insts,
     };
     job.validate(Target::Dx100)?;

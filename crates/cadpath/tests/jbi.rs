@@ -5,6 +5,7 @@ use cadpath::jbi::{Inst, Job, Rectan, Target};
 fn job() -> Job {
     let down = |x: f64, y: f64, z: f64| Rectan {
         values: [x, y, z, 180.0, 0.0, 0.0],
+        pulse: false,
         rconf: [1, 0, 0, 0, 0, 0],
         tool: 1,
     };
@@ -17,6 +18,7 @@ fn job() -> Job {
             down(500.0, -200.0, 120.5),
             down(500.0, -200.0, 250.0),
         ],
+        kept: Default::default(),
         instructions: vec![
             Inst::Comment("APPROACH".into()),
             Inst::MovJ {

@@ -660,8 +660,21 @@ impl Client {
         // What to send again when a block does not come: the request, then the last ACK.
         let mut last_sent = request;
         let mut resends = 0;
+        // No transfer outlives its deadline, whatever the peer sends: each new block earns one
+        // more block's allowance (the timeout × attempts), duplicates earn nothing.
+        let allowance = self.cfg.file_timeout * (self.cfg.retries + 1);
+        let mut deadline = Instant::now() + allowance;
         loop {
-            let timeout = self.cfg.file_timeout;
+            let now = Instant::now();
+            if now >= deadline {
+                return Err(ClientError::Timeout {
+                    what,
+                    peer: to,
+                    attempts: resends + 1,
+                    timeout_ms: allowance.as_millis() as u64,
+                });
+            }
+            let timeout = self.cfg.file_timeout.min(deadline - now);
             let Some((h, d)) = self.await_reply(to, Division::File, id, timeout, &what)? else {
                 if resends >= self.cfg.retries {
                     return Err(ClientError::Timeout {
@@ -682,28 +695,43 @@ impl Client {
                 refused,
             })?;
             let number = h.block & !LAST_BLOCK;
-            if number < expect {
+            let last = h.block & LAST_BLOCK != 0;
+            // Bit 31 ends the transfer whatever the count: a one-block transfer may come as
+            // 0x8000_0000 as well as 0x8000_0001 (§6.2).
+            let zero_last = last && number == 0 && expect == 1;
+            if number < expect && !zero_last {
+                if last {
+                    return Err(ClientError::BadReply {
+                        what,
+                        detail: format!(
+                            "block {:#010x} ends the transfer, but block {} came before it",
+                            h.block,
+                            expect - 1
+                        ),
+                    });
+                }
                 // A block we already have (duplicate): ACK it again, keep it once.
                 self.stats.stale += 1;
                 let ack = file::pc_packet(service, id, h.block, &[])?;
                 self.send(&ack, to, &what)?;
                 continue;
             }
-            if number != expect {
+            if number != expect && !zero_last {
                 return Err(ClientError::BadReply {
                     what,
-                    detail: format!("block {number}; expected {expect}"),
+                    detail: format!("block {:#010x}; expected block {expect}", h.block),
                 });
             }
             data.extend_from_slice(&d);
             let ack = file::pc_packet(service, id, h.block, &[])?;
             self.send(&ack, to, &what)?;
-            if h.block & LAST_BLOCK != 0 {
+            if last {
                 return Ok(data);
             }
             last_sent = ack;
             resends = 0;
             expect += 1;
+            deadline = Instant::now() + allowance;
         }
     }
 

@@ -66,7 +66,7 @@ pub fn load_check(file_name: &str, text: &[u8], family: Family) -> Result<(), (u
     let target = match family {
         Family::Dx100 | Family::Dx200 => Target::Dx100,
     };
-    job.validate(target).map_err(|e| {
+    job.validate_loaded(target).map_err(|e| {
         let m = e.to_string();
         (code_for(&m), m)
     })
@@ -266,9 +266,18 @@ impl JobRun {
                     } else {
                         (MoveKind::Linear, Speed::linear_mm_s(vj_pct))
                     };
+                    let target = if p.pulse {
+                        let mut axes = [0i32; 8];
+                        for (a, v) in axes.iter_mut().zip(p.values) {
+                            *a = v.round() as i32;
+                        }
+                        MoveTarget::Pulse(axes)
+                    } else {
+                        MoveTarget::Cartesian(p.values)
+                    };
                     let spec = MoveSpec {
                         kind,
-                        target: MoveTarget::Cartesian(p.values),
+                        target,
                         speed,
                     };
                     if let Err(e) = robot.start(&spec) {

@@ -5,7 +5,7 @@
 //! optional fault injection. The robot behind it is a [`RobotModel`]: a point, the cadpath arm,
 //! or (in the root crate) the rapier plant.
 
-mod job;
+pub mod job;
 pub mod robot;
 pub mod server;
 
@@ -76,6 +76,9 @@ pub struct EmulatorConfig {
     pub protected_files: Vec<String>,
     /// Wall-clock start, seconds since the Unix epoch (for 0x88 and alarm times).
     pub start_unix_s: u64,
+    /// Number a one-block list or file `0x8000_0000` instead of `0x8000_0001`, as some
+    /// controller emulators do (§6.2): clients must take bit 31 as the end whatever the count.
+    pub one_block_as_zero: bool,
 }
 
 impl Default for EmulatorConfig {
@@ -102,6 +105,7 @@ impl Default for EmulatorConfig {
             transfer_timeout_s: 5.0,
             protected_files: Vec::new(),
             start_unix_s: 0,
+            one_block_as_zero: false,
         }
     }
 }
@@ -1322,7 +1326,7 @@ impl Controller {
         service: FileService,
         data: Vec<u8>,
     ) -> Option<Vec<u8>> {
-        let first = Self::out_block(key.1, service, &data, 0);
+        let first = Self::out_block(key.1, service, &data, 0, self.cfg.one_block_as_zero);
         self.transfers.insert(
             key,
             Transfer::Out {
@@ -1335,8 +1339,23 @@ impl Controller {
         first
     }
 
-    fn out_block(id: u8, service: FileService, data: &[u8], index: usize) -> Option<Vec<u8>> {
-        let blocks = file::blocks(data, MAX_DATA);
+    /// The blocks of an outgoing transfer, numbered as configured.
+    fn out_blocks(data: &[u8], one_as_zero: bool) -> Vec<(u32, &[u8])> {
+        let mut blocks = file::blocks(data, MAX_DATA);
+        if one_as_zero && blocks.len() == 1 {
+            blocks[0].0 = LAST_BLOCK;
+        }
+        blocks
+    }
+
+    fn out_block(
+        id: u8,
+        service: FileService,
+        data: &[u8],
+        index: usize,
+        one_as_zero: bool,
+    ) -> Option<Vec<u8>> {
+        let blocks = Self::out_blocks(data, one_as_zero);
         let (n, d) = blocks.get(index)?;
         file::controller_packet(service as u8, id, *n, None, d).ok()
     }
@@ -1366,7 +1385,8 @@ impl Controller {
                 next,
                 last_seen_s,
             } => {
-                let blocks = file::blocks(d, MAX_DATA);
+                let zero = self.cfg.one_block_as_zero;
+                let blocks = Self::out_blocks(d, zero);
                 let svc = *service;
                 let acked = h.block;
                 *last_seen_s = now;
@@ -1379,18 +1399,18 @@ impl Controller {
                     *next += 1;
                     let i = *next;
                     let d = d.clone();
-                    return Self::out_block(key.1, svc, &d, i);
+                    return Self::out_block(key.1, svc, &d, i, zero);
                 }
                 if *next > 0 && blocks.get(*next - 1).map(|b| b.0) == Some(acked) {
                     // The peer repeated its previous ACK (our block was lost): send it again.
                     let i = *next;
                     let d = d.clone();
-                    return Self::out_block(key.1, svc, &d, i);
+                    return Self::out_block(key.1, svc, &d, i, zero);
                 }
                 // The peer repeated the request's echo ACK of 0: resend the first block.
                 if acked == 0 && *next == 0 {
                     let d = d.clone();
-                    return Self::out_block(key.1, svc, &d, 0);
+                    return Self::out_block(key.1, svc, &d, 0, zero);
                 }
                 self.counters.dropped += 1;
                 None
