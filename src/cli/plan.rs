@@ -100,6 +100,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
                 "flange": plan.flange,
                 "tool": plan.tool,
                 "tool_file": plan.tool_file,
+                "unmatched": plan.unmatched,
             })
         );
     } else {
@@ -118,6 +119,16 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
             "positions (mm, deg) in the {}; flange: {}",
             plan.frame, plan.flange
         );
+        for u in &plan.unmatched {
+            println!(
+                "part `{}`{} matches no role: {}",
+                u.name,
+                u.origin
+                    .as_ref()
+                    .map_or(String::new(), |o| format!(" ({o})")),
+                u.treated_as
+            );
+        }
         let t = plan.tool_file;
         println!(
             "on the controller, tool file {}: X {:.3} Y {:.3} Z {:.3} mm, Rx {:.4} Ry {:.4} Rz {:.4} deg",

@@ -28,8 +28,13 @@ pub enum UpAxis {
 /// One node of the assembly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AssemblyNode {
-    /// Node name.
+    /// Node name (`node<index>` for a node the exporter left unnamed).
     pub name: String,
+    /// The names from the scene root down to this node, `/`-separated (`cell/rack/cup1`).
+    pub path: String,
+    /// A node with children and no mesh: a sub-assembly. Its transform composes into its
+    /// children; it is neither a part nor a target.
+    pub group: bool,
     /// Pose in the robot base frame (before the cell's base offset).
     pub pose: Pose,
     /// Bounding box of the node's own mesh in the robot base frame (min, max), if it has one.
@@ -43,7 +48,8 @@ fn io(path: &Path, message: impl Into<String>) -> CadError {
     }
 }
 
-/// Reads every named node of the default (or first) scene.
+/// Reads every node of the default (or first) scene: sub-assemblies (children, no mesh) with
+/// `group` set, leaves as parts or targets, transforms composed from the root.
 #[allow(
     clippy::too_many_lines,
     reason = "buffers, accessors and the node walk of one glTF file, in the order the format defines them"
@@ -110,26 +116,36 @@ pub fn load(path: &Path, up: UpAxis, metres_per_unit: f64) -> Result<Vec<Assembl
         UpAxis::Z => Matrix3::identity(),
     };
     let mut out = Vec::new();
-    let mut stack: Vec<(gltf::Node, Matrix4<f64>)> =
-        scene.nodes().map(|n| (n, Matrix4::identity())).collect();
-    while let Some((node, parent)) = stack.pop() {
+    let mut stack: Vec<(gltf::Node, Matrix4<f64>, String)> = scene
+        .nodes()
+        .map(|n| (n, Matrix4::identity(), String::new()))
+        .collect();
+    while let Some((node, parent, parent_path)) = stack.pop() {
         let m = node.transform().matrix();
         let local = Matrix4::from_fn(|r, k| m[k][r] as f64); // glTF matrices are column-major
         let world = parent * local;
+        let name = match node.name() {
+            Some(n) if !n.is_empty() => n.to_string(),
+            _ => format!("node{}", node.index()),
+        };
+        let node_path = if parent_path.is_empty() {
+            name.clone()
+        } else {
+            format!("{parent_path}/{name}")
+        };
         if world.iter().any(|v| !v.is_finite()) {
             return Err(io(
                 path,
                 format!(
-                    "node {} (`{}`): transform is not finite",
-                    node.index(),
-                    node.name().unwrap_or("")
+                    "glTF node {} (`{node_path}`): transform is not finite",
+                    node.index()
                 ),
             ));
         }
         for child in node.children() {
-            stack.push((child, world));
+            stack.push((child, world, node_path.clone()));
         }
-        let Some(name) = node.name() else { continue };
+        let group = node.children().next().is_some() && node.mesh().is_none();
         let to_robot = |p: Vector3<f64>| c * p * metres_per_unit;
         let r_file = world.fixed_view::<3, 3>(0, 0).into_owned();
         // Remove scale from the rotation part; the frame's orientation in the robot frame is C·R·Cᵀ.
@@ -144,7 +160,10 @@ pub fn load(path: &Path, up: UpAxis, metres_per_unit: f64) -> Result<Vec<Assembl
             for prim in mesh.primitives() {
                 let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
                 let Some(positions) = reader.read_positions() else {
-                    return Err(io(path, format!("node `{name}`: mesh without positions")));
+                    return Err(io(
+                        path,
+                        format!("glTF node `{node_path}`: mesh without positions"),
+                    ));
                 };
                 for p in positions {
                     let v =
@@ -159,18 +178,23 @@ pub fn load(path: &Path, up: UpAxis, metres_per_unit: f64) -> Result<Vec<Assembl
             }
         }
         out.push(AssemblyNode {
-            name: name.to_string(),
+            name,
+            path: node_path,
+            group,
             pose,
             aabb,
         });
     }
-    out.sort_by(|a, b| a.name.cmp(&b.name));
-    if let Some(w) = out.windows(2).find(|w| w[0].name == w[1].name) {
+    out.sort_by(|a, b| a.name.cmp(&b.name).then(a.path.cmp(&b.path)));
+    if let Some(w) = out
+        .windows(2)
+        .find(|w| w[0].name == w[1].name && !(w[0].group && w[1].group))
+    {
         return Err(io(
             path,
             format!(
-                "two nodes are named `{}`; part names must be unique",
-                w[0].name
+                "glTF nodes `{}` and `{}` have the same name; part names must be unique",
+                w[0].path, w[1].path
             ),
         ));
     }

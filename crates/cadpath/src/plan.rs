@@ -14,7 +14,7 @@ use crate::jbi::{Inst, Job, Rectan, Target};
 use crate::robot::{Joints, Pose};
 pub use crate::spec::{
     matches, parts_from_assembly, resolved_parts, CellSpec, Motion, PartSpec, RobotSpec, Roles,
-    Shape, Unit,
+    Shape, Unit, Unmatched,
 };
 use crate::spec::{part_pose, read_resolved, read_spec};
 use crate::trajectory::{Segment, Timed, Trajectory};
@@ -78,6 +78,8 @@ pub struct Plan {
     /// The tool file to enter on the controller for that number: the TCP in the flange frame,
     /// X Y Z (mm) Rx Ry Rz (deg).
     pub tool_file: [f64; 6],
+    /// Parts that matched no role, and what `roles.unmatched` made of them.
+    pub unmatched: Vec<Unmatch>,
 }
 
 impl Plan {
@@ -123,9 +125,29 @@ pub fn plan_file_with_robot(path: &Path, robot_urdf: Option<&Path>) -> Result<Pl
     plan(&spec, &kin)
 }
 
+/// The parts of a cell by role.
+struct Roled<'a> {
+    picks: Vec<&'a PartSpec>,
+    places: Vec<&'a PartSpec>,
+    obstacles: Vec<&'a PartSpec>,
+    /// Parts that matched no role, and what became of them.
+    unmatched: Vec<Unmatch>,
+}
+
+/// A part that matched no role.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Unmatch {
+    /// The part.
+    pub name: String,
+    /// Where it came from (a glTF node path), if imported.
+    pub origin: Option<String>,
+    /// `obstacle` or `ignored`.
+    pub treated_as: &'static str,
+}
+
 /// The parts to pick and the targets to place them on, paired: by `[pairs]` when the cell gives
-/// them, else by name order. Every part must match a role.
-fn assign_roles(spec: &CellSpec) -> Result<(Vec<&PartSpec>, Vec<&PartSpec>), CadError> {
+/// them, else by name order; the obstacles; and what `roles.unmatched` made of the rest.
+fn assign_roles(spec: &CellSpec) -> Result<Roled<'_>, CadError> {
     let mut picks: Vec<&PartSpec> = spec
         .part
         .iter()
@@ -154,18 +176,42 @@ fn assign_roles(spec: &CellSpec) -> Result<(Vec<&PartSpec>, Vec<&PartSpec>), Cad
         }
         places = paired;
     }
+    let mut obstacles = Vec::new();
+    let mut unmatched = Vec::new();
     for p in &spec.part {
-        let known = matches(&spec.roles.pick, &p.name)
-            || matches(&spec.roles.place, &p.name)
-            || spec.roles.obstacles.iter().any(|o| matches(o, &p.name));
-        if !known {
-            return Err(CadError::Cell {
-                message: format!(
-                    "part `{}` matches no role (pick `{}`, place `{}`, obstacles {:?})",
-                    p.name, spec.roles.pick, spec.roles.place, spec.roles.obstacles
-                ),
-            });
+        let obstacle = spec.roles.obstacles.iter().any(|o| matches(o, &p.name));
+        let known =
+            matches(&spec.roles.pick, &p.name) || matches(&spec.roles.place, &p.name) || obstacle;
+        if obstacle {
+            obstacles.push(p);
         }
+        if known {
+            continue;
+        }
+        let solid = p.shape != Shape::Frame;
+        let treated_as = match spec.roles.unmatched {
+            Unmatched::Error => {
+                return Err(CadError::Cell {
+                    message: format!(
+                        "{} matches no role (pick `{}`, place `{}`, obstacles {:?}; roles.unmatched = \"error\")",
+                        p.describe(),
+                        spec.roles.pick,
+                        spec.roles.place,
+                        spec.roles.obstacles
+                    ),
+                })
+            }
+            Unmatched::Obstacle if solid => {
+                obstacles.push(p);
+                "obstacle"
+            }
+            Unmatched::Obstacle | Unmatched::Ignore => "ignored",
+        };
+        unmatched.push(Unmatch {
+            name: p.name.clone(),
+            origin: p.origin.clone(),
+            treated_as,
+        });
     }
     if picks.is_empty() || picks.len() != places.len() {
         return Err(CadError::Cell {
@@ -176,7 +222,12 @@ fn assign_roles(spec: &CellSpec) -> Result<(Vec<&PartSpec>, Vec<&PartSpec>), Cad
             ),
         });
     }
-    Ok((picks, places))
+    Ok(Roled {
+        picks,
+        places,
+        obstacles,
+        unmatched,
+    })
 }
 
 /// How a move interpolates.
@@ -388,6 +439,7 @@ fn check_collisions(
     spec: &CellSpec,
     kin: &Kinematics,
     trajectory: &Trajectory,
+    obstacles: &[&PartSpec],
     picks: &[&PartSpec],
     seg_held: &[Option<usize>],
     seg_located: &[Vec<Pose>],
@@ -405,11 +457,9 @@ fn check_collisions(
             pose: part_pose(p)?,
         })
     };
-    let obstacles: Vec<Solid> = spec
-        .part
+    let obstacles: Vec<Solid> = obstacles
         .iter()
-        .filter(|p| spec.roles.obstacles.iter().any(|o| matches(o, &p.name)))
-        .map(solid)
+        .map(|p| solid(p))
         .collect::<Result<_, CadError>>()?;
     let solids: Vec<Solid> = picks
         .iter()
@@ -438,7 +488,8 @@ fn check_collisions(
 /// Plans `spec` for `kin`: home, then each part picked and placed, then home; the swept path
 /// checked for collisions; the INFORM job validated.
 pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
-    let (picks, places) = assign_roles(spec)?;
+    let roled = assign_roles(spec)?;
+    let (picks, places) = (&roled.picks, &roled.places);
     let m = &spec.motion;
     let tcp_offset = Pose::translation(0.0, 0.0, spec.robot.tcp_z_m);
     let home: Joints = m.home_deg.map(f64::to_radians);
@@ -464,7 +515,7 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
     let home_tcp = kin.fk(&home) * tcp_offset;
     pl.go(MoveKind::Joint, home_tcp, "home", false)?;
     let mut parts = Vec::new();
-    for (pi, (part, target)) in picks.iter().zip(&places).enumerate() {
+    for (pi, (part, target)) in picks.iter().zip(places).enumerate() {
         parts.push(pl.pick_and_place(pi, part, target)?);
     }
     pl.go(MoveKind::Joint, home_tcp, "home", false)?;
@@ -476,7 +527,8 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         spec,
         kin,
         &trajectory,
-        &picks,
+        &roled.obstacles,
+        picks,
         &pl.seg_held,
         &pl.seg_located,
     )?;
@@ -501,6 +553,7 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         flange: kin.robot.flange_rule.to_string(),
         tool: spec.robot.tool,
         tool_file: [0.0, 0.0, spec.robot.tcp_z_m * 1e3, 0.0, 0.0, 0.0],
+        unmatched: roled.unmatched,
     })
 }
 

@@ -61,6 +61,20 @@ pub struct PartSpec {
     /// Orientation as a quaternion x, y, z, w (instead of `rpy_deg`).
     #[serde(default)]
     pub quat_xyzw: Option<[f64; 4]>,
+    /// Where the part came from, for messages (`glTF node `cell/rack/cup1``); none for parts
+    /// written in the cell file.
+    #[serde(skip)]
+    pub origin: Option<String>,
+}
+
+impl PartSpec {
+    /// `part `name`` and, for an imported part, where it came from.
+    pub fn describe(&self) -> String {
+        match &self.origin {
+            Some(o) => format!("part `{}` ({o})", self.name),
+            None => format!("part `{}`", self.name),
+        }
+    }
 }
 
 pub(crate) fn frame() -> Shape {
@@ -77,6 +91,22 @@ pub struct Roles {
     pub place: String,
     /// Obstacles.
     pub obstacles: Vec<String>,
+    /// What a part that matches no role is: `obstacle` (solids; frames are ignored), `ignore`,
+    /// or `error`.
+    pub unmatched: Unmatched,
+}
+
+/// The policy for parts that match no role.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Unmatched {
+    /// Solids are obstacles for the collision check; frames are ignored.
+    #[default]
+    Obstacle,
+    /// Left out of planning.
+    Ignore,
+    /// Refused with an error naming the part.
+    Error,
 }
 
 impl Default for Roles {
@@ -85,6 +115,7 @@ impl Default for Roles {
             pick: "cup*".into(),
             place: "target*".into(),
             obstacles: vec!["table*".into(), "fixture*".into(), "obstacle*".into()],
+            unmatched: Unmatched::Obstacle,
         }
     }
 }
@@ -235,7 +266,18 @@ impl CellSpec {
 pub fn parts_from_assembly(nodes: &[crate::assembly::AssemblyNode]) -> Vec<PartSpec> {
     nodes
         .iter()
-        .map(|n| match n.aabb {
+        .filter(|n| !n.group)
+        .map(|n| {
+            let mut p = part_of_node(n);
+            p.origin = Some(format!("glTF node `{}`", n.path));
+            p
+        })
+        .collect()
+}
+
+fn part_of_node(n: &crate::assembly::AssemblyNode) -> PartSpec {
+    {
+        match n.aabb {
             Some((lo, hi)) => PartSpec {
                 name: n.name.clone(),
                 shape: Shape::Box {
@@ -245,6 +287,7 @@ pub fn parts_from_assembly(nodes: &[crate::assembly::AssemblyNode]) -> Vec<PartS
                 xyz_m: [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), lo[2]],
                 rpy_deg: [0.0; 3],
                 quat_xyzw: None,
+                origin: None,
             },
             None => {
                 let t = n.pose.translation.vector;
@@ -256,10 +299,11 @@ pub fn parts_from_assembly(nodes: &[crate::assembly::AssemblyNode]) -> Vec<PartS
                     xyz_m: [t.x, t.y, t.z],
                     rpy_deg: [r.to_degrees(), p.to_degrees(), y.to_degrees()],
                     quat_xyzw: None,
+                    origin: None,
                 }
             }
-        })
-        .collect()
+        }
+    }
 }
 
 pub(crate) fn default_job() -> String {
@@ -328,6 +372,7 @@ pub(crate) fn box_part(name: &str, lo: [f64; 3], hi: [f64; 3]) -> PartSpec {
         xyz_m: [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), lo[2]],
         rpy_deg: [0.0; 3],
         quat_xyzw: None,
+        origin: None,
     }
 }
 
@@ -349,7 +394,9 @@ pub(crate) fn resolve_parts(spec: &mut CellSpec, dir: &Path, scale: f64) -> Resu
                         hi[i] = hi[i].max(w[i]);
                     }
                 }
-                out.push(box_part(&p.name, lo, hi));
+                let mut b = box_part(&p.name, lo, hi);
+                b.origin.clone_from(&p.origin);
+                out.push(b);
             }
             None => {
                 let r = to_robot * pose;

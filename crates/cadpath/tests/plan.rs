@@ -80,11 +80,23 @@ fn unreachable_parts_and_unknown_roles_are_named() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("cup4") && e.contains("unreachable"), "{e}");
+    // A solid that matches no role is an obstacle by default, listed as unmatched…
     let stray = base.replace("name = \"fixture1\"", "name = \"lamp\"");
-    let e = plan_file(&write_cell("stray.toml", &stray))
+    let p = plan_file(&write_cell("stray.toml", &stray)).unwrap();
+    assert_eq!(
+        p.unmatched
+            .iter()
+            .map(|u| (u.name.as_str(), u.treated_as))
+            .collect::<Vec<_>>(),
+        [("lamp", "obstacle")]
+    );
+    // …and an error naming it with `roles.unmatched = "error"`.
+    let strict = stray.replace("[roles]\n", "[roles]\nunmatched = \"error\"\n");
+    let e = plan_file(&write_cell("strict.toml", &strict))
         .unwrap_err()
         .to_string();
     assert!(e.contains("`lamp` matches no role"), "{e}");
+    assert!(!e.contains("URDF"), "{e}");
     let nan = base.replace("xyz_m = [0.55, 0.25, 0.2]", "xyz_m = [nan, 0.25, 0.2]");
     let e = plan_file(&write_cell("nan.toml", &nan))
         .unwrap_err()
@@ -135,7 +147,10 @@ fn assembly_problems_name_the_file() {
     let e = plan_file(&write_cell("dup.gltf", &dup))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("two nodes are named `cup1`"), "{e}");
+    assert!(
+        e.contains("`cup1`") && e.contains("the same name") && e.contains("dup.gltf"),
+        "{e}"
+    );
 }
 
 #[test]
