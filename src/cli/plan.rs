@@ -37,20 +37,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
             anyhow::bail!("--rate {}: expected 0 < rate <= 10000 Hz", a.rate);
         }
         let kin = cadpath::plan::kinematics_for(&a.cell, a.robot.as_deref())?;
-        let samples = plan.trajectory.sample(&kin, a.rate)?;
-        let mut out = String::from("t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,q1_deg,q2_deg,q3_deg,q4_deg,q5_deg,q6_deg,vacuum\n");
-        // In the controller's robot frame, as the job's positions are.
-        for s in &samples {
-            let tcp = plan.in_robot_frame(&s.tcp);
-            let t = tcp.translation.vector * 1000.0;
-            let (r, p, y) = tcp.rotation.euler_angles();
-            let q = s.joints.map(f64::to_degrees);
-            out.push_str(&format!(
-                "{:.4},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{}\n",
-                s.t_s, t.x, t.y, t.z, r.to_degrees(), p.to_degrees(), y.to_degrees(),
-                q[0], q[1], q[2], q[3], q[4], q[5], u8::from(s.vacuum)
-            ));
-        }
+        let out = plan.trajectory_csv(&kin, a.rate)?;
         std::fs::write(csv, out).with_context(|| format!("writing {}", csv.display()))?;
     }
     let target = if a.nx100 {

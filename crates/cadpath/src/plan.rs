@@ -87,6 +87,38 @@ impl Plan {
     pub fn in_robot_frame(&self, pose: &Pose) -> Pose {
         self.robot_frame.inverse() * pose
     }
+
+    /// The trajectory sampled at `rate_hz` as CSV: `t_s`, the TCP (mm, degrees) in the
+    /// controller's robot frame, the joints (degrees) and the vacuum (0/1).
+    pub fn trajectory_csv(&self, kin: &Kinematics, rate_hz: f64) -> Result<String, CadError> {
+        let mut out = String::from(
+            "t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,q1_deg,q2_deg,q3_deg,q4_deg,q5_deg,q6_deg,vacuum\n",
+        );
+        for s in &self.trajectory.sample(kin, rate_hz)? {
+            let tcp = self.in_robot_frame(&s.tcp);
+            let t = tcp.translation.vector * 1000.0;
+            let (r, p, y) = tcp.rotation.euler_angles();
+            let q = s.joints.map(f64::to_degrees);
+            out.push_str(&format!(
+                "{:.4},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{}\n",
+                s.t_s,
+                t.x,
+                t.y,
+                t.z,
+                r.to_degrees(),
+                p.to_degrees(),
+                y.to_degrees(),
+                q[0],
+                q[1],
+                q[2],
+                q[3],
+                q[4],
+                q[5],
+                u8::from(s.vacuum)
+            ));
+        }
+        Ok(out)
+    }
 }
 
 fn mm_deg(p: &Pose) -> [f64; 6] {
