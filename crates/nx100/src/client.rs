@@ -19,8 +19,7 @@ pub const ROBOT_PORT: u16 = 10040;
 /// The default file-control port.
 pub const FILE_PORT: u16 = 10041;
 
-/// Busy added-status codes: the command was not executed and may be sent again (§10 rule 2).
-pub const BUSY_CODES: [u16; 4] = [0xE444, 0xD8F1, 0xD8FA, 0xFFF6];
+pub use crate::codes::BUSY_CODES;
 
 /// Client errors.
 #[derive(Debug, thiserror::Error)]

@@ -20,6 +20,7 @@
 
 #[cfg(feature = "client")]
 pub mod client;
+pub mod codes;
 pub mod command;
 #[cfg(feature = "emulator")]
 pub mod emulator;
@@ -30,6 +31,7 @@ pub mod pose;
 pub mod reply;
 pub mod units;
 
+pub use codes::added_status_meaning;
 pub use command::Request;
-pub use error::{added_status_meaning, status_meaning, CodecError};
+pub use error::{status_meaning, CodecError};
 pub use header::{Division, ReplyHeader, RequestHeader, HEADER_LEN, MAX_DATA};

@@ -100,7 +100,7 @@ impl Default for EmulatorConfig {
             variables: 100,
             positions: 128,
             busy_commands: Vec::new(),
-            busy_code: 0xE444,
+            busy_code: code::BUSY,
             busy_times: 0,
             transfer_timeout_s: 5.0,
             protected_files: Vec::new(),
@@ -139,73 +139,8 @@ fn refuse(code: u16) -> Refusal {
     }
 }
 
-/// Added-status codes the preconditions use (§3.2, §5).
-pub mod code {
-    /// Manipulator operating.
-    pub const RUNNING: u16 = 0x2010;
-    /// Hold by pendant.
-    pub const HOLD_PENDANT: u16 = 0x2020;
-    /// External hold.
-    pub const HOLD_EXTERNAL: u16 = 0x2040;
-    /// Command hold.
-    pub const HOLD_COMMAND: u16 = 0x2050;
-    /// Error or alarm occurring.
-    pub const ALARM: u16 = 0x2060;
-    /// Servo off.
-    pub const SERVO_OFF: u16 = 0x2070;
-    /// Incorrect mode.
-    pub const MODE: u16 = 0x2080;
-    /// Command remote not set.
-    pub const NOT_REMOTE: u16 = 0x2100;
-    /// Servo power cannot be turned on.
-    pub const SERVO_CANNOT_ON: u16 = 0x3450;
-    /// Set an execution job first.
-    pub const NO_JOB_SELECTED: u16 = 0x4060;
-    /// Job does not exist.
-    pub const NO_SUCH_JOB: u16 = 0x4040;
-    /// Invalid character in job name.
-    pub const BAD_JOB_NAME: u16 = 0x4190;
-    /// Use of this data prohibited.
-    pub const PROHIBITED: u16 = 0xB002;
-    /// Request data size error.
-    pub const DATA_SIZE: u16 = 0xB003;
-    /// Data out of range.
-    pub const RANGE: u16 = 0xB004;
-    /// Control-group setting error.
-    pub const GROUP: u16 = 0xB008;
-    /// Speed setting error.
-    pub const SPEED: u16 = 0xB009;
-    /// Operating speed not set.
-    pub const SPEED_NOT_SET: u16 = 0xB00A;
-    /// Coordinate-system setting error.
-    pub const FRAME: u16 = 0xB00B;
-    /// Tool number setting error.
-    pub const TOOL: u16 = 0xB00D;
-    /// User-frame number setting error.
-    pub const USER_FRAME: u16 = 0xB00E;
-    /// Instance error.
-    pub const INSTANCE: u16 = 0xA001;
-    /// Attribute error.
-    pub const ATTRIBUTE: u16 = 0xA002;
-    /// Undefined command.
-    pub const UNDEFINED: u16 = 0xA000;
-    /// Communication cut: receive timeout.
-    pub const RECEIVE_TIMEOUT: u16 = 0xE28B;
-    /// Target file cannot be overwritten.
-    pub const NO_OVERWRITE: u16 = 0xE28C;
-    /// Deletion of a file that cannot be deleted.
-    pub const CANNOT_DELETE: u16 = 0xE2AF;
-    /// File transfer while remote is off.
-    pub const FILE_REMOTE_OFF: u16 = 0xE2B2;
-    /// File not found.
-    pub const FILE_NOT_FOUND: u16 = 0xE2B3;
-    /// Busy.
-    pub const BUSY: u16 = 0xE444;
-    /// Format error: data size 0.
-    pub const DATA_SIZE_ZERO: u16 = 0xE49D;
-    /// Format error: block number.
-    pub const BLOCK: u16 = 0xE4A1;
-}
+/// Added-status codes the preconditions use (§3.2, §5): the crate's one table.
+pub use crate::codes as code;
 
 /// Alarm raised when a job reaches an instruction the emulator does not execute (emulator-specific
 /// number; the name says what happened).
@@ -594,17 +529,17 @@ impl Controller {
                 .expect("empty reply")
         };
         if b.len() < HEADER_LEN {
-            return Err(echo(0xE4A7));
+            return Err(echo(code::COMMAND_SIZE));
         }
         if b.len() > HEADER_LEN + MAX_DATA {
-            return Err(echo(0xE49E));
+            return Err(echo(code::FRAME_SIZE_OVER));
         }
         let (h, ack, data) = match RequestHeader::decode_any(b, None) {
             Ok(x) => x,
-            Err(e) => return Err(echo(e.added_status().unwrap_or(0xE4A7))),
+            Err(e) => return Err(echo(e.added_status().unwrap_or(code::COMMAND_SIZE))),
         };
         if h.division != port {
-            return Err(echo(0xE4A3));
+            return Err(echo(code::DIVISION));
         }
         if ack == 1 {
             // Only file transfers carry ACK = 1 from the PC; the file port handles them.
@@ -1438,7 +1373,7 @@ impl Controller {
                 }
                 if buf.len() + data.len() > 1 << 20 {
                     self.transfers.remove(&key);
-                    return ack(Some(0x4010));
+                    return ack(Some(code::MEMORY_FULL_JOB_REGISTRATION));
                 }
                 buf.extend_from_slice(data);
                 *last_block = h.block;
