@@ -3,6 +3,9 @@
 //!
 //! No panic crosses into Python: every fallible call returns a Python exception — `ValueError` for
 //! bad arguments, `cellctl.Error` (or a subclass) for everything else, with the Rust error's message.
+//!
+//! (Longer than 600 lines: the bindings of four Python modules, each a thin conversion layer;
+//! the robot bindings are in `robot.rs`.)
 
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::create_exception;

@@ -1,4 +1,7 @@
 //! `cellctl robot --host H <command>`: the human front end of the HSES client, `--json` for scripts.
+//!
+//! (Longer than 600 lines: the `cellctl robot` subcommands' arguments and one small printer per
+//! subcommand; every robot operation itself is a client method.)
 
 use std::path::PathBuf;
 use std::time::Duration;

@@ -1,5 +1,8 @@
 //! INFORM `.JBI` jobs: a writer for relative, base-frame, rectangular pick-and-place jobs and a
 //! lenient parser that reports errors with line and column (docs/jbi.md §9).
+//!
+//! (Longer than 600 lines: the writer, the validator and the parser of one format, kept side by
+//! side so they read as one grammar.)
 
 use crate::CadError;
 

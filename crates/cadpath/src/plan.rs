@@ -3,6 +3,9 @@
 //! Parts are given in the cell file as primitive solids with poses (this is the stand-in for a CAD
 //! assembly until glTF/STL import lands). Roles come from name patterns (`cup*` pick, `target*`
 //! place, obstacles listed), pairing is by name order.
+//!
+//! (Longer than 600 lines: the plan's types, the role assignment, the move-by-move `Planner`, the
+//! collision check of the swept path and the kinematics loading; the schema is in `spec`.)
 
 use std::path::Path;
 

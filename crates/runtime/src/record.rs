@@ -1,5 +1,8 @@
 //! What the loop records: fixed-size, `Copy` records (no allocation in the control task), their JSON
 //! encoding on named MCAP channels, and a digest over the encoded stream for determinism checks.
+//!
+//! (Longer than 600 lines: every record the loop emits with its JSON message and schema, one
+//! channel each, so the log format is in one place.)
 
 use fuzzy_pi::Step;
 use serde::{Deserialize, Serialize};
