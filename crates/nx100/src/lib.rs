@@ -25,6 +25,7 @@ pub mod command;
 #[cfg(feature = "emulator")]
 pub mod emulator;
 mod error;
+pub mod exchange;
 pub mod file;
 pub mod header;
 pub mod pose;

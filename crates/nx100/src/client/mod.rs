@@ -10,6 +10,7 @@ use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
 use std::time::{Duration, Instant};
 
 use crate::command::{Cycle, MoveCartesian, MovePulse, Position, Record, Request, Value, Var};
+use crate::exchange::{Event, Exchange, Policy};
 use crate::file::{self, FileService, LAST_BLOCK};
 use crate::header::{Division, ReplyHeader, HEADER_LEN, MAX_DATA};
 use crate::reply::{
@@ -115,22 +116,7 @@ impl Default for ClientConfig {
     }
 }
 
-/// What the client saw (for tests and reports).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct ClientStats {
-    /// Requests sent (including retries).
-    pub sent: u64,
-    /// Retries after a timeout.
-    pub retries: u64,
-    /// Busy answers waited out.
-    pub busy: u64,
-    /// Replies dropped because their ID was not the outstanding one (stale or duplicate).
-    pub stale: u64,
-    /// Datagrams from an unexpected address.
-    pub foreign: u64,
-    /// Datagrams that did not decode.
-    pub malformed: u64,
-}
+pub use crate::exchange::ClientStats;
 
 /// What [`Client::bench_position_reads`] measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -311,58 +297,104 @@ impl Client {
     /// As [`Client::request`], returning the data part in the client's reply buffer: no allocation
     /// on success for reads, scalar writes and moves (the error paths allocate their messages).
     pub fn request_data(&mut self, req: &Request) -> Result<&[u8], ClientError> {
-        let attempts = if req.is_idempotent_read() {
-            1 + self.cfg.retries
-        } else {
-            1
+        let policy = Policy {
+            timeout: self.cfg.timeout,
+            retries: self.cfg.retries,
+            busy_retries: self.cfg.busy_retries,
+            busy_backoff: self.cfg.busy_backoff,
         };
-        let mut attempt = 0;
-        let mut busy = 0;
+        let mut ex = Exchange::new(policy, req.is_idempotent_read(), self.next_id);
+        let robot = self.robot;
+        // The I/O shell around the socket-free exchange: send what it asks for, feed it what
+        // arrives and the passing of time, until it reports an outcome.
+        let outcome = loop {
+            let now = Instant::now();
+            if let Some(id) = ex.poll_transmit(now) {
+                let mut tx = std::mem::take(&mut self.tx);
+                let sent = req
+                    .encode_into(id, &mut tx)
+                    .map_err(ClientError::from)
+                    .and_then(|()| {
+                        self.sock.send_to(&tx, robot).map(|_| ()).map_err(|e| {
+                            io_err(format!("{}: sending to {robot}", describe(req)))(e)
+                        })
+                    });
+                self.tx = tx;
+                if let Err(e) = sent {
+                    break Err(e);
+                }
+            }
+            if let Some(e) = ex.poll_event() {
+                break Ok(e);
+            }
+            let Some(deadline) = ex.poll_timeout() else {
+                continue;
+            };
+            match self.receive_until(deadline) {
+                Ok(Some((n, peer))) => ex.handle(&self.rx[..n], peer == robot, Instant::now()),
+                Ok(None) => ex.handle_timeout(Instant::now()),
+                Err(e) => break Err(io_err(format!("{}: receiving", describe(req)))(e)),
+            }
+        };
+        self.next_id = ex.next_id();
+        let s = ex.stats;
+        self.stats.sent += s.sent;
+        self.stats.retries += s.retries;
+        self.stats.busy += s.busy;
+        self.stats.stale += s.stale;
+        self.stats.foreign += s.foreign;
+        self.stats.malformed += s.malformed;
+        match outcome? {
+            Event::Reply { header, data_len } => {
+                check(&header).map_err(|refused| ClientError::Refused {
+                    what: describe(req),
+                    refused,
+                })?;
+                Ok(&self.rx[HEADER_LEN..HEADER_LEN + data_len])
+            }
+            // A busy reply has a non-zero status, so `check` refuses it with its code.
+            Event::Busy { header } => match check(&header) {
+                Err(refused) => Err(ClientError::Refused {
+                    what: describe(req),
+                    refused,
+                }),
+                Ok(()) => Err(ClientError::BadReply {
+                    what: describe(req),
+                    detail: "a busy reply with status 0".into(),
+                }),
+            },
+            Event::TimedOut { attempts } => Err(ClientError::Timeout {
+                what: describe(req),
+                peer: robot,
+                attempts,
+                timeout_ms: self.cfg.timeout.as_millis() as u64,
+            }),
+        }
+    }
+
+    /// Receives one datagram into the reply buffer, waiting until `deadline` at most; `None`
+    /// when the deadline passed first.
+    fn receive_until(&mut self, deadline: Instant) -> io::Result<Option<(usize, SocketAddr)>> {
         loop {
-            attempt += 1;
-            let id = self.id();
-            let mut tx = std::mem::take(&mut self.tx);
-            let encoded = req.encode_into(id, &mut tx);
-            let robot = self.robot;
-            let sent = encoded.map_err(ClientError::from).and_then(|()| {
-                self.stats.sent += 1;
-                self.sock
-                    .send_to(&tx, robot)
-                    .map(|_| ())
-                    .map_err(|e| io_err(format!("{}: sending to {robot}", describe(req)))(e))
-            });
-            self.tx = tx;
-            sent?;
-            let timeout = self.cfg.timeout;
-            match self.await_reply_into(robot, Division::Robot, id, timeout, &|| describe(req))? {
-                Some((h, n)) => {
-                    if h.status != 0
-                        && h.added[0].is_some_and(|a| BUSY_CODES.contains(&a))
-                        && busy < self.cfg.busy_retries
-                    {
-                        busy += 1;
-                        self.stats.busy += 1;
-                        std::thread::sleep(self.cfg.busy_backoff * busy);
-                        attempt -= 1;
-                        continue;
-                    }
-                    check(&h).map_err(|refused| ClientError::Refused {
-                        what: describe(req),
-                        refused,
-                    })?;
-                    return Ok(&self.rx[HEADER_LEN..HEADER_LEN + n]);
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Ok(None);
+            }
+            self.sock
+                .set_read_timeout(Some(left.max(Duration::from_micros(100))))?;
+            match self.sock.recv_from(&mut self.rx[..]) {
+                Ok(x) => return Ok(Some(x)),
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                    ) =>
+                {
+                    return Ok(None)
                 }
-                None if attempt < attempts => {
-                    self.stats.retries += 1;
-                }
-                None => {
-                    return Err(ClientError::Timeout {
-                        what: describe(req),
-                        peer: robot,
-                        attempts: attempt,
-                        timeout_ms: timeout.as_millis() as u64,
-                    })
-                }
+                // ICMP "port unreachable" from an earlier send: keep waiting until the deadline.
+                Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => continue,
+                Err(e) => return Err(e),
             }
         }
     }
