@@ -117,7 +117,7 @@ impl CodecError {
             CodecError::Identifier { .. } => codes::IDENTIFIER,
             CodecError::HeaderSize { .. } => codes::HEADER_SIZE,
             CodecError::DataSize { declared, actual } => {
-                if *declared as usize > crate::MAX_DATA || *actual > crate::MAX_DATA {
+                if *declared as usize > crate::sizes::MAX_DATA || *actual > crate::sizes::MAX_DATA {
                     codes::FRAME_SIZE_OVER
                 } else {
                     codes::COMMAND_SIZE
@@ -130,7 +130,7 @@ impl CodecError {
                 field: "speed class",
                 ..
             } => codes::SPEED,
-            CodecError::Field { offset, .. } if *offset >= crate::HEADER_LEN => codes::RANGE,
+            CodecError::Field { offset, .. } if *offset >= crate::sizes::HEADER_LEN => codes::RANGE,
             CodecError::Field { .. } => codes::COMMAND_SIZE,
             CodecError::UnknownCommand { .. } | CodecError::Service { .. } => codes::UNDEFINED,
             CodecError::Instance { .. } => codes::INSTANCE,

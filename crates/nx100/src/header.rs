@@ -2,10 +2,7 @@
 
 use crate::CodecError;
 
-/// Header length.
-pub const HEADER_LEN: usize = 32;
-/// Largest data part.
-pub const MAX_DATA: usize = 479;
+pub use crate::sizes::{HEADER_LEN, MAX_DATA};
 const IDENT: [u8; 4] = *b"YERC";
 const RESERVE2: [u8; 8] = *b"99999999";
 /// Block number of a single (non-file) reply.

@@ -30,6 +30,7 @@ pub mod file;
 pub mod header;
 pub mod pose;
 pub mod reply;
+pub mod sizes;
 pub mod units;
 
 pub use codes::added_status_meaning;
