@@ -10,11 +10,15 @@
 //!   (command, instance, attribute, service, data) and back; [`reply`] decodes reply payloads.
 //!   Decoding never panics and never reads out of bounds: every malformed datagram is a
 //!   [`CodecError`].
+//! - [`es`]: the NX100's own "Ethernet Server" TCP text protocol — a socket-free codec (start
+//!   request, banner, framing, typed commands, answers; `docs/nx100-ethernet-server.md`).
+//! - [`exchange`]: the robot-port request/reply exchange as a socket-free state machine.
 //! - `client` (default feature): the blocking UDP client over the codec.
 //! - `emulator` (default feature): an emulated controller with a file store, INFORM job execution
 //!   and robot models; the only part that uses kinematics and the JBI parser (cadpath).
 //!
-//! Section references (`§n`) in this crate are to `docs/hses.md`, the facts it relies on.
+//! Section references (`§n`) in this crate are to `docs/hses.md`, the facts it relies on (in
+//! [`es`], to `docs/nx100-ethernet-server.md`).
 //!
 //! Units cross the wire as integers and are converted to mm / degrees in [`units`] only.
 
@@ -25,6 +29,7 @@ pub mod command;
 #[cfg(feature = "emulator")]
 pub mod emulator;
 mod error;
+pub mod es;
 pub mod exchange;
 pub mod file;
 pub mod header;
