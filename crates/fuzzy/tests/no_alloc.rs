@@ -1,20 +1,29 @@
-//! Proves the control step allocates nothing: a counting global allocator in this test binary.
+//! Proves the control step allocates nothing: a counting global allocator in this test binary,
+//! counting per thread (the test harness's own threads may allocate at any time, which made a
+//! process-wide count fail on a loaded machine).
 
 // A counting `GlobalAlloc` needs `unsafe`; it forwards to `System` unchanged.
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use fuzzy_pi::*;
 
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocs() -> usize {
+    ALLOCS.with(Cell::get)
+}
+
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
 // SAFETY: forwards to the system allocator; only counts calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -42,7 +51,7 @@ fn steps_allocate_nothing() {
         core::array::from_fn(axis),
         [AxisConfig::hold(5.0, 0.1); AXES],
     );
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocs();
     let mut acc = 0.0;
     for k in 0..10_000 {
         let x = (k as f64 * 0.013).sin() * 8.0;
@@ -54,7 +63,7 @@ fn steps_allocate_nothing() {
             .correction[2];
         let _ = single.step(f64::NAN); // the error path too
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = allocs();
     assert!(acc.is_finite());
     assert_eq!(after - before, 0, "the control step allocated");
 }
