@@ -65,6 +65,10 @@ pub struct EmulateArgs {
     /// emulators do (clients must take bit 31 as the end).
     #[arg(long)]
     one_block_zero: bool,
+    /// A tool file, `N=X,Y,Z,RX,RY,RZ` (the TCP in the flange frame, mm and degrees), as
+    /// `cellctl plan` prints it; repeat for more tools. Without one, tool N is the bare flange.
+    #[arg(long = "tool", value_parser = parse_tool)]
+    tools: Vec<(u8, [f64; 6])>,
     /// Let HSES write general inputs (so job WAITs can be satisfied in tests).
     #[arg(long)]
     writable_inputs: bool,
@@ -111,6 +115,19 @@ pub struct EmulateArgs {
     duration_s: Option<f64>,
 }
 
+fn parse_tool(s: &str) -> Result<(u8, [f64; 6]), String> {
+    let bad = || format!("`{s}`: expected N=X,Y,Z,RX,RY,RZ with N 0-63 (mm, degrees)");
+    let (n, v) = s.split_once('=').ok_or_else(bad)?;
+    let n: u8 = n.trim().parse().ok().filter(|n| *n <= 63).ok_or_else(bad)?;
+    let v: Vec<f64> = v
+        .split(',')
+        .map(|x| x.trim().parse::<f64>().ok().filter(|f| f.is_finite()))
+        .collect::<Option<_>>()
+        .ok_or_else(bad)?;
+    let v: [f64; 6] = v.try_into().map_err(|_| bad())?;
+    Ok((n, v))
+}
+
 fn robot_model(spec: &str) -> anyhow::Result<Box<dyn RobotModel>> {
     Ok(match spec {
         "point" => Box::new(PointRobot::new([400.0, 0.0, 300.0, 180.0, 0.0, 0.0])),
@@ -144,6 +161,7 @@ fn emulator_config(a: &EmulateArgs) -> EmulatorConfig {
         strict_sizes: a.strict_sizes,
         strict_overwrite: a.strict_overwrite,
         one_block_as_zero: a.one_block_zero,
+        tools: a.tools.iter().copied().collect(),
         writable_inputs: a.writable_inputs,
         start_unix_s: std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)

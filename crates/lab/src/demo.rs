@@ -191,15 +191,19 @@ fn run_on_emulator(plan: &cadpath::plan::Plan) -> std::result::Result<String, St
         .first()
         .ok_or("the planned job has no positions")?
         .values;
+    // Start at the first position: its TCP (robot frame, tool `plan.tool`) as a flange pose in
+    // the URDF's frame.
+    let flange = plan.robot_frame
+        * nx100::pose::pose_from_mm_deg(&first)
+        * nx100::pose::pose_from_mm_deg(&plan.tool_file).inverse();
     let q0 = kin
-        .ik(
-            &nx100::pose::pose_from_mm_deg(&first),
-            &[0.0, 0.0, 0.0, 0.0, -90f64.to_radians(), 0.0],
-        )
+        .ik(&flange, &[0.0, 0.0, 0.0, 0.0, -90f64.to_radians(), 0.0])
         .map_err(|e| s(&e))?;
+    // The tool file `plan` says to enter, entered: the job's positions are the suction TCP.
     let ctl = Controller::new(
         EmulatorConfig {
             servo: true,
+            tools: std::collections::BTreeMap::from([(plan.tool, plan.tool_file)]),
             ..EmulatorConfig::default()
         },
         Box::new(ArmRobot::new(kin, q0)),

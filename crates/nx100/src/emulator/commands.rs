@@ -219,11 +219,12 @@ impl Controller {
             m.rxyz[1].deg(),
             m.rxyz[2].deg(),
         ];
+        let tool = m.tool as u8;
         let kind = match m.kind {
             1 => MoveKind::Joint,
             2 => MoveKind::Linear,
             3 => {
-                let here = self.robot.cartesian();
+                let here = tools::tcp_of(&self.cfg.tools, tool, &self.robot.cartesian());
                 for i in 0..6 {
                     target[i] += here[i];
                 }
@@ -231,11 +232,17 @@ impl Controller {
             }
             _ => return Err(self.instance_error()),
         };
-        self.start_motion(MoveSpec {
+        // The target is the TCP of tool `m.tool`: the flange goes to target · tool⁻¹.
+        let flange = tools::flange_for(&self.cfg.tools, tool, &target);
+        let r = self.start_motion(MoveSpec {
             kind,
-            target: MoveTarget::Cartesian(target),
+            target: MoveTarget::Cartesian(flange),
             speed: m.speed,
-        })
+        });
+        if r.is_ok() {
+            self.active_tool = tool;
+        }
+        r
     }
 
     pub(super) fn move_pulse(&mut self, m: &MovePulse) -> Result<Vec<u8>, Refusal> {

@@ -185,6 +185,7 @@ impl JobRun {
         robot: &mut dyn RobotModel,
         io: &mut HashMap<u16, u8>,
         cycle: Cycle,
+        (tools, active_tool): (&std::collections::BTreeMap<u8, [f64; 6]>, &mut u8),
     ) -> Outcome {
         let mut time_left = dt_s;
         for _ in 0..64 {
@@ -273,7 +274,9 @@ impl JobRun {
                         }
                         MoveTarget::Pulse(axes)
                     } else {
-                        MoveTarget::Cartesian(p.values)
+                        // The position is the TCP of the job's tool.
+                        *active_tool = p.tool;
+                        MoveTarget::Cartesian(super::tools::flange_for(tools, p.tool, &p.values))
                     };
                     let spec = MoveSpec {
                         kind,

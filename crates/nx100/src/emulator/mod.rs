@@ -16,6 +16,7 @@ pub mod job;
 mod records;
 pub mod robot;
 pub mod server;
+pub mod tools;
 
 use std::collections::{BTreeMap, HashMap};
 use std::net::SocketAddr;
@@ -84,6 +85,11 @@ pub struct EmulatorConfig {
     pub protected_files: Vec<String>,
     /// Wall-clock start, seconds since the Unix epoch (for 0x88 and alarm times).
     pub start_unix_s: u64,
+    /// Tool files: tool number → the TCP in the flange frame, X Y Z (mm) Rx Ry Rz (deg). A
+    /// cartesian target of tool n (a move's tool word, a job position's `///TOOL`) is reached by
+    /// moving the flange to target · tool⁻¹, and position reads report the TCP of the tool last
+    /// moved with. Tools not listed are the bare flange.
+    pub tools: BTreeMap<u8, [f64; 6]>,
     /// Number a one-block list or file `0x8000_0000` instead of `0x8000_0001`, as some
     /// controller emulators do (§6.2): clients must take bit 31 as the end whatever the count.
     pub one_block_as_zero: bool,
@@ -114,6 +120,7 @@ impl Default for EmulatorConfig {
             protected_files: Vec::new(),
             start_unix_s: 0,
             one_block_as_zero: false,
+            tools: BTreeMap::new(),
         }
     }
 }
@@ -159,6 +166,8 @@ pub const ALARM_MOTION: u32 = 9101;
 /// The emulated controller.
 pub struct Controller {
     cfg: EmulatorConfig,
+    /// The tool of the last cartesian move (what position reads report the TCP of).
+    active_tool: u8,
     robot: Box<dyn RobotModel>,
     teach: bool,
     remote: bool,
@@ -221,6 +230,7 @@ impl Controller {
     /// A controller in the state `cfg` describes, driving `robot`.
     pub fn new(cfg: EmulatorConfig, robot: Box<dyn RobotModel>) -> Controller {
         let mut c = Controller {
+            active_tool: 0,
             teach: cfg.teach,
             remote: cfg.remote,
             cycle: Cycle::OneCycle,
@@ -415,7 +425,13 @@ impl Controller {
         }
         if self.run.as_ref().is_some_and(|r| !r.paused) {
             let mut run = self.run.take().expect("checked");
-            let outcome = run.tick(dt_s, self.robot.as_mut(), &mut self.io, self.cycle);
+            let outcome = run.tick(
+                dt_s,
+                self.robot.as_mut(),
+                &mut self.io,
+                self.cycle,
+                (&self.cfg.tools, &mut self.active_tool),
+            );
             match outcome {
                 job::Outcome::Continue => self.run = Some(run),
                 job::Outcome::Finished => {

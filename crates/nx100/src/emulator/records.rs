@@ -104,9 +104,14 @@ impl Controller {
                         ..Default::default()
                     }
                 } else {
-                    let c = self.robot.cartesian();
-                    crate::command::Position::base_mm_deg([c[0], c[1], c[2]], [c[3], c[4], c[5]], 0)
-                        .unwrap_or_default()
+                    let t = self.active_tool;
+                    let c = tools::tcp_of(&self.cfg.tools, t, &self.robot.cartesian());
+                    crate::command::Position::base_mm_deg(
+                        [c[0], c[1], c[2]],
+                        [c[3], c[4], c[5]],
+                        u32::from(t),
+                    )
+                    .unwrap_or_default()
                 };
                 Value::P(p)
                     .encode(&mut d)
