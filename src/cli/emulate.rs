@@ -65,6 +65,19 @@ pub struct EmulateArgs {
     /// emulators do (clients must take bit 31 as the end).
     #[arg(long)]
     one_block_zero: bool,
+    /// Protocols served: `hses` (UDP), `es` (the NX100's Ethernet Server, TCP) or `both`; one
+    /// controller state behind them.
+    #[arg(long, default_value = "hses", value_parser = ["hses", "es", "both"])]
+    protocol: String,
+    /// Ethernet Server port (a controller uses 80, which needs privileges; 0 = any free port).
+    #[arg(long, default_value_t = nx100::es_client::EMULATOR_PORT)]
+    es_port: u16,
+    /// Product letters of the Ethernet Server banner.
+    #[arg(long, default_value = "NX", value_parser = ["NX", "DX", "YR"])]
+    es_product: String,
+    /// Processing time of each Ethernet Server command (ms), as a slow NX100 has.
+    #[arg(long, default_value_t = 0)]
+    es_delay_ms: u64,
     /// A tool file, `N=X,Y,Z,RX,RY,RZ` (the TCP in the flange frame, mm and degrees), as
     /// `cellctl plan` prints it; repeat for more tools. Without one, tool N is the bare flange.
     #[arg(long = "tool", value_parser = parse_tool)]
@@ -229,6 +242,13 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
             Duration::from_millis(2)
         },
         time_scale: a.time_scale,
+        es: (a.protocol != "hses").then(|| SocketAddr::new(a.bind, a.es_port)),
+        es_product: match a.es_product.as_str() {
+            "DX" => "DX",
+            "YR" => "YR",
+            _ => "NX",
+        },
+        es_delay: Duration::from_millis(a.es_delay_ms),
     };
     let emu = Emulator::spawn(ctl, server.clone()).with_context(|| {
         format!(
@@ -240,6 +260,9 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     println!(
         "{}",
         nx100::emulator::server::banner(emu.robot_addr, emu.file_addr, &described)
+            + &emu
+                .es_addr
+                .map_or(String::new(), |a| format!(" es-server {a}"))
     );
     if server.faults.any() {
         println!("fault injection: {:?}", server.faults);

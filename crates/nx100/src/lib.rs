@@ -30,6 +30,8 @@ pub mod command;
 pub mod emulator;
 mod error;
 pub mod es;
+#[cfg(feature = "client")]
+pub mod es_client;
 pub mod exchange;
 pub mod file;
 pub mod header;

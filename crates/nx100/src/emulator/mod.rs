@@ -9,6 +9,7 @@
 //! dispatch with its header checks; commands, records and the file port are in submodules.)
 
 mod commands;
+pub mod es;
 mod files;
 use files::Transfer;
 use records::clock_text;

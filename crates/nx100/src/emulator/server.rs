@@ -49,6 +49,13 @@ pub struct ServerConfig {
     pub tick: Duration,
     /// Simulated seconds per wall-clock second (1 = real time; tests run jobs faster).
     pub time_scale: f64,
+    /// The Ethernet Server (TCP) address, when it is served too (the NX100's protocol; port 80
+    /// on a controller).
+    pub es: Option<SocketAddr>,
+    /// The product letters of the Ethernet Server banner (`NX`, `DX`, `YR`).
+    pub es_product: &'static str,
+    /// Processing time of each Ethernet Server command (an NX100 is slow; 0 = none).
+    pub es_delay: Duration,
 }
 
 impl ServerConfig {
@@ -61,6 +68,9 @@ impl ServerConfig {
             faults: Faults::default(),
             tick: Duration::from_millis(2),
             time_scale: 1.0,
+            es: None,
+            es_product: "NX",
+            es_delay: Duration::ZERO,
         }
     }
 }
@@ -82,6 +92,8 @@ impl Shared {
 
 /// A running emulator. Dropping it stops the threads.
 pub struct Emulator {
+    /// The Ethernet Server's address, when it is served.
+    pub es_addr: Option<SocketAddr>,
     /// The robot-control socket's address.
     pub robot_addr: SocketAddr,
     /// The file-control socket's address.
@@ -231,7 +243,18 @@ impl Emulator {
                 }
             }));
         }
+        let es_addr = match cfg.es {
+            Some(addr) => Some(spawn_es(
+                addr,
+                &shared,
+                &stop,
+                (cfg.es_product, cfg.es_delay),
+                &mut threads,
+            )?),
+            None => None,
+        };
         Ok(Emulator {
+            es_addr,
             robot_addr,
             file_addr,
             shared,
@@ -266,9 +289,113 @@ impl Drop for Emulator {
     }
 }
 
+/// Longest silence on an Ethernet Server connection before the server closes it (§9 rule 3).
+const ES_IDLE: Duration = Duration::from_secs(30);
+
+/// Listens for Ethernet Server connections; each gets a thread with its own [`EsSession`] over
+/// the shared controller.
+fn spawn_es(
+    addr: SocketAddr,
+    shared: &Arc<Mutex<Shared>>,
+    stop: &Arc<AtomicBool>,
+    (product, delay): (&'static str, Duration),
+    threads: &mut Vec<JoinHandle<()>>,
+) -> io::Result<SocketAddr> {
+    let listener = std::net::TcpListener::bind(addr)?;
+    listener.set_nonblocking(true)?;
+    let local = listener.local_addr()?;
+    let shared = shared.clone();
+    let stop = stop.clone();
+    threads.push(std::thread::spawn(move || {
+        let mut conns: Vec<JoinHandle<()>> = Vec::new();
+        while !stop.load(Ordering::Relaxed) {
+            match listener.accept() {
+                Ok((stream, _)) => {
+                    let shared = shared.clone();
+                    let stop = stop.clone();
+                    conns.push(std::thread::spawn(move || {
+                        serve_es(stream, &shared, &stop, product, delay);
+                    }));
+                }
+                Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+                Err(_) => std::thread::sleep(Duration::from_millis(5)),
+            }
+            conns.retain(|c| !c.is_finished());
+        }
+        for c in conns {
+            let _ = c.join();
+        }
+    }));
+    Ok(local)
+}
+
+/// One Ethernet Server connection: bytes in, the session's answers out, until it closes, the
+/// peer goes away, it idles past [`ES_IDLE`] or the emulator stops.
+fn serve_es(
+    mut stream: std::net::TcpStream,
+    shared: &Mutex<Shared>,
+    stop: &AtomicBool,
+    product: &'static str,
+    delay: Duration,
+) {
+    use std::io::{Read, Write};
+    let _ = stream.set_nonblocking(false);
+    let _ = stream.set_read_timeout(Some(Duration::from_millis(20)));
+    let _ = stream.set_nodelay(true);
+    let mut session = super::es::EsSession::new(product);
+    let mut buf = [0u8; 1024];
+    let mut last = Instant::now();
+    while !stop.load(Ordering::Relaxed) && !session.closed() {
+        let (n, eof) = match stream.read(&mut buf) {
+            Ok(0) => (0, true),
+            Ok(n) => (n, false),
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                ) =>
+            {
+                if last.elapsed() > ES_IDLE {
+                    return;
+                }
+                continue;
+            }
+            Err(_) => return,
+        };
+        last = Instant::now();
+        let out = {
+            let mut g = lock(shared);
+            g.catch_up();
+            session.handle(&buf[..n], eof, &mut g.ctl);
+            session.take_output()
+        };
+        if !out.is_empty() {
+            if !delay.is_zero() {
+                std::thread::sleep(delay);
+            }
+            if stream.write_all(&out).is_err() {
+                return;
+            }
+        }
+        if eof {
+            return;
+        }
+    }
+    let _ = stream.shutdown(std::net::Shutdown::Both);
+}
+
 /// The first line `cellctl emulate` prints: where it listens and what robot it drives.
 pub fn banner(robot: SocketAddr, file: SocketAddr, model: &str) -> String {
     format!("cellctl emulate: robot-control {robot} file-control {file} robot {model}")
+}
+
+/// The Ethernet Server address from a banner line that names one (`… es-server ADDR`).
+pub fn parse_es_addr(line: &str) -> Option<SocketAddr> {
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let i = words.iter().position(|w| *w == "es-server")?;
+    words.get(i + 1)?.parse().ok()
 }
 
 /// The (robot-control, file-control) addresses from a [`banner`] line.

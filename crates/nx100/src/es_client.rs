@@ -1,0 +1,487 @@
+//! A blocking client of the NX100's Ethernet Server (docs/nx100-ethernet-server.md §10): one
+//! Keep-Alive session at a time, reopened transparently when the server closes it; a timeout on
+//! every line; one command at a time; only reads are sent again after a lost connection, and a
+//! command that changes state never is once its header has gone out; `ERROR:` answers come back
+//! with the interpreter message and its meaning.
+
+use std::io::{self, Read, Write};
+use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
+use std::time::{Duration, Instant};
+
+use crate::es::{self, Answer, Command, EsError, MoveTarget};
+use crate::reply::Status;
+
+/// The default Ethernet Server port of `cellctl emulate` (a controller uses 80, which needs
+/// privileges on a PC).
+pub const EMULATOR_PORT: u16 = 10080;
+
+/// Client settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EsConfig {
+    /// Connect and per-line read timeout.
+    pub timeout: Duration,
+    /// The Keep-Alive count asked for (−1: unlimited; 0: none, one command per connection).
+    pub keep_alive: i32,
+}
+
+impl Default for EsConfig {
+    fn default() -> Self {
+        EsConfig {
+            timeout: Duration::from_secs(2),
+            keep_alive: -1,
+        }
+    }
+}
+
+/// What the client counted.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EsStats {
+    /// Commands answered.
+    pub commands: u64,
+    /// Sessions opened.
+    pub sessions: u64,
+}
+
+/// What went wrong.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum EsClientError {
+    /// The connection failed.
+    #[error("{what}: {source}")]
+    Io {
+        /// What was being done.
+        what: String,
+        /// The OS error.
+        #[source]
+        source: io::Error,
+    },
+    /// No answer in time.
+    #[error("{what}: no answer from {peer} within {timeout_ms} ms")]
+    Timeout {
+        /// What was waited for.
+        what: String,
+        /// The server.
+        peer: SocketAddr,
+        /// The timeout.
+        timeout_ms: u64,
+    },
+    /// The controller refused the command (`ERROR: …(xxxx).`).
+    #[error("{command} refused with {code:04} ({meaning}): {text}")]
+    Refused {
+        /// The command.
+        command: &'static str,
+        /// The interpreter message.
+        code: u16,
+        /// Its meaning.
+        meaning: &'static str,
+        /// The controller's text.
+        text: String,
+    },
+    /// The server refused the request or the header (`NG: …`) and closed.
+    #[error("{what}: the server answered NG: {message}")]
+    Ng {
+        /// What was sent.
+        what: String,
+        /// The server's message.
+        message: String,
+    },
+    /// The server's bytes did not make sense.
+    #[error("{what}: {source}")]
+    Protocol {
+        /// What was read.
+        what: String,
+        /// What was wrong.
+        #[source]
+        source: EsError,
+    },
+    /// An answer of the wrong shape for the command.
+    #[error("{command}: answer `{answer}`: expected {expected}")]
+    BadAnswer {
+        /// The command.
+        command: &'static str,
+        /// The answer (truncated).
+        answer: String,
+        /// What was expected.
+        expected: &'static str,
+    },
+}
+
+impl EsClientError {
+    /// The interpreter message of a refusal.
+    pub fn code(&self) -> Option<u16> {
+        match self {
+            EsClientError::Refused { code, .. } => Some(*code),
+            _ => None,
+        }
+    }
+}
+
+/// A session and the bytes read ahead on it.
+#[derive(Debug)]
+struct Session {
+    stream: TcpStream,
+    pending: Vec<u8>,
+    /// Commands the server still serves on it (`None`: unlimited).
+    left: Option<u32>,
+}
+
+/// A blocking Ethernet Server client.
+#[derive(Debug)]
+pub struct EsClient {
+    addr: SocketAddr,
+    cfg: EsConfig,
+    session: Option<Session>,
+    /// Counters.
+    pub stats: EsStats,
+}
+
+type Result<T> = std::result::Result<T, EsClientError>;
+
+fn io_err(what: impl Into<String>) -> impl FnOnce(io::Error) -> EsClientError {
+    move |source| EsClientError::Io {
+        what: what.into(),
+        source,
+    }
+}
+
+impl EsClient {
+    /// A client of `host:port`; the session opens with the first command.
+    pub fn new(host: &str, port: u16, cfg: EsConfig) -> Result<EsClient> {
+        let addr = (host, port)
+            .to_socket_addrs()
+            .map_err(io_err(format!("resolving {host}")))?
+            .next()
+            .ok_or_else(|| EsClientError::Io {
+                what: format!("resolving {host}"),
+                source: io::Error::new(io::ErrorKind::NotFound, "no address"),
+            })?;
+        Ok(EsClient {
+            addr,
+            cfg,
+            session: None,
+            stats: EsStats::default(),
+        })
+    }
+
+    /// The server's address.
+    pub fn addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    fn open(&mut self) -> Result<Session> {
+        let what = format!("connecting to {}", self.addr);
+        let mut stream = TcpStream::connect_timeout(&self.addr, self.cfg.timeout)
+            .map_err(io_err(what.clone()))?;
+        let _ = stream.set_nodelay(true);
+        let ka = (self.cfg.keep_alive != 0).then_some(self.cfg.keep_alive);
+        stream
+            .write_all(es::start_request(ka).as_bytes())
+            .map_err(io_err(what.clone()))?;
+        let mut s = Session {
+            stream,
+            pending: Vec::new(),
+            left: Some(1),
+        };
+        let line = self.read_line(&mut s, "the banner")?;
+        if line.starts_with("NG") {
+            return Err(EsClientError::Ng {
+                what: "the start request".into(),
+                message: line,
+            });
+        }
+        let b = es::parse_banner(&line).map_err(|source| EsClientError::Protocol {
+            what: "the banner".into(),
+            source,
+        })?;
+        s.left = match b.keep_alive.or(ka) {
+            None => Some(1),
+            Some(-1) => None,
+            Some(n) => Some(n.max(1) as u32),
+        };
+        self.stats.sessions += 1;
+        Ok(s)
+    }
+
+    /// Reads until `take` finds a complete item in the session's bytes, or the timeout.
+    fn read_until<T>(
+        &self,
+        s: &mut Session,
+        what: &str,
+        mut take: impl FnMut(&[u8], bool) -> std::result::Result<Option<(T, usize)>, EsError>,
+    ) -> Result<T> {
+        let deadline = Instant::now() + self.cfg.timeout;
+        let mut buf = [0u8; 1024];
+        let mut at_end = false;
+        loop {
+            match take(&s.pending, at_end) {
+                Ok(Some((item, used))) => {
+                    s.pending.drain(..used);
+                    return Ok(item);
+                }
+                Ok(None) if at_end => {
+                    return Err(io_err(format!("{what}: the server closed the connection"))(
+                        io::Error::from(io::ErrorKind::UnexpectedEof),
+                    ))
+                }
+                Ok(None) => {}
+                Err(source) => {
+                    return Err(EsClientError::Protocol {
+                        what: what.to_string(),
+                        source,
+                    })
+                }
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Err(EsClientError::Timeout {
+                    what: what.to_string(),
+                    peer: self.addr,
+                    timeout_ms: self.cfg.timeout.as_millis() as u64,
+                });
+            }
+            s.stream
+                .set_read_timeout(Some(left.max(Duration::from_millis(1))))
+                .map_err(io_err(what.to_string()))?;
+            match s.stream.read(&mut buf) {
+                Ok(0) => at_end = true,
+                Ok(n) => s.pending.extend_from_slice(&buf[..n]),
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                    ) => {}
+                Err(e) => return Err(io_err(what.to_string())(e)),
+            }
+        }
+    }
+
+    fn read_line(&self, s: &mut Session, what: &str) -> Result<String> {
+        self.read_until(s, what, |b, end| {
+            Ok(es::take_line(b, end)?.map(|(l, n)| (l.to_string(), n)))
+        })
+    }
+
+    /// Sends `c` and returns its answer (`Done` or `Data`); refusals are errors. A read is sent
+    /// again once on a fresh session if the connection fails; nothing else is (§10 rule 4).
+    pub fn command(&mut self, c: &Command) -> Result<Answer> {
+        match self.try_command(c) {
+            Err(e @ (EsClientError::Io { .. } | EsClientError::Timeout { .. })) if c.is_read() => {
+                let _ = e;
+                self.session = None;
+                self.try_command(c)
+            }
+            r => r,
+        }
+    }
+
+    fn try_command(&mut self, c: &Command) -> Result<Answer> {
+        let mut s = match self.session.take() {
+            Some(s) if s.left != Some(0) => s,
+            _ => self.open()?,
+        };
+        let wire = c.encode();
+        let name = c.name();
+        let r = self.exchange(&mut s, name, &wire);
+        if let Some(n) = &mut s.left {
+            *n = n.saturating_sub(1);
+        }
+        if r.is_ok() || matches!(r, Err(EsClientError::Refused { .. })) {
+            // The session is still good (an ERROR answer does not close it).
+            self.session = Some(s);
+        }
+        if r.is_ok() {
+            self.stats.commands += 1;
+        }
+        r
+    }
+
+    fn exchange(&mut self, s: &mut Session, name: &'static str, wire: &str) -> Result<Answer> {
+        // The header, then the OK, then the data line (if any), then the answer.
+        let (header, data) = match wire.find("\r\n") {
+            Some(i) => (&wire[..i + 2], &wire[i + 2..]),
+            None => (wire, ""),
+        };
+        s.stream
+            .write_all(header.as_bytes())
+            .map_err(io_err(format!("{name}: sending")))?;
+        let ok = self.read_until(s, name, es::take_answer)?;
+        match ok {
+            Answer::Ok(_) => {}
+            Answer::Ng(message) => {
+                return Err(EsClientError::Ng {
+                    what: name.to_string(),
+                    message,
+                })
+            }
+            other => {
+                return Err(EsClientError::BadAnswer {
+                    command: name,
+                    answer: format!("{other:?}"),
+                    expected: "OK: <command>",
+                })
+            }
+        }
+        if !data.is_empty() {
+            s.stream
+                .write_all(data.as_bytes())
+                .map_err(io_err(format!("{name}: sending its data")))?;
+        }
+        match self.read_until(s, name, es::take_answer)? {
+            a @ (Answer::Done | Answer::Data(_)) => Ok(a),
+            Answer::Error { text, code } => Err(EsClientError::Refused {
+                command: name,
+                code: code.unwrap_or(0),
+                meaning: code.map_or("unknown", es::interpreter_meaning),
+                text,
+            }),
+            Answer::Ng(message) => Err(EsClientError::Ng {
+                what: name.to_string(),
+                message,
+            }),
+            Answer::Ok(o) => Err(EsClientError::BadAnswer {
+                command: name,
+                answer: o,
+                expected: "data, 0000 or ERROR",
+            }),
+        }
+    }
+
+    fn numbers(&mut self, c: &Command, n: usize) -> Result<Vec<f64>> {
+        let a = self.command(c)?;
+        let v = a.numbers().filter(|v| v.len() >= n);
+        v.ok_or_else(|| EsClientError::BadAnswer {
+            command: c.name(),
+            answer: format!("{a:?}"),
+            expected: "a list of numbers",
+        })
+    }
+
+    fn done(&mut self, c: &Command) -> Result<()> {
+        match self.command(c)? {
+            Answer::Done => Ok(()),
+            a => Err(EsClientError::BadAnswer {
+                command: c.name(),
+                answer: format!("{a:?}"),
+                expected: "0000",
+            }),
+        }
+    }
+
+    /// RSTATS: the status words (the same bits as HSES 0x72).
+    pub fn status(&mut self) -> Result<Status> {
+        let v = self.numbers(&Command::Rstats, 2)?;
+        Ok(Status {
+            data1: v[0] as u32,
+            data2: v[1] as u32,
+        })
+    }
+
+    /// RPOSC 0,0: the TCP in the base frame, X Y Z (mm) Rx Ry Rz (deg), and the tool.
+    pub fn position(&mut self) -> Result<([f64; 6], u8)> {
+        let v = self.numbers(
+            &Command::Rposc {
+                coord: 0,
+                ext: false,
+            },
+            8,
+        )?;
+        Ok((std::array::from_fn(|i| v[i]), v[7] as u8))
+    }
+
+    /// RPOSJ: axis pulses S L U R B T.
+    pub fn pulses(&mut self) -> Result<[i32; 6]> {
+        let v = self.numbers(&Command::Rposj, 6)?;
+        Ok(std::array::from_fn(|i| v[i] as i32))
+    }
+
+    /// SVON.
+    pub fn servo(&mut self, on: bool) -> Result<()> {
+        self.done(&Command::Svon(on))
+    }
+
+    /// HOLD.
+    pub fn hold(&mut self, on: bool) -> Result<()> {
+        self.done(&Command::Hold(on))
+    }
+
+    /// RESET (alarms).
+    pub fn reset(&mut self) -> Result<()> {
+        self.done(&Command::Reset)
+    }
+
+    /// RALARM: the active alarm codes (zeros dropped).
+    pub fn alarms(&mut self) -> Result<Vec<u32>> {
+        let v = self.numbers(&Command::Ralarm, 10)?;
+        Ok((0..4)
+            .map(|i| v[2 + 2 * i] as u32)
+            .filter(|&c| c != 0)
+            .collect())
+    }
+
+    /// START `job` from its first line.
+    pub fn start(&mut self, job: &str) -> Result<()> {
+        self.done(&Command::Start(Some(job.to_string())))
+    }
+
+    /// MOVL (or MOVJ when `joint`) to `pose` (base frame, mm and degrees) of `tool` at `speed`
+    /// (mm/s; % for a joint move).
+    pub fn move_to(&mut self, pose: &[f64; 6], speed: f64, joint: bool, tool: u8) -> Result<()> {
+        let target = MoveTarget {
+            coord: 0,
+            xyz_mm: [pose[0], pose[1], pose[2]],
+            rxyz_deg: [pose[3], pose[4], pose[5]],
+            figure: 0,
+            tool,
+            ext: [0; 6],
+        };
+        self.done(&if joint {
+            Command::Movj {
+                speed_pct: speed,
+                target,
+            }
+        } else {
+            Command::Movl {
+                orientation: false,
+                speed,
+                target,
+            }
+        })
+    }
+
+    /// IMOV by `delta` (mm and degrees) at `speed_mm_s`.
+    pub fn move_incremental(&mut self, delta: &[f64; 6], speed_mm_s: f64, tool: u8) -> Result<()> {
+        self.done(&Command::Imov {
+            orientation: false,
+            speed: speed_mm_s,
+            target: MoveTarget {
+                coord: 0,
+                xyz_mm: [delta[0], delta[1], delta[2]],
+                rxyz_deg: [delta[3], delta[4], delta[5]],
+                figure: 0,
+                tool,
+                ext: [0; 6],
+            },
+        })
+    }
+
+    /// SAVEV of a D variable.
+    pub fn read_d(&mut self, index: u16) -> Result<i32> {
+        let v = self.numbers(
+            &Command::Savev {
+                var: es::VarType::D,
+                index,
+            },
+            1,
+        )?;
+        Ok(v[0] as i32)
+    }
+
+    /// LOADV of a D variable.
+    pub fn write_d(&mut self, index: u16, value: i32) -> Result<()> {
+        self.done(&Command::Loadv {
+            var: es::VarType::D,
+            index,
+            value: vec![value.to_string()],
+        })
+    }
+}
