@@ -138,3 +138,76 @@ fn files_returns_within_its_timeout_from_a_one_block_0x8000_0000_sender() {
         t0.elapsed()
     );
 }
+
+/// `cellctl robot --robot es://…` against `cellctl emulate --protocol es`: the same subcommands
+/// over the NX100's Ethernet Server, the same exit codes.
+#[test]
+fn the_robot_subcommands_work_over_the_ethernet_server() {
+    let mut procs = common::Procs::default();
+    let mut child = common::bin()
+        .args([
+            "emulate",
+            "--protocol",
+            "es",
+            "--port",
+            "0",
+            "--file-port",
+            "0",
+        ])
+        .args(["--es-port", "0", "--time-scale", "20", "--duration-s", "60"])
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufRead::read_line(
+        &mut std::io::BufReader::new(child.stdout.as_mut().unwrap()),
+        &mut line,
+    )
+    .unwrap();
+    procs.0.push(child);
+    let es = nx100::emulator::server::parse_es_addr(&line).expect(&line);
+    let url = format!("es://{es}");
+    let es_robot = |args: &[&str]| -> (i32, serde_json::Value) {
+        let out = common::bin()
+            .args(["robot", "--robot", &url, "--json"])
+            .args(args)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        let v = serde_json::from_str(text.trim()).unwrap_or_else(|_| panic!("not JSON: {text}"));
+        (out.status.code().unwrap(), v)
+    };
+    let (code, s) = es_robot(&["status"]);
+    assert_eq!(code, 0, "{s}");
+    assert_eq!(s["servo_on"], false, "{s}");
+    // A move with the servo off is refused by the controller: exit 3 with the message.
+    let (code, e) = es_robot(&["move-cartesian", "450", "0", "250", "180", "0", "0"]);
+    assert_eq!(code, 3, "{e}");
+    assert!(e["error"].as_str().unwrap().contains("2070"), "{e}");
+    assert_eq!(es_robot(&["servo", "on"]).0, 0);
+    let (code, p) = es_robot(&[
+        "move-cartesian",
+        "450",
+        "0",
+        "250",
+        "180",
+        "0",
+        "0",
+        "--speed",
+        "200",
+    ]);
+    assert_eq!(code, 0, "{p}");
+    assert_eq!(p["xyz_mm"], serde_json::json!([450.0, 0.0, 250.0]), "{p}");
+    assert_eq!(es_robot(&["var", "set", "D5", "-42"]).0, 0);
+    assert_eq!(es_robot(&["var", "get", "D5"]).1["value"], "-42");
+    let (code, e) = es_robot(&["start", "NOSUCHJ"]);
+    assert_eq!(code, 3, "{e}");
+    assert!(e["error"].as_str().unwrap().contains("4040"), "{e}");
+    // File transfer does not exist on the Ethernet Server: an input error, exit 1.
+    let (code, e) = es_robot(&["files"]);
+    assert_eq!(code, 1, "{e}");
+    let (code, b) = es_robot(&["bench", "--requests", "200"]);
+    assert_eq!(code, 0, "{b}");
+    assert_eq!(b["requests"], 200);
+    assert_eq!(b["reconnects"], 0, "one Keep-Alive session: {b}");
+}

@@ -16,9 +16,14 @@ use serde_json::json;
 
 #[derive(Debug, Args)]
 pub struct RobotArgs {
-    /// Controller address (name or IP).
+    /// Controller address (name or IP), spoken to over HSES.
+    #[arg(long, required_unless_present = "robot", conflicts_with = "robot")]
+    host: Option<String>,
+    /// The controller as a URL: `hses://HOST[:PORT]`, `es://HOST[:PORT]` (the NX100's Ethernet
+    /// Server, TCP; default port 10080, the emulator's — a controller uses 80), or a plain HOST
+    /// (HSES).
     #[arg(long)]
-    host: String,
+    robot: Option<String>,
     /// Robot-control port.
     #[arg(long, default_value_t = ROBOT_PORT)]
     port: u16,
@@ -36,20 +41,20 @@ pub struct RobotArgs {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
-enum OnOff {
+pub(super) enum OnOff {
     On,
     Off,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
-enum CycleArg {
+pub(super) enum CycleArg {
     Step,
     Once,
     Continuous,
 }
 
 #[derive(Debug, Subcommand)]
-enum RobotCmd {
+pub(super) enum RobotCmd {
     /// Status words, decoded.
     Status,
     /// Cartesian (base frame) and pulse position of robot 1.
@@ -146,7 +151,7 @@ enum RobotCmd {
 }
 
 #[derive(Debug, Subcommand)]
-enum VarOp {
+pub(super) enum VarOp {
     /// Read `D5`, `B0`, `R3`, `S1`, `P2`, `M10` …
     Get {
         var: String,
@@ -163,7 +168,7 @@ enum VarOp {
 }
 
 #[derive(Debug, Subcommand)]
-enum IoOp {
+pub(super) enum IoOp {
     /// Read one I/O byte.
     Get { byte: u16 },
     /// Write one I/O byte.
@@ -218,7 +223,7 @@ fn value_json(v: &Value) -> serde_json::Value {
     }
 }
 
-fn status_json(s: &Status) -> serde_json::Value {
+pub(super) fn status_json(s: &Status) -> serde_json::Value {
     json!({
         "data1": s.data1, "data2": s.data2,
         "cycle": if s.step() { "step" } else if s.one_cycle() { "one-cycle" } else { "continuous" },
@@ -229,7 +234,7 @@ fn status_json(s: &Status) -> serde_json::Value {
     })
 }
 
-fn status_text(s: &Status) -> String {
+pub(super) fn status_text(s: &Status) -> String {
     let flag = |b: bool, t: &str| if b { t.to_string() } else { String::new() };
     let mut parts = vec![
         if s.teach() { "teach" } else { "play" }.to_string(),
@@ -264,12 +269,12 @@ fn status_text(s: &Status) -> String {
     )
 }
 
-struct Out {
+pub(super) struct Out {
     json: bool,
 }
 
 impl Out {
-    fn emit(&self, j: serde_json::Value, text: impl FnOnce() -> String) {
+    pub(super) fn emit(&self, j: serde_json::Value, text: impl FnOnce() -> String) {
         if self.json {
             println!("{j}");
         } else {
@@ -295,17 +300,34 @@ fn wait_motion(c: &mut Client, timeout: Duration) -> anyhow::Result<()> {
 }
 
 pub fn run(a: RobotArgs) -> anyhow::Result<i32> {
-    let cfg = ClientConfig {
-        timeout: Duration::from_millis(a.timeout_ms.max(1)),
-        ..ClientConfig::default()
+    let out = Out { json: a.json };
+    let timeout = Duration::from_millis(a.timeout_ms.max(1));
+    let (scheme, host, port) = match (&a.robot, &a.host) {
+        (Some(url), _) => super::robot_es::parse_url(url)?,
+        (None, Some(h)) => ("hses", h.clone(), None),
+        (None, None) => anyhow::bail!("give --host HOST or --robot URL"),
     };
-    let mut c = Client::connect_ports(&a.host, a.port, a.file_port, cfg)?;
-    match execute(&mut c, a.cmd, &Out { json: a.json }) {
+    let result = if scheme == "es" {
+        super::robot_es::execute(&host, port, timeout, a.cmd, &out)
+    } else {
+        let cfg = ClientConfig {
+            timeout,
+            ..ClientConfig::default()
+        };
+        Client::connect_ports(&host, port.unwrap_or(a.port), a.file_port, cfg)
+            .map_err(anyhow::Error::from)
+            .and_then(|mut c| execute(&mut c, a.cmd, &out))
+    };
+    match result {
         Ok(()) => Ok(cellctl_runtime::exit::OK),
         Err(e) => {
             // Refusals, timeouts and bad replies are the robot link's errors (exit 3); bad
             // arguments are input errors (exit 1).
-            let link = e.chain().any(|c| c.downcast_ref::<ClientError>().is_some());
+            let link = e.chain().any(|c| {
+                c.downcast_ref::<ClientError>().is_some()
+                    || c.downcast_ref::<nx100::es_client::EsClientError>()
+                        .is_some()
+            });
             if a.json {
                 println!("{}", json!({"error": format!("{e:#}")}));
             }

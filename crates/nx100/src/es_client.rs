@@ -484,4 +484,106 @@ impl EsClient {
             value: vec![value.to_string()],
         })
     }
+
+    /// SAVEV of any scalar variable, as the controller writes it (a number or text).
+    pub fn read_var(&mut self, var: es::VarType, index: u16) -> Result<String> {
+        let c = Command::Savev { var, index };
+        match self.command(&c)? {
+            Answer::Data(d) => Ok(d),
+            a => Err(EsClientError::BadAnswer {
+                command: "SAVEV",
+                answer: format!("{a:?}"),
+                expected: "the value",
+            }),
+        }
+    }
+
+    /// LOADV of a scalar variable given as its text.
+    pub fn write_var(&mut self, var: es::VarType, index: u16, value: &str) -> Result<()> {
+        self.done(&Command::Loadv {
+            var,
+            index,
+            value: vec![value.to_string()],
+        })
+    }
+
+    /// IOREAD of one I/O byte (the 8 signals of HSES byte number `byte`).
+    pub fn read_io(&mut self, byte: u16) -> Result<u8> {
+        let v = self.numbers(
+            &Command::Ioread {
+                start: u32::from(byte) * 10,
+                count: 8,
+            },
+            1,
+        )?;
+        Ok(v[0] as u8)
+    }
+
+    /// IOWRITE of one I/O byte (network inputs only on a controller).
+    pub fn write_io(&mut self, byte: u16, value: u8) -> Result<()> {
+        self.done(&Command::Iowrite {
+            start: u32::from(byte) * 10,
+            count: 8,
+            bytes: vec![value],
+        })
+    }
+
+    /// Polls RSTATS "running" every `poll` until it clears; `Ok(false)` if `timeout` passed first.
+    pub fn wait_idle(&mut self, timeout: Duration, poll: Duration) -> Result<bool> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            if !self.status()?.running() {
+                return Ok(true);
+            }
+            if Instant::now() >= deadline {
+                return Ok(false);
+            }
+            std::thread::sleep(poll);
+        }
+    }
+
+    /// Times `requests` RSTATS round trips on the session (after up to 100 to warm it):
+    /// latency percentiles and the sustained rate.
+    pub fn bench_status(&mut self, requests: usize) -> Result<EsRoundTrips> {
+        let requests = requests.max(1);
+        for _ in 0..100.min(requests) {
+            self.status()?;
+        }
+        let sessions = self.stats.sessions;
+        let mut us = Vec::with_capacity(requests);
+        let start = Instant::now();
+        for _ in 0..requests {
+            let t = Instant::now();
+            self.status()?;
+            us.push(t.elapsed().as_secs_f64() * 1e6);
+        }
+        let total = start.elapsed().as_secs_f64();
+        us.sort_by(f64::total_cmp);
+        let pct = |p: f64| us[((us.len() as f64 * p) as usize).min(us.len() - 1)];
+        Ok(EsRoundTrips {
+            requests,
+            p50_us: pct(0.5),
+            p99_us: pct(0.99),
+            max_us: us[us.len() - 1],
+            rate_per_s: requests as f64 / total,
+            reconnects: self.stats.sessions - sessions,
+        })
+    }
+}
+
+/// What [`EsClient::bench_status`] measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EsRoundTrips {
+    /// Commands timed.
+    pub requests: usize,
+    /// Median round trip (µs).
+    pub p50_us: f64,
+    /// 99th percentile (µs).
+    pub p99_us: f64,
+    /// Longest (µs).
+    pub max_us: f64,
+    /// Sustained commands per second.
+    pub rate_per_s: f64,
+    /// Sessions opened during the timed commands.
+    pub reconnects: u64,
 }
