@@ -233,3 +233,82 @@ fn a_job_that_drives_into_the_hammer_is_held_at_the_force_limit() {
         .iter()
         .any(|m| m.topic == "/wrench/raw"));
 }
+
+/// The same cell with the controller reached over the NX100's Ethernet Server (TCP) instead of
+/// HSES: the emulator serves both protocols over one controller state; `cellctl run --robot
+/// es://…` must detect the contact and hold Fz without a fault.
+#[test]
+fn the_cell_holds_the_contact_force_over_the_ethernet_server() {
+    let _serial = serial();
+    let mut procs = Procs(Vec::new());
+    let plant = format!("es-{}", std::process::id());
+    let mut emu = bin()
+        .args([
+            "emulate",
+            "--port",
+            "0",
+            "--file-port",
+            "0",
+            "--plant",
+            "hammer",
+        ])
+        .args([
+            "--plant-name",
+            &plant,
+            "--protocol",
+            "both",
+            "--es-port",
+            "0",
+        ])
+        .args(["--duration-s", "90"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start cellctl emulate");
+    let mut line = String::new();
+    std::io::BufRead::read_line(
+        &mut std::io::BufReader::new(emu.stdout.as_mut().unwrap()),
+        &mut line,
+    )
+    .unwrap();
+    procs.0.push(emu);
+    let es = nx100::emulator::server::parse_es_addr(&line).expect(&line);
+    let service = format!("cellctl/ft/{plant}");
+    procs.0.push(
+        bin()
+            .args(["sensor", "--source", "sim", "--plant-name", &plant])
+            .args(["--service", &service, "--duration-s", "90"])
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start cellctl sensor"),
+    );
+    let record = tmp("es.mcap");
+    let out = bin()
+        .args([
+            "run",
+            "--robot",
+            &format!("es://{es}"),
+            "--sensor",
+            &service,
+        ])
+        .args(["--scenario", "hammer", "--controller", "fuzzy-pi"])
+        .args(["--record", record.to_str().unwrap(), "--json"])
+        .output()
+        .expect("run cellctl run");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|_| {
+        panic!(
+            "stdout {} stderr {}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    assert_eq!(out.status.code(), Some(0), "{summary}");
+    assert_eq!(summary["faults"], serde_json::json!([]), "{summary}");
+    assert!(summary["moves"].as_u64().unwrap() > 100, "{summary}");
+    let log = read_log(&record).unwrap();
+    let series = LogSeries::from_messages(&log).unwrap();
+    assert!(series.contact_time_s.is_some(), "contact detected");
+    let m = series.axis_metrics();
+    let fz = m.first().expect("the force-controlled axis has metrics");
+    assert!(fz.settling_time_s.is_some(), "Fz settled: {fz:?}");
+    assert!(fz.steady_state_error.abs() < 0.5, "{fz:?}");
+}

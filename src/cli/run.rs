@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use anyhow::bail;
 use cellctl_lab::scenarios::Scenario;
-use cellctl_live::run::{connect_ready, run_job, run_path, PathRun};
+use cellctl_live::run::{connect_ready, connect_ready_es, run_job, run_path, PathRun};
 use cellctl_live::signals::StopFlag;
 use cellctl_runtime::config::{ControllerKind, LoopConfig, Shipped};
 use cellctl_runtime::exit;
@@ -16,7 +16,8 @@ use nx100::client::FILE_PORT;
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Robot controller: HOST or HOST:PORT (HSES robot port; the file port is --file-port).
+    /// Robot controller: HOST[:PORT] or hses://HOST[:PORT] (HSES; the file port is --file-port),
+    /// or es://HOST[:PORT] (the NX100's Ethernet Server, TCP; no --job over it).
     #[arg(long)]
     robot: String,
     /// HSES file-control port.
@@ -103,7 +104,21 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         r
     });
     let timeout = Duration::from_millis(a.timeout_ms.max(1));
-    let robot = connect_ready(&a.robot, a.file_port, timeout)?;
+    let (scheme, host, port) = super::robot_es::parse_url(&a.robot)?;
+    if scheme == "es" {
+        if a.job.is_some() {
+            bail!("--job needs HSES file transfer; the Ethernet Server has none (load the job from the pendant and use `cellctl robot --robot es://… start`)");
+        }
+        let port = port.unwrap_or(nx100::es_client::EMULATOR_PORT);
+        // The Ethernet Server's commands are slower than HSES's: allow it the longer timeout.
+        let robot = connect_ready_es(&host, port, timeout.max(Duration::from_millis(1000)))?;
+        return run_path_and_print(Box::new(robot), &a, &cfg, &built.path, stop, rt);
+    }
+    let robot_hostport = match port {
+        Some(p) => format!("{host}:{p}"),
+        None => host,
+    };
+    let robot = connect_ready(&robot_hostport, a.file_port, timeout)?;
     if let Some(job) = &a.job {
         let s = run_job(robot, job, &a.sensor, &cfg, a.record.as_deref(), &stop)?;
         if a.json {
@@ -123,9 +138,20 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         }
         return Ok(s.exit_code);
     }
+    run_path_and_print(Box::new(robot), &a, &cfg, &built.path, stop, rt)
+}
+
+fn run_path_and_print(
+    robot: Box<dyn cellctl_live::link::RobotLink>,
+    a: &RunArgs,
+    cfg: &LoopConfig,
+    path: &cellctl_runtime::path::Waypoints,
+    stop: StopFlag,
+    rt: Option<cellctl_live::rt::RtReport>,
+) -> anyhow::Result<i32> {
     let run = PathRun {
-        cfg: &cfg,
-        path: &built.path,
+        cfg,
+        path,
         sensor: &a.sensor,
         move_speed_mm_s: a.move_speed_mm_s,
         record: a.record.as_deref(),

@@ -9,6 +9,7 @@
 //! shared-memory sample type in [`stream`]).
 
 pub mod error;
+pub mod link;
 pub mod livecell;
 pub mod netft;
 pub mod rt;

@@ -1,4 +1,5 @@
-//! The live cell as a [`Cell`]: the F/T stream from iceoryx2, the robot over HSES.
+//! The live cell as a [`Cell`]: the F/T stream from iceoryx2, the robot over HSES or the
+//! Ethernet Server ([`RobotLink`]).
 //!
 //! Each command is one HSES linear move (0x8A, base frame, absolute) to the corrected TCP. Its
 //! speed is the distance from the previous command over the time since it (capped at
@@ -9,10 +10,10 @@
 //! bit 0 (the only I/O area HSES may write; the controller's ladder maps it to the valve).
 //! A move or read that fails or times out is a cell error, which ends the run.
 
-use nx100::client::Client;
 use nx100::command::MoveCartesian;
 use nx100::pose::{mm_deg_from_pose, pose_from_mm_deg};
 
+use crate::link::{LinkError, RobotLink};
 use crate::signals::StopFlag;
 use crate::stream::{FtSubscriber, StreamStats};
 use cellctl_runtime::cell::{Cell, Pose, WrenchSample};
@@ -25,7 +26,7 @@ pub const VACUUM_IO_BYTE: u16 = 2701;
 
 /// The robot and sensor of a real (or emulated) cell.
 pub struct LiveCell {
-    robot: Client,
+    robot: Box<dyn RobotLink>,
     sensor: FtSubscriber,
     newest: Option<WrenchSample>,
     measured: Pose,
@@ -38,8 +39,11 @@ pub struct LiveCell {
 }
 
 /// A robot-link error as a cell error, its source kept.
-fn robot_err(what: &'static str) -> impl FnOnce(nx100::client::ClientError) -> Error {
-    move |e| Error::cell_from(what, e)
+fn robot_err(what: &'static str) -> impl FnOnce(LinkError) -> Error {
+    move |e| Error::Cell {
+        message: what.into(),
+        source: Some(e),
+    }
 }
 
 /// TCP pose from a base-frame HSES position record.
@@ -58,16 +62,14 @@ pub fn move_to(pose: &Pose, speed_mm_s: f64) -> Result<MoveCartesian> {
 impl LiveCell {
     /// A cell from a connected robot and sensor. `stop` (set by SIGINT) ends the run.
     pub fn new(
-        mut robot: Client,
+        mut robot: Box<dyn RobotLink>,
         sensor: FtSubscriber,
         move_speed_mm_s: f64,
         stop: StopFlag,
     ) -> Result<LiveCell> {
-        let measured = pose_of(
-            &robot
-                .position(true)
-                .map_err(robot_err("reading the TCP position"))?,
-        );
+        let measured = robot
+            .measured_tcp()
+            .map_err(robot_err("reading the TCP position"))?;
         Ok(LiveCell {
             robot,
             sensor,
@@ -82,8 +84,8 @@ impl LiveCell {
     }
 
     /// The robot link (for the stop sequence after the run).
-    pub fn robot(&mut self) -> &mut Client {
-        &mut self.robot
+    pub fn robot(&mut self) -> &mut dyn RobotLink {
+        self.robot.as_mut()
     }
 
     /// The sensor stream's counters.
@@ -130,18 +132,15 @@ impl Cell for LiveCell {
             None => self.move_speed_mm_s,
         };
         self.last_command = Some((*pose, now));
-        let m = move_to(pose, speed)?;
         self.robot
-            .move_cartesian(m)
+            .move_linear(pose, speed)
             .map_err(robot_err("sending a move"))?;
         self.moves += 1;
         self.acked = Some(seq);
-        self.measured = pose_of(
-            &self
-                .robot
-                .position(true)
-                .map_err(robot_err("reading the TCP position"))?,
-        );
+        self.measured = self
+            .robot
+            .measured_tcp()
+            .map_err(robot_err("reading the TCP position"))?;
         Ok(())
     }
 
@@ -156,7 +155,7 @@ impl Cell for LiveCell {
             )));
         }
         self.robot
-            .write_io(VACUUM_IO_BYTE, u8::from(on))
+            .set_vacuum(on)
             .map_err(robot_err("switching the vacuum"))
     }
 }

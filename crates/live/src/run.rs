@@ -21,9 +21,11 @@ use cellctl_runtime::path::{NominalPath, Waypoints};
 use cellctl_runtime::record::{EndReason, MemoryLog, NullSink, RecordSink, Tee};
 use cellctl_runtime::recorder::{Backpressure, McapRecorder};
 use nx100::client::{Client, ClientConfig, ROBOT_PORT};
+use nx100::es_client::{EsClient, EsConfig};
 use serde::Serialize;
 
-use crate::livecell::{move_to, pose_of, LiveCell};
+use crate::link::{LinkError, RobotLink};
+use crate::livecell::{pose_of, LiveCell};
 use crate::rt::RtReport;
 use crate::signals::StopFlag;
 use crate::stream::{FtSubscriber, StreamStats};
@@ -47,8 +49,8 @@ pub fn robot_addr(s: &str) -> (String, u16) {
     }
 }
 
-/// Connects to the controller at `robot` (`HOST[:PORT]`) and makes it ready to move: play mode,
-/// command remote and no alarm are required; the servo is switched on and HOLD released.
+/// Connects to the controller at `robot` (`HOST[:PORT]`) over HSES and makes it ready to move
+/// ([`make_ready`]).
 pub fn connect_ready(robot: &str, file_port: u16, timeout: Duration) -> Result<Client> {
     let (host, port) = robot_addr(robot);
     let ccfg = ClientConfig {
@@ -56,29 +58,55 @@ pub fn connect_ready(robot: &str, file_port: u16, timeout: Duration) -> Result<C
         ..ClientConfig::default()
     };
     let mut robot = Client::connect_ports(&host, port, file_port, ccfg)?;
-    let s = robot.status()?;
+    make_ready(&mut robot)?;
+    Ok(robot)
+}
+
+/// Connects to the NX100 Ethernet Server at `host:port` and makes it ready to move.
+pub fn connect_ready_es(host: &str, port: u16, timeout: Duration) -> Result<EsClient> {
+    let mut robot = EsClient::new(
+        host,
+        port,
+        EsConfig {
+            timeout,
+            keep_alive: -1,
+        },
+    )
+    .map_err(|e| link_err(Box::new(e)))?;
+    make_ready(&mut robot)?;
+    Ok(robot)
+}
+
+/// A link error as the live cell's error, its source kept.
+fn link_err(e: LinkError) -> Error {
+    Error::Runtime(cellctl_runtime::Error::Cell {
+        message: "robot link".into(),
+        source: Some(e),
+    })
+}
+
+/// Play mode, command remote and no alarm are required; the servo is switched on and HOLD
+/// released.
+pub fn make_ready(robot: &mut dyn RobotLink) -> Result<()> {
+    let s = robot.status().map_err(link_err)?;
     if !s.remote() || !s.play() {
         return Err(Error::Invalid {
-            what: format!(
-                "robot {}: status data1 {:#04x}",
-                robot.robot_addr(),
-                s.data1
-            ),
+            what: format!("robot {}: status data1 {:#04x}", robot.describe(), s.data1),
             expected: "play mode and command remote".into(),
         });
     }
     if s.alarm() || s.error() {
         return Err(Error::Invalid {
-            what: format!("robot {}: an alarm or error is active", robot.robot_addr()),
+            what: format!("robot {}: an alarm or error is active", robot.describe()),
             expected: "no alarm (reset it first)".into(),
         });
     }
     if !s.servo_on() {
         eprintln!("servo off: turning it on");
-        robot.servo(true)?;
+        robot.servo(true).map_err(link_err)?;
     }
-    robot.hold(false)?;
-    Ok(robot)
+    robot.hold(false).map_err(link_err)?;
+    Ok(())
 }
 
 /// Subscribes to `service` and waits for its first sample.
@@ -153,24 +181,26 @@ pub struct PathSummary {
 
 /// Moves `robot` to `start` unless it is there already (within 2 mm and 1°), waiting for the move to
 /// end; a stop request or the deadline holds the robot. `Ok(false)` when interrupted.
-fn move_to_start(robot: &mut Client, start: &Pose, stop: &StopFlag) -> Result<bool> {
-    let here = pose_of(&robot.position(true)?);
+fn move_to_start(robot: &mut dyn RobotLink, start: &Pose, stop: &StopFlag) -> Result<bool> {
+    let here = robot.measured_tcp().map_err(link_err)?;
     if (here.translation.vector - start.translation.vector).norm() <= 0.002
         && here.rotation.angle_to(&start.rotation) <= 1f64.to_radians()
     {
         return Ok(true);
     }
     eprintln!("moving to the path start");
-    robot.move_cartesian(move_to(start, MOVE_TO_START_MM_S)?)?;
+    robot
+        .move_linear(start, MOVE_TO_START_MM_S)
+        .map_err(link_err)?;
     let t0 = Instant::now();
-    while robot.status()?.running() {
+    while robot.status().map_err(link_err)?.running() {
         if stop.is_set() {
-            robot.hold(true)?;
+            robot.hold(true).map_err(link_err)?;
             eprintln!("interrupted: robot held");
             return Ok(false);
         }
         if t0.elapsed() > MOVE_TO_START_WAIT {
-            robot.hold(true)?;
+            robot.hold(true).map_err(link_err)?;
             return Err(Error::Timeout {
                 what: "the move to the path start did not finish (robot held)".into(),
                 waited_s: MOVE_TO_START_WAIT.as_secs_f64(),
@@ -184,10 +214,10 @@ fn move_to_start(robot: &mut Client, start: &Pose, stop: &StopFlag) -> Result<bo
 /// Runs the force loop on the real clock: to the path start, wait for the stream, then the loop;
 /// HOLD ON after a fault, a cell error or a stop request. `Ok(None)` when a stop request came
 /// during the move to the start (robot held, no loop run).
-pub fn run_path(mut robot: Client, r: PathRun<'_>) -> Result<Option<PathSummary>> {
+pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<PathSummary>> {
     r.cfg.validate()?;
     let start = r.path.sample(0.0).pose;
-    if !move_to_start(&mut robot, &start, &r.stop)? {
+    if !move_to_start(robot.as_mut(), &start, &r.stop)? {
         return Ok(None);
     }
     let sensor = subscribe_live(r.sensor)?;
