@@ -152,3 +152,49 @@ fn bad_data_and_unknown_commands_get_their_answers() {
     let mut b = [0u8; 16];
     assert_eq!(s.read(&mut b).unwrap_or(0), 0, "closed after NG");
 }
+
+#[test]
+fn a_slow_server_gives_a_clear_timeout_and_the_move_is_not_retried() {
+    let ctl = Controller::new(
+        EmulatorConfig {
+            servo: true,
+            ..EmulatorConfig::default()
+        },
+        Box::new(PointRobot::new([400.0, 0.0, 300.0, 180.0, 0.0, 0.0])),
+    );
+    let mut sc = ServerConfig::loopback(0, 0);
+    sc.es = Some(SocketAddr::from(([127, 0, 0, 1], 0)));
+    // Every answer 400 ms late; the client waits 150 ms per line.
+    sc.es_delay = Duration::from_millis(400);
+    let e = Emulator::spawn(ctl, sc).unwrap();
+    let mut c = EsClient::new(
+        "127.0.0.1",
+        e.es_addr.unwrap().port(),
+        EsConfig {
+            timeout: Duration::from_millis(150),
+            keep_alive: -1,
+        },
+    )
+    .unwrap();
+    let t0 = Instant::now();
+    let err = c.move_to(&[450.0, 0.0, 250.0, 180.0, 0.0, 0.0], 50.0, false, 0);
+    assert!(
+        matches!(err, Err(nx100::es_client::EsClientError::Timeout { .. })),
+        "{err:?}"
+    );
+    // The banner itself comes late: the first read times out within one line timeout.
+    assert!(
+        t0.elapsed() < Duration::from_millis(1000),
+        "{:?}",
+        t0.elapsed()
+    );
+    // A read would be sent again on a fresh session; a move is not: once the late answers have
+    // drained, the robot has not moved.
+    std::thread::sleep(Duration::from_millis(1500));
+    let ctl = e.controller();
+    assert!(!ctl.status().running());
+    assert_eq!(
+        nx100::emulator::RobotModel::cartesian(ctl.robot()),
+        [400.0, 0.0, 300.0, 180.0, 0.0, 0.0]
+    );
+}
