@@ -1,4 +1,6 @@
-"""The robot controller over HSES: a blocking client, and an emulated controller to drive it.
+"""The robot controller over HSES (:class:`Client`) or the NX100's Ethernet Server
+(:class:`EsClient`), and an emulated controller to drive them (``Emulator(protocol="es")``
+serves both over one controller state).
 
 >>> from cellctl import robot
 >>> with robot.Emulator(servo_on=True) as emu:
@@ -10,6 +12,6 @@ Refusals, timeouts and bad replies raise :class:`cellctl.RobotError` with the st
 codes and their meanings.
 """
 
-from ._native import Client, Emulator, RobotError
+from ._native import Client, Emulator, EsClient, RobotError
 
-__all__ = ["Client", "Emulator", "RobotError"]
+__all__ = ["Client", "Emulator", "EsClient", "RobotError"]

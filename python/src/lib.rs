@@ -641,6 +641,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RobotError", py.get_type::<RobotError>())?;
     m.add_class::<robot::PyClient>()?;
     m.add_class::<robot::PyEmulator>()?;
+    m.add_class::<robot::PyEsClient>()?;
     m.add_class::<FuzzyPI>()?;
     m.add_class::<PyPi>()?;
     m.add_class::<PyWrench>()?;

@@ -310,18 +310,110 @@ impl PyClient {
 }
 
 /// An emulated HSES controller on loopback (free ports), running until closed.
+/// A client of the NX100's Ethernet Server (TCP text protocol).
+#[pyclass(name = "EsClient", module = "cellctl._native")]
+pub struct PyEsClient {
+    c: nx100::es_client::EsClient,
+}
+
+fn es_err(e: nx100::es_client::EsClientError) -> PyErr {
+    RobotError::new_err(e.to_string())
+}
+
+#[pymethods]
+impl PyEsClient {
+    #[new]
+    #[pyo3(signature = (host, port = nx100::es_client::EMULATOR_PORT, timeout_ms = 2000, keep_alive = -1))]
+    fn new(host: &str, port: u16, timeout_ms: u64, keep_alive: i32) -> PyResult<Self> {
+        let cfg = nx100::es_client::EsConfig {
+            timeout: Duration::from_millis(timeout_ms.max(1)),
+            keep_alive,
+        };
+        Ok(PyEsClient {
+            c: nx100::es_client::EsClient::new(host, port, cfg).map_err(es_err)?,
+        })
+    }
+
+    /// RSTATS, decoded as `Client.status` is.
+    fn status<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.c.status().map_err(es_err)?;
+        status_dict(py, &s)
+    }
+
+    /// `{"xyz_mm": [...], "rxyz_deg": [...], "tool": n, "pulses": [...]}`.
+    fn position<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (p, tool) = self.c.position().map_err(es_err)?;
+        let pulses = self.c.pulses().map_err(es_err)?;
+        let d = PyDict::new(py);
+        d.set_item("xyz_mm", p[..3].to_vec())?;
+        d.set_item("rxyz_deg", p[3..].to_vec())?;
+        d.set_item("tool", tool)?;
+        d.set_item("pulses", pulses.to_vec())?;
+        Ok(d)
+    }
+
+    /// SVON.
+    fn servo(&mut self, on: bool) -> PyResult<()> {
+        self.c.servo(on).map_err(es_err)
+    }
+
+    /// HOLD.
+    fn hold(&mut self, on: bool) -> PyResult<()> {
+        self.c.hold(on).map_err(es_err)
+    }
+
+    /// A linear (or joint) move of the TCP to `pose` (mm, deg, base frame); waits until it ends
+    /// unless `wait` is false.
+    #[pyo3(signature = (pose, speed = 50.0, joint = false, wait = true))]
+    fn move_to(
+        &mut self,
+        py: Python<'_>,
+        pose: [f64; 6],
+        speed: f64,
+        joint: bool,
+        wait: bool,
+    ) -> PyResult<()> {
+        let c = &mut self.c;
+        py.detach(|| {
+            c.move_to(&pose, speed, joint, 0)?;
+            if wait {
+                c.wait_idle(Duration::from_secs(600), Duration::from_millis(10))?;
+            }
+            Ok(())
+        })
+        .map_err(es_err)
+    }
+
+    /// START a job from its first line.
+    fn start(&mut self, job: &str) -> PyResult<()> {
+        self.c.start(job).map_err(es_err)
+    }
+
+    /// SAVEV of a D variable.
+    fn read_d(&mut self, index: u16) -> PyResult<i32> {
+        self.c.read_d(index).map_err(es_err)
+    }
+
+    /// LOADV of a D variable.
+    fn write_d(&mut self, index: u16, value: i32) -> PyResult<()> {
+        self.c.write_d(index, value).map_err(es_err)
+    }
+}
+
 #[pyclass(name = "Emulator", module = "cellctl._native")]
 pub struct PyEmulator {
     e: Option<Emulator>,
     robot_port: u16,
     file_port: u16,
+    es_port: Option<u16>,
 }
 
 #[pymethods]
 impl PyEmulator {
     #[new]
     #[pyo3(signature = (robot = "point", servo_on = false, teach = false, remote = true,
-                        drop_pct = 0.0, duplicate_pct = 0.0, time_scale = 1.0, seed = 1))]
+                        drop_pct = 0.0, duplicate_pct = 0.0, time_scale = 1.0, seed = 1,
+                        protocol = "hses"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: &str,
@@ -332,7 +424,17 @@ impl PyEmulator {
         duplicate_pct: f64,
         time_scale: f64,
         seed: u64,
+        protocol: &str,
     ) -> PyResult<Self> {
+        let es = match protocol {
+            "hses" => false,
+            "es" | "both" => true,
+            other => {
+                return Err(value_err(format!(
+                    "protocol={other:?}: expected 'hses', 'es' or 'both'"
+                )))
+            }
+        };
         if !(0.0..=100.0).contains(&drop_pct) || !(0.0..=100.0).contains(&duplicate_pct) {
             return Err(value_err(
                 "drop_pct and duplicate_pct are percentages 0..=100",
@@ -370,10 +472,14 @@ impl PyEmulator {
             ..Faults::default()
         };
         sc.time_scale = time_scale;
+        if es {
+            sc.es = Some(std::net::SocketAddr::from(([127, 0, 0, 1], 0)));
+        }
         let e = Emulator::spawn(ctl, sc).map_err(|e| crate::Error::new_err(e.to_string()))?;
         Ok(PyEmulator {
             robot_port: e.robot_addr.port(),
             file_port: e.file_addr.port(),
+            es_port: e.es_addr.map(|a| a.port()),
             e: Some(e),
         })
     }
@@ -388,6 +494,21 @@ impl PyEmulator {
     #[getter]
     fn file_port(&self) -> u16 {
         self.file_port
+    }
+
+    /// The Ethernet Server port (`None` unless `protocol` is `'es'` or `'both'`).
+    #[getter]
+    fn es_port(&self) -> Option<u16> {
+        self.es_port
+    }
+
+    /// An Ethernet Server client of this emulator.
+    #[pyo3(signature = (timeout_ms = 2000, keep_alive = -1))]
+    fn es_client(&self, timeout_ms: u64, keep_alive: i32) -> PyResult<PyEsClient> {
+        let port = self.es_port.ok_or_else(|| {
+            value_err("this emulator does not serve the Ethernet Server (protocol='hses')")
+        })?;
+        PyEsClient::new("127.0.0.1", port, timeout_ms, keep_alive)
     }
 
     /// A client connected to this emulator.

@@ -77,3 +77,19 @@ def test_the_wrench_controller_pushes_towards_the_setpoint_on_the_selected_axis(
         assert w.step([0.0] * 6)[2] == c[2]
     with pytest.raises(ValueError):
         fuzzy.WrenchController("[controller]\nno_such_field = 1\n")
+
+
+def test_the_ethernet_server_client_drives_the_same_controller():
+    with robot.Emulator(protocol="both", time_scale=20) as emu:
+        es = emu.es_client()
+        h = emu.client()
+        assert es.status()["servo_on"] is False
+        es.servo(True)
+        assert h.status()["servo_on"] is True  # one controller behind both protocols
+        es.move_to([420, 10, 250, 180, 0, 0], speed=200)
+        p = es.position()
+        assert p["xyz_mm"] == pytest.approx([420, 10, 250], abs=1e-3)
+        es.write_d(7, 99)
+        assert h.read_var("D7", 1) == 99
+        with pytest.raises(cellctl.RobotError, match="4040"):
+            es.start("NOSUCHJ")
