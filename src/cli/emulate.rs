@@ -78,6 +78,9 @@ pub struct EmulateArgs {
     /// Processing time of each Ethernet Server command (ms), as a slow NX100 has.
     #[arg(long, default_value_t = 0)]
     es_delay_ms: u64,
+    /// Write each Ethernet Server answer in pieces of this many bytes (partial writes; 0 = whole).
+    #[arg(long, default_value_t = 0)]
+    es_chunk: usize,
     /// A tool file, `N=X,Y,Z,RX,RY,RZ` (the TCP in the flange frame, mm and degrees), as
     /// `cellctl plan` prints it; repeat for more tools. Without one, tool N is the bare flange.
     #[arg(long = "tool", value_parser = parse_tool)]
@@ -184,6 +187,37 @@ fn emulator_config(a: &EmulateArgs) -> EmulatorConfig {
     }
 }
 
+/// Where to listen, the protocols, timing and fault injection, from the arguments.
+fn server_config(a: &EmulateArgs) -> ServerConfig {
+    ServerConfig {
+        robot: SocketAddr::new(a.bind, a.port),
+        file: SocketAddr::new(a.bind, a.file_port),
+        faults: Faults {
+            drop_pct: a.drop_pct,
+            duplicate_pct: a.duplicate_pct,
+            reorder_pct: a.reorder_pct,
+            delay_ms: a.delay_ms,
+            seed: a.seed,
+        },
+        // The plant publishes its sensor as it steps: tick at 1 kHz so samples arrive in small
+        // bursts (8 per tick) rather than 16.
+        tick: if a.plant.is_some() {
+            Duration::from_millis(1)
+        } else {
+            Duration::from_millis(2)
+        },
+        time_scale: a.time_scale,
+        es: (a.protocol != "hses").then(|| SocketAddr::new(a.bind, a.es_port)),
+        es_product: match a.es_product.as_str() {
+            "DX" => "DX",
+            "YR" => "YR",
+            _ => "NX",
+        },
+        es_delay: Duration::from_millis(a.es_delay_ms),
+        es_chunk: a.es_chunk,
+    }
+}
+
 pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     for (name, v) in [
         ("--drop-pct", a.drop_pct),
@@ -224,32 +258,7 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     if let Some(dir) = &a.jobs {
         ctl.install_jobs_dir(dir).map_err(anyhow::Error::msg)?;
     }
-    let server = ServerConfig {
-        robot: SocketAddr::new(a.bind, a.port),
-        file: SocketAddr::new(a.bind, a.file_port),
-        faults: Faults {
-            drop_pct: a.drop_pct,
-            duplicate_pct: a.duplicate_pct,
-            reorder_pct: a.reorder_pct,
-            delay_ms: a.delay_ms,
-            seed: a.seed,
-        },
-        // The plant publishes its sensor as it steps: tick at 1 kHz so samples arrive in small
-        // bursts (8 per tick) rather than 16.
-        tick: if a.plant.is_some() {
-            Duration::from_millis(1)
-        } else {
-            Duration::from_millis(2)
-        },
-        time_scale: a.time_scale,
-        es: (a.protocol != "hses").then(|| SocketAddr::new(a.bind, a.es_port)),
-        es_product: match a.es_product.as_str() {
-            "DX" => "DX",
-            "YR" => "YR",
-            _ => "NX",
-        },
-        es_delay: Duration::from_millis(a.es_delay_ms),
-    };
+    let server = server_config(&a);
     let emu = Emulator::spawn(ctl, server.clone()).with_context(|| {
         format!(
             "binding {} and {} (is another emulator running? use --port 0 --file-port 0)",

@@ -198,3 +198,21 @@ fn a_slow_server_gives_a_clear_timeout_and_the_move_is_not_retried() {
         [400.0, 0.0, 300.0, 180.0, 0.0, 0.0]
     );
 }
+
+#[test]
+fn answers_written_a_byte_at_a_time_are_framed_the_same() {
+    let ctl = Controller::new(
+        EmulatorConfig::default(),
+        Box::new(PointRobot::new([400.0, 0.0, 300.0, 180.0, 0.0, 0.0])),
+    );
+    let mut sc = ServerConfig::loopback(0, 0);
+    sc.es = Some(SocketAddr::from(([127, 0, 0, 1], 0)));
+    sc.es_chunk = 1;
+    let e = Emulator::spawn(ctl, sc).unwrap();
+    let mut c = es(&e, -1);
+    assert!(c.status().unwrap().remote());
+    let (pose, _) = c.position().unwrap();
+    assert_eq!(pose, [400.0, 0.0, 300.0, 180.0, 0.0, 0.0]);
+    assert_eq!(c.servo(true).map(|_| ()).ok(), Some(()));
+    assert_eq!(c.start("NOSUCHJ").unwrap_err().code(), Some(4040));
+}

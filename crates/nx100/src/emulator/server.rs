@@ -56,6 +56,9 @@ pub struct ServerConfig {
     pub es_product: &'static str,
     /// Processing time of each Ethernet Server command (an NX100 is slow; 0 = none).
     pub es_delay: Duration,
+    /// Write each Ethernet Server answer in pieces of this many bytes, 1 ms apart (0 = whole):
+    /// partial writes, for client tests.
+    pub es_chunk: usize,
 }
 
 impl ServerConfig {
@@ -71,6 +74,7 @@ impl ServerConfig {
             es: None,
             es_product: "NX",
             es_delay: Duration::ZERO,
+            es_chunk: 0,
         }
     }
 }
@@ -248,7 +252,7 @@ impl Emulator {
                 addr,
                 &shared,
                 &stop,
-                (cfg.es_product, cfg.es_delay),
+                (cfg.es_product, cfg.es_delay, cfg.es_chunk),
                 &mut threads,
             )?),
             None => None,
@@ -298,7 +302,7 @@ fn spawn_es(
     addr: SocketAddr,
     shared: &Arc<Mutex<Shared>>,
     stop: &Arc<AtomicBool>,
-    (product, delay): (&'static str, Duration),
+    (product, delay, chunk): (&'static str, Duration, usize),
     threads: &mut Vec<JoinHandle<()>>,
 ) -> io::Result<SocketAddr> {
     let listener = std::net::TcpListener::bind(addr)?;
@@ -314,7 +318,7 @@ fn spawn_es(
                     let shared = shared.clone();
                     let stop = stop.clone();
                     conns.push(std::thread::spawn(move || {
-                        serve_es(stream, &shared, &stop, product, delay);
+                        serve_es(stream, &shared, &stop, product, (delay, chunk));
                     }));
                 }
                 Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
@@ -338,7 +342,7 @@ fn serve_es(
     shared: &Mutex<Shared>,
     stop: &AtomicBool,
     product: &'static str,
-    delay: Duration,
+    (delay, chunk): (Duration, usize),
 ) {
     use std::io::{Read, Write};
     let _ = stream.set_nonblocking(false);
@@ -375,8 +379,14 @@ fn serve_es(
             if !delay.is_zero() {
                 std::thread::sleep(delay);
             }
-            if stream.write_all(&out).is_err() {
-                return;
+            let piece = if chunk == 0 { out.len() } else { chunk };
+            for (i, p) in out.chunks(piece).enumerate() {
+                if i > 0 {
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+                if stream.write_all(p).is_err() {
+                    return;
+                }
             }
         }
         if eof {
