@@ -545,27 +545,16 @@ impl EsClient {
     /// Times `requests` RSTATS round trips on the session (after up to 100 to warm it):
     /// latency percentiles and the sustained rate.
     pub fn bench_status(&mut self, requests: usize) -> Result<EsRoundTrips> {
-        let requests = requests.max(1);
-        for _ in 0..100.min(requests) {
-            self.status()?;
-        }
+        crate::latency::warm_up(requests, &mut || self.status().map(|_| ()))?;
+        // Counted after the warm-up, which opens the session.
         let sessions = self.stats.sessions;
-        let mut us = Vec::with_capacity(requests);
-        let start = Instant::now();
-        for _ in 0..requests {
-            let t = Instant::now();
-            self.status()?;
-            us.push(t.elapsed().as_secs_f64() * 1e6);
-        }
-        let total = start.elapsed().as_secs_f64();
-        us.sort_by(f64::total_cmp);
-        let pct = |p: f64| us[((us.len() as f64 * p) as usize).min(us.len() - 1)];
+        let l = crate::latency::measure(requests, || self.status().map(|_| ()))?;
         Ok(EsRoundTrips {
-            requests,
-            p50_us: pct(0.5),
-            p99_us: pct(0.99),
-            max_us: us[us.len() - 1],
-            rate_per_s: requests as f64 / total,
+            requests: l.requests,
+            p50_us: l.p50_us,
+            p99_us: l.p99_us,
+            max_us: l.max_us,
+            rate_per_s: l.rate_per_s,
             reconnects: self.stats.sessions - sessions,
         })
     }

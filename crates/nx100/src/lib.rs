@@ -35,6 +35,8 @@ pub mod es_client;
 pub mod exchange;
 pub mod file;
 pub mod header;
+#[cfg(feature = "client")]
+pub mod latency;
 pub mod pose;
 pub mod reply;
 pub mod sizes;

@@ -658,26 +658,17 @@ impl Client {
                 reason: "0 requests; expected at least 1".into(),
             }));
         }
-        for _ in 0..100.min(requests) {
-            self.read(Record::Position, 101, 0)?;
-        }
+        let mut one = || self.read(Record::Position, 101, 0).map(|_| ());
+        crate::latency::warm_up(requests, &mut one)?;
         let retries_before = self.stats.retries;
-        let mut us = Vec::with_capacity(requests);
-        let start = Instant::now();
-        for _ in 0..requests {
-            let t = Instant::now();
-            self.read(Record::Position, 101, 0)?;
-            us.push(t.elapsed().as_secs_f64() * 1e6);
-        }
-        let total = start.elapsed().as_secs_f64();
-        us.sort_by(f64::total_cmp);
-        let pct = |p: f64| us[((us.len() as f64 * p) as usize).min(us.len() - 1)];
+        let l =
+            crate::latency::measure(requests, || self.read(Record::Position, 101, 0).map(|_| ()))?;
         Ok(RoundTrips {
-            requests,
-            p50_us: pct(0.50),
-            p99_us: pct(0.99),
-            max_us: us[us.len() - 1],
-            rate_per_s: requests as f64 / total,
+            requests: l.requests,
+            p50_us: l.p50_us,
+            p99_us: l.p99_us,
+            max_us: l.max_us,
+            rate_per_s: l.rate_per_s,
             retries: self.stats.retries - retries_before,
         })
     }
