@@ -265,8 +265,7 @@ impl EsClient {
     /// again once on a fresh session if the connection fails; nothing else is (§10 rule 4).
     pub fn command(&mut self, c: &Command) -> Result<Answer> {
         match self.try_command(c) {
-            Err(e @ (EsClientError::Io { .. } | EsClientError::Timeout { .. })) if c.is_read() => {
-                let _ = e;
+            Err(EsClientError::Io { .. } | EsClientError::Timeout { .. }) if c.is_read() => {
                 self.session = None;
                 self.try_command(c)
             }

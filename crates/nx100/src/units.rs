@@ -66,6 +66,10 @@ impl Speed {
     pub fn linear_mm_s(v: f64) -> Speed {
         Speed::LinearTenthMmS((v * 10.0).round().clamp(0.0, u32::MAX as f64) as u32)
     }
+    /// Rotation speed from deg/s.
+    pub fn rotation_deg_s(v: f64) -> Speed {
+        Speed::RotationTenthDegS((v * 10.0).round().clamp(0.0, u32::MAX as f64) as u32)
+    }
     /// Joint speed from percent.
     pub fn joint_pct(p: f64) -> Speed {
         Speed::JointHundredthPct((p * 100.0).round().clamp(0.0, u32::MAX as f64) as u32)

@@ -18,7 +18,7 @@ enum Phase {
     Start,
     /// Waiting for a `HOSTCTRL_REQUEST` line.
     Header,
-    /// Waiting for the data line of `name` (declared `size`).
+    /// Waiting for the data line of command `name`.
     Data { name: String },
     /// Finished: the server closes.
     Closed,
@@ -274,9 +274,7 @@ impl Controller {
                 target,
             } => {
                 let s = if *orientation {
-                    Speed::RotationTenthDegS(
-                        (*speed * 10.0).round().clamp(0.0, f64::from(u32::MAX)) as u32,
-                    )
+                    Speed::rotation_deg_s(*speed)
                 } else {
                     Speed::linear_mm_s(*speed)
                 };
