@@ -50,6 +50,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod adapt;
 pub mod controller;
 pub mod error;
 pub mod inference;
@@ -57,6 +58,7 @@ pub mod membership;
 pub mod rules;
 pub mod wrench;
 
+pub use adapt::{GainSchedule, OscillationGuard, StiffnessEstimator};
 pub use controller::{AxisController, Controller, FuzzyPi, Gains, Limits, Pi, Step};
 pub use error::{FuzzyError, Signal};
 pub use inference::{Defuzz, Flc, Mamdani};

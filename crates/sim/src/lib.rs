@@ -34,8 +34,8 @@ mod servo;
 pub use error::SimError;
 pub use plant::{Plant, SplitMix64, WrenchReading};
 pub use scene::{
-    CupSpec, Mount, ObstacleShape, ObstacleSpec, PlantConfig, SensorConfig, ServoConfig,
-    SuctionConfig, TableSpec, ToolSpec,
+    Bellows, CupSpec, Mount, MoveProfile, ObstacleShape, ObstacleSpec, PlantConfig, SensorConfig,
+    ServoConfig, ServoMotion, SuctionConfig, TableSpec, ToolSpec,
 };
 pub use servo::Servo;
 

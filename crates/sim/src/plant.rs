@@ -377,8 +377,29 @@ impl Plant {
     }
 
     /// Commands the TCP to `pose` (robot base frame) now; it takes effect after the link delay.
-    pub fn command_tcp(&mut self, pose: Pose) {
-        self.servo.command(self.t_s, pose);
+    /// False when a move-and-wait controller refused it because a move is still running.
+    pub fn command_tcp(&mut self, pose: Pose) -> bool {
+        self.servo.command(self.t_s, pose)
+    }
+
+    /// Whether the robot reports "running" (a move-and-wait controller executing or settling a
+    /// move; never for a streaming one).
+    pub fn robot_running(&self) -> bool {
+        self.servo.running(self.t_s)
+    }
+
+    /// Moves the controller refused because it was running.
+    pub fn refused_moves(&self) -> u64 {
+        self.servo.refused()
+    }
+
+    /// Bellows compression (m, positive when pressed together), if a part is held by a bellows.
+    pub fn bellows_compression_m(&self) -> Option<f64> {
+        self.cfg.bellows?;
+        let g = self.grasp?;
+        let tool = from_rapier(self.world.bodies[self.tool].position());
+        let cup = from_rapier(self.world.bodies[self.cups[g.cup]].position());
+        Some(-delta(&(tool * g.frame_tool), &(cup * g.frame_cup))[2])
     }
 
     /// Switches the vacuum. On: a cup within reach is grasped on the next step. Off: releases.
@@ -454,7 +475,7 @@ impl Plant {
                 let c_lin = 2.0 * (sc.stiffness_n_per_m * m).sqrt();
                 let inertia = m * spec.radius_m * spec.radius_m;
                 let c_ang = 2.0 * (sc.stiffness_nm_per_rad * inertia).sqrt();
-                let j = spring_joint(
+                let mut j = spring_joint(
                     frame_tool,
                     frame_cup,
                     sc.stiffness_n_per_m,
@@ -462,6 +483,15 @@ impl Plant {
                     sc.stiffness_nm_per_rad,
                     c_ang,
                 );
+                if let Some(b) = self.cfg.bellows {
+                    // The bellows yields along the tool Z only; the cup's lip holds it sideways.
+                    j.set_motor_position(
+                        JointAxis::LinZ,
+                        0.0,
+                        b.stiffness_n_per_m,
+                        b.damping_n_s_per_m,
+                    );
+                }
                 let joint = self.world.insert_impulse_joint(self.tool, *h, j);
                 self.grasp = Some(Grasp {
                     cup: i,
@@ -488,7 +518,11 @@ impl Plant {
         let d = delta(&(tool * g.frame_tool), &(cup * g.frame_cup));
         let sc = &self.cfg.suction;
         // The cup pulled away from the suction cup moves along the tool's +Z.
-        let pull = (sc.stiffness_n_per_m * d[2]).max(0.0);
+        let axial = self
+            .cfg
+            .bellows
+            .map_or(sc.stiffness_n_per_m, |b| b.stiffness_n_per_m);
+        let pull = (axial * d[2]).max(0.0);
         let shear = sc.stiffness_n_per_m * (d[0] * d[0] + d[1] * d[1]).sqrt();
         let peel = sc.stiffness_nm_per_rad * (d[3] * d[3] + d[4] * d[4]).sqrt();
         Some((pull, shear, peel))

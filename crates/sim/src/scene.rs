@@ -8,12 +8,19 @@ use crate::Pose;
 /// The robot's position servo and command link.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ServoConfig {
-    /// First-order lag time constant (s). Default 8 ms (≈ 20 Hz bandwidth, a stiff industrial axis
-    /// under an external-position interface).
+    /// First-order lag time constant of a streaming servo (s). Default 8 ms (≈ 20 Hz bandwidth, a
+    /// stiff industrial axis under an external-position interface). A move-and-wait servo follows
+    /// its [`MoveProfile`] instead.
     pub lag_s: f64,
-    /// Transport delay of the command link (s). Default 6 ms, within the 4–10 ms of an HSES-class
-    /// UDP link plus controller interpolation.
+    /// Transport delay of the command link (s): command sent → the controller acts on it. Default
+    /// 6 ms.
     pub delay_s: f64,
+    /// The controller's interpolation cycle for streamed setpoints (s): the newest arrived setpoint
+    /// is taken only at multiples of it. 0 = every physics step. Default 1 ms.
+    pub command_period_s: f64,
+    /// Whether a new setpoint replaces the one in progress, or the controller runs one move at a
+    /// time.
+    pub motion: ServoMotion,
 }
 
 impl Default for ServoConfig {
@@ -21,6 +28,49 @@ impl Default for ServoConfig {
         ServoConfig {
             lag_s: 0.008,
             delay_s: 0.006,
+            command_period_s: 0.001,
+            motion: ServoMotion::Replace,
+        }
+    }
+}
+
+/// What the controller does with a new setpoint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ServoMotion {
+    /// Streaming: a new setpoint replaces the one in progress.
+    Replace,
+    /// Move-and-wait: one move at a time; while a move runs (until it has settled) a new one is
+    /// refused.
+    MoveAndWait(MoveProfile),
+}
+
+/// How a move-and-wait controller executes one move.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoveProfile {
+    /// Acceleration and deceleration (m/s²).
+    pub accel_m_s2: f64,
+    /// Largest speed (m/s).
+    pub speed_m_s: f64,
+    /// Time after the motion ends until "running" clears (the in-position check, s).
+    pub settle_s: f64,
+}
+
+/// The gripper's compliance: a suction cup's bellows as a spring-damper along the tool Z, in series
+/// between the gripper body and the grasped part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bellows {
+    /// Axial stiffness (N/m).
+    pub stiffness_n_per_m: f64,
+    /// Axial damping (N·s/m).
+    pub damping_n_s_per_m: f64,
+}
+
+impl Default for Bellows {
+    /// 2 N/mm and 3 N·s/m: see the README's "Tool compliance" for where the figure comes from.
+    fn default() -> Self {
+        Bellows {
+            stiffness_n_per_m: 2000.0,
+            damping_n_s_per_m: 3.0,
         }
     }
 }
@@ -264,6 +314,9 @@ pub struct PlantConfig {
     pub tool: ToolSpec,
     /// Suction grasp.
     pub suction: SuctionConfig,
+    /// The suction cup's bellows between the gripper and a grasped part; `None` = a rigid grasp
+    /// (the suction stiffness on every axis).
+    pub bellows: Option<Bellows>,
     /// Table.
     pub table: TableSpec,
     /// Cups.
@@ -290,6 +343,7 @@ impl Default for PlantConfig {
             sensor: SensorConfig::default(),
             tool: ToolSpec::default(),
             suction: SuctionConfig::default(),
+            bellows: None,
             table: TableSpec::default(),
             cups: Vec::new(),
             obstacles: Vec::new(),
