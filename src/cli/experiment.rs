@@ -3,6 +3,8 @@
 use std::path::PathBuf;
 
 use cellctl_lab::experiment::{run_experiment, ExperimentResult, ExperimentSpec, Scenario};
+use cellctl_lab::link::LinkProfile;
+use cellctl_lab::scenarios::Variant;
 use cellctl_runtime::config::{ControllerKind, LoopConfig};
 use clap::Args;
 
@@ -38,6 +40,18 @@ pub struct ExperimentArgs {
     /// Record the run to this MCAP file.
     #[arg(long)]
     record: Option<PathBuf>,
+    /// The robot link the plant is driven through.
+    #[arg(long, value_parser = crate::cli::named::<LinkProfile>(), default_value_t = LinkProfile::Stream1Khz)]
+    link: LinkProfile,
+    /// A rigid grasp instead of the suction cup's bellows (on by default in hammer and contact).
+    #[arg(long)]
+    rigid_tool: bool,
+    /// The bellows even where the scenario's default is a rigid grasp.
+    #[arg(long, conflicts_with = "rigid_tool")]
+    bellows: bool,
+    /// The contact surface is this much higher than the CAD says (mm; scenario `contact`).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    cad_error_mm: f64,
 }
 
 pub fn print_result(r: &ExperimentResult, json: bool) {
@@ -86,6 +100,15 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
             cellctl_runtime::config::Shipped::Default,
         )?,
         cell: a.cell.clone(),
+        variant: Variant {
+            link: a.link,
+            bellows: match (a.rigid_tool, a.bellows) {
+                (true, _) => Some(false),
+                (_, true) => Some(true),
+                _ => None,
+            },
+            cad_error_mm: a.cad_error_mm,
+        },
     };
     let r = run_experiment(&spec, a.record.as_deref())?;
     print_result(&r, a.json);

@@ -38,6 +38,8 @@ pub struct ExperimentSpec {
     pub config: LoopConfig,
     /// Build the scene from this CAD cell (cadpath) instead of the built-in one.
     pub cell: Option<std::path::PathBuf>,
+    /// The link, the tool and the CAD error.
+    pub variant: crate::scenarios::Variant,
 }
 
 impl ExperimentSpec {
@@ -52,6 +54,7 @@ impl ExperimentSpec {
             base_error_mm: [0.0; 3],
             config: LoopConfig::default(),
             cell: None,
+            variant: crate::scenarios::Variant::default(),
         }
     }
 
@@ -205,7 +208,7 @@ pub fn run_experiment(spec: &ExperimentSpec, record: Option<&Path>) -> Result<Ex
         }
         scenario => {
             let built = match &spec.cell {
-                Some(cell) => crate::scenarios::build_from_cell(
+                Some(cell) => crate::scenarios::build_from_cell_with(
                     scenario,
                     cell,
                     k,
@@ -213,14 +216,16 @@ pub fn run_experiment(spec: &ExperimentSpec, record: Option<&Path>) -> Result<Ex
                     spec.base_error_mm,
                     spec.seed,
                     &spec.config,
+                    &spec.variant,
                 )?,
-                None => crate::scenarios::build(
+                None => crate::scenarios::build_with(
                     scenario,
                     k,
                     spec.offset_mm,
                     spec.base_error_mm,
                     spec.seed,
                     &spec.config,
+                    &spec.variant,
                 )?,
             };
             let plant = cellsim::Plant::new(built.plant)?;

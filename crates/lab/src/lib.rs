@@ -9,6 +9,7 @@
 pub mod demo;
 pub mod error;
 pub mod experiment;
+pub mod link;
 pub mod paper;
 pub mod plantrobot;
 pub mod plot;

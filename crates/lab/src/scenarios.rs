@@ -29,6 +29,10 @@ pub enum Scenario {
     StiffWall,
     /// The runtime's test plant (no rapier): a vertical approach onto a spring surface.
     SpringContact,
+    /// The contact benchmark's cell: the held cup pressed with 5 N onto a block of stiffness k whose
+    /// top the CAD places at the place target (really `cad_error_mm` higher), through the CAD-aware
+    /// guarded approach.
+    Contact,
 }
 
 impl Scenario {
@@ -44,7 +48,13 @@ impl Scenario {
             Scenario::Free | Scenario::Offset => 5e4,
             Scenario::StiffWall => 1e5,
             Scenario::SpringContact => 1e4,
+            Scenario::Contact => 1e5,
         }
+    }
+
+    /// Whether the held part hangs on the suction cup's bellows unless told otherwise.
+    pub fn default_bellows(self) -> bool {
+        matches!(self, Scenario::Hammer | Scenario::Contact)
     }
 }
 
@@ -54,7 +64,39 @@ cellctl_runtime::named_enum!(Scenario, "scenario", {
     Offset => "offset",
     StiffWall => "stiff-wall",
     SpringContact => "spring-contact",
+    Contact => "contact",
 });
+
+/// What a scenario is run through: the robot link, the tool, the CAD's error.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Variant {
+    /// The robot link.
+    pub link: crate::link::LinkProfile,
+    /// The suction cup's bellows on (`Some(true)`), off (a rigid grasp), or the scenario's default.
+    pub bellows: Option<bool>,
+    /// How much higher than the CAD says the contact surface really is (mm; `contact` only).
+    pub cad_error_mm: f64,
+}
+
+/// The link, the tool and the guarded speed applied to a built scene; returns the guarded speed
+/// (m/s).
+fn apply_variant(
+    scenario: Scenario,
+    plant: &mut PlantConfig,
+    config: &mut LoopConfig,
+    variant: &Variant,
+) -> f64 {
+    plant.servo = variant.link.servo();
+    if variant.bellows.unwrap_or(scenario.default_bellows()) {
+        plant.bellows = Some(cellsim::Bellows::default());
+    } else {
+        plant.bellows = None;
+        // The loop's model of the tool must be the tool.
+        config.approach.tool_stiffness_n_per_m = 0.0;
+    }
+    let link = crate::simcell::link_of(&plant.servo);
+    cellctl_runtime::approach::guarded_speed_m_s(config, &link)
+}
 
 /// CAD place point of the cup's bottom centre (m).
 pub const PLACE_TARGET_M: [f64; 3] = [0.55, 0.0, 0.02];
@@ -164,7 +206,8 @@ fn stiff_wall(plant: &mut PlantConfig, k: f64, y: f64, place_tcp_z: f64) -> Resu
 }
 
 /// Builds `scenario` with environment stiffness `k`, place-target offset `offset_mm` (offset
-/// scenario only), robot-base calibration error `base_error_mm`, sensor seed `seed`, on top of `cfg`.
+/// scenario only), robot-base calibration error `base_error_mm`, sensor seed `seed`, on top of `cfg`,
+/// through the default link with the scenario's default tool.
 pub fn build(
     scenario: Scenario,
     k: f64,
@@ -172,6 +215,27 @@ pub fn build(
     base_error_mm: [f64; 3],
     seed: u64,
     cfg: &LoopConfig,
+) -> Result<Built> {
+    build_with(
+        scenario,
+        k,
+        offset_mm,
+        base_error_mm,
+        seed,
+        cfg,
+        &Variant::default(),
+    )
+}
+
+/// [`build`] through `variant`'s link, tool and CAD error.
+pub fn build_with(
+    scenario: Scenario,
+    k: f64,
+    offset_mm: f64,
+    base_error_mm: [f64; 3],
+    seed: u64,
+    cfg: &LoopConfig,
+    variant: &Variant,
 ) -> Result<Built> {
     let mut plant = base_plant(seed, base_error_mm);
     plant.start_tcp = Pose::from_parts(
@@ -187,13 +251,14 @@ pub fn build(
         .push(CupSpec::at("cup1", [t.x, t.y, t.z - CUP_HEIGHT_M]));
 
     let mut config = carrying_cup(cfg, &plant);
+    let v_guard = apply_variant(scenario, &mut plant, &mut config, variant);
 
     let place_tcp_z = PLACE_TARGET_M[2] + CUP_HEIGHT_M;
     let (x, y) = (PLACE_TARGET_M[0], PLACE_TARGET_M[1]);
     let hover = [x, y, START_M[2]];
     let search_from = place_tcp_z + 0.04;
     let search_to = place_tcp_z - 0.02;
-    let search_s = (search_from - search_to) / 0.02;
+    let search_s = (search_from - search_to) / v_guard;
     // The guarded approach is the linear search; the descent above it is a transfer.
     let vertical = |t_hover: f64| -> Result<Waypoints> {
         Ok(Waypoints::down_through(
@@ -242,6 +307,15 @@ pub fn build(
             config.contact.after = AfterContact::HoldThenEnd;
             stiff_wall(&mut plant, k, y, place_tcp_z)?
         }
+        Scenario::Contact => {
+            // The block's CAD top is the place target; really it is `cad_error_mm` higher.
+            let top = PLACE_TARGET_M[2] + variant.cad_error_mm * 1e-3;
+            plant.obstacles.push(tray(top, k));
+            selection[2] = true;
+            setpoint[2] = 5.0;
+            config.contact.after = AfterContact::HoldThenEnd;
+            guarded_approach(&config, hover, place_tcp_z, v_guard)?
+        }
         Scenario::SpringContact => {
             return Err(crate::Error::Value {
                 field: "scenario",
@@ -260,11 +334,40 @@ pub fn build(
     })
 }
 
+/// The CAD-aware approach: the transfer to `hover`, fast (minimum jerk at `approach.fast_speed_mm_s`
+/// peak) down to the top of the band ±`approach.uncertainty_mm` around the CAD contact
+/// `contact_tcp_z`, then guarded at `v_guard` through the band and 10 mm beyond it.
+fn guarded_approach(
+    cfg: &LoopConfig,
+    hover: [f64; 3],
+    contact_tcp_z: f64,
+    v_guard: f64,
+) -> Result<Waypoints> {
+    let a = &cfg.approach;
+    let band = a.uncertainty_mm * 1e-3;
+    let top = contact_tcp_z + band;
+    let bottom = contact_tcp_z - band - 0.01;
+    let fast = a.fast_speed_mm_s * 1e-3;
+    let t_hover = 2.0;
+    let t_top = t_hover + cadpath::trajectory::MIN_JERK_PEAK * (hover[2] - top).abs() / fast;
+    let (x, y) = (hover[0], hover[1]);
+    Ok(Waypoints::down_through(
+        &[
+            (START_M, 0.0, Interp::MinJerk),
+            (hover, t_hover, Interp::MinJerk),
+            ([x, y, top], t_top, Interp::MinJerk),
+            ([x, y, bottom], t_top + (top - bottom) / v_guard, Interp::Linear),
+        ],
+        true,
+    )?
+    .guarded_from(t_top))
+}
+
 /// Builds `scenario` from a CAD cell (`cell.toml` / glTF) planned by cadpath: the table, the other
 /// cups and the fixed obstacles come from the cell model; the part under the first place target
 /// becomes the compliant tray (stiffness `k` for free/offset); the CAD path is the first part's
 /// transfer from its lift point to above its target, sampled from cadpath's timed trajectory, followed
-/// by the guarded descent (the CAD job's own place move, at the guarded 20 mm/s). `hammer` lays the
+/// by the guarded descent (the CAD job's own place move, at the guarded speed). `hammer` lays the
 /// hammer on the first target. `stiff-wall` is not available from a cell.
 pub fn build_from_cell(
     scenario: Scenario,
@@ -275,6 +378,30 @@ pub fn build_from_cell(
     seed: u64,
     cfg: &LoopConfig,
 ) -> Result<Built> {
+    build_from_cell_with(
+        scenario,
+        cell,
+        k,
+        offset_mm,
+        base_error_mm,
+        seed,
+        cfg,
+        &Variant::default(),
+    )
+}
+
+/// [`build_from_cell`] through `variant`'s link and tool.
+#[allow(clippy::too_many_arguments, reason = "the scenario's knobs, each a plain number")]
+pub fn build_from_cell_with(
+    scenario: Scenario,
+    cell: &std::path::Path,
+    k: f64,
+    offset_mm: f64,
+    base_error_mm: [f64; 3],
+    seed: u64,
+    cfg: &LoopConfig,
+    variant: &Variant,
+) -> Result<Built> {
     use cadpath::plan::Shape;
     let cad = |source: cadpath::CadError| crate::Error::Cad {
         path: cell.to_path_buf(),
@@ -284,7 +411,10 @@ pub fn build_from_cell(
         path: cell.to_path_buf(),
         message,
     };
-    if matches!(scenario, Scenario::StiffWall | Scenario::SpringContact) {
+    if matches!(
+        scenario,
+        Scenario::StiffWall | Scenario::SpringContact | Scenario::Contact
+    ) {
         return Err(crate::Error::Value {
             field: "scenario",
             value: scenario.name().into(),
@@ -300,7 +430,12 @@ pub fn build_from_cell(
         part.place_mount[1] * 1e-3,
         part.place_mount[2] * 1e-3,
     );
-    let (path, start_tcp) = cad_path(&plan, &kin).map_err(|e| match e {
+    let v_guard = {
+        let mut probe = cfg.clone();
+        let mut plant = PlantConfig::default();
+        apply_variant(scenario, &mut plant, &mut probe, variant)
+    };
+    let (path, start_tcp) = cad_path(&plan, &kin, v_guard).map_err(|e| match e {
         CadPathError::Cad(source) => cad(source),
         CadPathError::Missing(m) => missing(m),
         CadPathError::Runtime(e) => e.into(),
@@ -346,6 +481,7 @@ pub fn build_from_cell(
         });
     }
     let mut config = carrying_cup(cfg, &plant);
+    apply_variant(scenario, &mut plant, &mut config, variant);
     let mut selection = [false; 6];
     selection[2] = true;
     let mut setpoint = [0.0; 6];
@@ -377,10 +513,11 @@ enum CadPathError {
 
 /// The nominal path from a plan: the first part's transfer from its lift point to above its target
 /// (cadpath's timed trajectory at 100 Hz), then the guarded descent through the place point at
-/// 20 mm/s. Returns it with the start TCP.
+/// `v_guard`. Returns it with the start TCP.
 fn cad_path(
     plan: &cadpath::plan::Plan,
     kin: &cadpath::Kinematics,
+    v_guard: f64,
 ) -> std::result::Result<(Waypoints, Pose), CadPathError> {
     let part = &plan.parts[0];
     let segs = &plan.trajectory.segments;
@@ -429,7 +566,7 @@ fn cad_path(
         interp: Interp::MinJerk,
     });
     points.push(cellctl_runtime::path::Waypoint {
-        t_s: t_slow + (from_z - to_z) / 0.02,
+        t_s: t_slow + (from_z - to_z) / v_guard,
         pose: at(to_z),
         vacuum: true,
         interp: Interp::Linear,

@@ -2,7 +2,7 @@
 
 use cellsim::Plant;
 
-use cellctl_runtime::cell::{Cell, Pose, WrenchSample};
+use cellctl_runtime::cell::{Cell, LinkInfo, MoveSemantics, Pose, WrenchSample};
 use cellctl_runtime::force_loop::VACUUM_OUTPUT;
 use cellctl_runtime::{Error, Result};
 
@@ -35,7 +35,32 @@ impl SimCell {
     }
 }
 
+/// What the plant's servo is, as the loop sees it.
+pub fn link_of(servo: &cellsim::ServoConfig) -> LinkInfo {
+    match servo.motion {
+        cellsim::ServoMotion::Replace => LinkInfo {
+            command_period_s: servo.command_period_s,
+            latency_s: servo.delay_s + servo.lag_s,
+            semantics: MoveSemantics::Replace,
+        },
+        // One small correction (0.1 mm): delay, the move, the in-position settle.
+        cellsim::ServoMotion::MoveAndWait(p) => LinkInfo {
+            command_period_s: servo.command_period_s,
+            latency_s: servo.delay_s + p.duration_s(1e-4) + p.settle_s,
+            semantics: MoveSemantics::Wait,
+        },
+    }
+}
+
 impl Cell for SimCell {
+    fn link(&self) -> LinkInfo {
+        link_of(&self.plant.config().servo)
+    }
+
+    fn robot_running(&self) -> bool {
+        self.plant.robot_running()
+    }
+
     fn tick(&mut self, tick: u64, dt_s: f64) -> Result<()> {
         let _ = (tick, dt_s); // the plant keeps its own step, fixed at construction
         self.plant
@@ -68,7 +93,11 @@ impl Cell for SimCell {
     }
 
     fn command_tcp(&mut self, seq: u64, pose: &Pose) -> Result<()> {
-        self.plant.command_tcp(*pose);
+        if !self.plant.command_tcp(*pose) {
+            // A busy controller refuses the move: no acknowledgement, and the loop's ack
+            // deadline decides.
+            return Ok(());
+        }
         let due = self.plant.time_s() + self.plant.config().servo.delay_s;
         self.in_flight.push_back((due, seq));
         Ok(())

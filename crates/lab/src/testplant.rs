@@ -143,6 +143,18 @@ impl SpringCell {
 }
 
 impl Cell for SpringCell {
+    fn link(&self) -> cellctl_runtime::cell::LinkInfo {
+        cellctl_runtime::cell::LinkInfo {
+            command_period_s: 0.0,
+            latency_s: self.p.delay_s + self.p.lag_s,
+            semantics: cellctl_runtime::cell::MoveSemantics::Replace,
+        }
+    }
+
+    fn robot_running(&self) -> bool {
+        false
+    }
+
     fn tick(&mut self, tick: u64, dt_s: f64) -> cellctl_runtime::Result<()> {
         self.tick = tick;
         self.dt_s = dt_s;

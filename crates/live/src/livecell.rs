@@ -16,7 +16,7 @@ use nx100::pose::{mm_deg_from_pose, pose_from_mm_deg};
 use crate::link::{LinkError, RobotLink};
 use crate::signals::StopFlag;
 use crate::stream::{FtSubscriber, StreamStats};
-use cellctl_runtime::cell::{Cell, Pose, WrenchSample};
+use cellctl_runtime::cell::{Cell, LinkInfo, MoveSemantics, Pose, WrenchSample};
 use cellctl_runtime::force_loop::VACUUM_OUTPUT;
 use cellctl_runtime::{Error, Result};
 
@@ -34,9 +34,19 @@ pub struct LiveCell {
     move_speed_mm_s: f64,
     last_command: Option<(Pose, std::time::Instant)>,
     stop: StopFlag,
+    link: LinkInfo,
     /// Moves sent.
     pub moves: u64,
 }
+
+/// What the live cell tells the loop about its link: streaming, every move replacing the one in
+/// progress, as the project's emulator and plant relay do. Not measured on a real controller (see
+/// the README's "Link profiles").
+pub const STREAMING_LINK: LinkInfo = LinkInfo {
+    command_period_s: 0.001,
+    latency_s: 0.014,
+    semantics: MoveSemantics::Replace,
+};
 
 /// A robot-link error as a cell error, its source kept.
 fn robot_err(what: &'static str) -> impl FnOnce(LinkError) -> Error {
@@ -79,6 +89,7 @@ impl LiveCell {
             move_speed_mm_s,
             last_command: None,
             stop,
+            link: STREAMING_LINK,
             moves: 0,
         })
     }
@@ -95,6 +106,14 @@ impl LiveCell {
 }
 
 impl Cell for LiveCell {
+    fn link(&self) -> LinkInfo {
+        self.link
+    }
+
+    fn robot_running(&self) -> bool {
+        false
+    }
+
     fn tick(&mut self, _tick: u64, _dt_s: f64) -> Result<()> {
         if self.stop.is_set() {
             return Err(Error::cell("interrupted (SIGINT/SIGTERM)"));

@@ -27,6 +27,38 @@ pub struct WrenchSample {
     pub wrench: [f64; 6],
 }
 
+/// What a controller does with a new move while one is in progress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MoveSemantics {
+    /// Streaming: the newest setpoint replaces the one in progress.
+    Replace,
+    /// Move-and-wait: one move at a time; the next only once "running" has cleared.
+    Wait,
+}
+
+/// What the runtime knows of the robot link, and so how it commands the robot.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LinkInfo {
+    /// Shortest interval between setpoints the controller takes (s).
+    pub command_period_s: f64,
+    /// Command → motion latency (s): transport delay plus servo lag for a streaming link; the
+    /// time of one small move, start to "running" cleared, for a move-and-wait link.
+    pub latency_s: f64,
+    /// Replace or wait.
+    pub semantics: MoveSemantics,
+}
+
+impl LinkInfo {
+    /// What the runtime assumes of a controller nobody has measured: move-and-wait at the pace of
+    /// an HSES-class request/response link.
+    pub const UNKNOWN: LinkInfo = LinkInfo {
+        command_period_s: 0.05,
+        latency_s: 0.06,
+        semantics: MoveSemantics::Wait,
+    };
+}
+
 /// What the runtime drives each base tick.
 pub trait Cell {
     /// Advances the cell to base tick `tick` (a simulated plant integrates `dt_s`; hardware polls).
@@ -41,4 +73,8 @@ pub trait Cell {
     fn acked_seq(&self) -> Option<u64>;
     /// Sets a digital output (e.g. the vacuum valve).
     fn set_output(&mut self, output: u16, on: bool) -> crate::Result<()>;
+    /// The robot link's period, latency and move semantics.
+    fn link(&self) -> LinkInfo;
+    /// Whether the robot reports "running" (a move in progress); a streaming link never waits.
+    fn robot_running(&self) -> bool;
 }

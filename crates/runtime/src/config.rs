@@ -47,8 +47,81 @@ pub struct LoopConfig {
     pub contact: Contact,
     /// Hard limits.
     pub safety: Safety,
+    /// The guarded approach: where contact can happen and how hard it may be.
+    pub approach: Approach,
+    /// Adapting the gains to the contact found.
+    pub adapt: Adapt,
     /// Recording.
     pub record: Record,
+}
+
+/// The CAD-aware guarded approach (see [`crate::approach`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Approach {
+    /// Half-width of the band around the CAD contact where contact can happen (mm): the path is
+    /// fast down to its top edge, guarded through it.
+    pub uncertainty_mm: f64,
+    /// Largest force the impact may add before the loop reacts (N).
+    pub max_excess_n: f64,
+    /// Stiffest environment expected (N/m).
+    pub k_max_n_per_m: f64,
+    /// The tool's own axial stiffness in series with the environment (N/m; 0 = a rigid tool).
+    pub tool_stiffness_n_per_m: f64,
+    /// Speed of the transfer down to the band (mm/s).
+    pub fast_speed_mm_s: f64,
+    /// Cap on the guarded speed (mm/s).
+    pub max_guarded_speed_mm_s: f64,
+}
+
+impl Default for Approach {
+    fn default() -> Self {
+        Approach {
+            uncertainty_mm: 10.0,
+            max_excess_n: 1.0,
+            k_max_n_per_m: 1e6,
+            tool_stiffness_n_per_m: 2000.0,
+            fast_speed_mm_s: 100.0,
+            max_guarded_speed_mm_s: 20.0,
+        }
+    }
+}
+
+/// Gain scheduling from the measured stiffness (see [`fuzzy_pi::adapt`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Adapt {
+    /// Schedule the force gains from k̂ and the link's latency; off = the configured gains.
+    pub enabled: bool,
+    /// Phase margin kept (degrees).
+    pub phase_margin_deg: f64,
+    /// Largest g·k̂ per controller step.
+    pub max_step_gain: f64,
+    /// Forgetting factor of the stiffness estimator, per controller step.
+    pub forgetting: f64,
+    /// Force change after first touch before k̂ replaces the prior (N).
+    pub min_force_span_n: f64,
+    /// Softest contact the schedule assumes (N/m): bounds the gain.
+    pub k_min_n_per_m: f64,
+    /// Oscillation guard: error sign changes (beyond the settling band) that count as ringing…
+    pub guard_flips: u32,
+    /// … within this time (s).
+    pub guard_window_s: f64,
+}
+
+impl Default for Adapt {
+    fn default() -> Self {
+        Adapt {
+            enabled: true,
+            phase_margin_deg: 60.0,
+            max_step_gain: 0.5,
+            forgetting: 0.995,
+            min_force_span_n: 1.0,
+            k_min_n_per_m: 200.0,
+            guard_flips: 4,
+            guard_window_s: 0.5,
+        }
+    }
 }
 
 /// Rates of the cyclic executive.
@@ -345,6 +418,38 @@ impl LoopConfig {
             self.safety.back_off_speed_mm_s,
         )?;
         pos("contact.threshold_n", self.contact.threshold_n)?;
+        let a = &self.approach;
+        pos("approach.uncertainty_mm", a.uncertainty_mm)?;
+        pos("approach.max_excess_n", a.max_excess_n)?;
+        pos("approach.k_max_n_per_m", a.k_max_n_per_m)?;
+        pos("approach.fast_speed_mm_s", a.fast_speed_mm_s)?;
+        pos("approach.max_guarded_speed_mm_s", a.max_guarded_speed_mm_s)?;
+        if !(a.tool_stiffness_n_per_m.is_finite() && a.tool_stiffness_n_per_m >= 0.0) {
+            return Err(Error::ConfigValue {
+                field: "approach.tool_stiffness_n_per_m",
+                value: a.tool_stiffness_n_per_m.to_string(),
+                expected: "a finite stiffness >= 0 (0 = rigid tool)",
+            });
+        }
+        let d = &self.adapt;
+        if !(d.phase_margin_deg.is_finite() && (0.0..90.0).contains(&d.phase_margin_deg)) {
+            return Err(Error::ConfigValue {
+                field: "adapt.phase_margin_deg",
+                value: d.phase_margin_deg.to_string(),
+                expected: "degrees in [0, 90)",
+            });
+        }
+        if !(d.forgetting.is_finite() && d.forgetting > 0.0 && d.forgetting <= 1.0) {
+            return Err(Error::ConfigValue {
+                field: "adapt.forgetting",
+                value: d.forgetting.to_string(),
+                expected: "a factor in (0, 1]",
+            });
+        }
+        pos("adapt.max_step_gain", d.max_step_gain)?;
+        pos("adapt.min_force_span_n", d.min_force_span_n)?;
+        pos("adapt.k_min_n_per_m", d.k_min_n_per_m)?;
+        pos("adapt.guard_window_s", d.guard_window_s)?;
         if !(self.conditioning.tool_mass_kg.is_finite() && self.conditioning.tool_mass_kg >= 0.0) {
             return Err(Error::ConfigValue {
                 field: "conditioning.tool_mass_kg",

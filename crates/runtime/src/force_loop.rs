@@ -18,12 +18,12 @@
 //! rotation in degrees about them, `target = nominal · Δ(correction)`.
 
 use fuzzy_pi::{
-    AxisConfig, AxisController, FuzzyPi, Gains, Limits, Mamdani, Pi, WrenchController, WrenchStep,
-    AXES,
+    AxisConfig, AxisController, Controller as _, FuzzyPi, GainSchedule, Gains, Limits, Mamdani,
+    OscillationGuard, Pi, StiffnessEstimator, WrenchController, WrenchStep, AXES,
 };
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
-use crate::cell::{Cell, Pose};
+use crate::cell::{Cell, LinkInfo, MoveSemantics, Pose};
 use crate::clock::{Clock, ClockStats, TickInfo};
 use crate::conditioning::Conditioner;
 use crate::config::{AfterContact, ContactAxes, ControllerKind, LoopConfig};
@@ -66,6 +66,12 @@ pub struct RunOutcome {
 
 /// Builds the 6-axis controller the configuration asks for.
 pub fn build_controller(cfg: &LoopConfig) -> Result<WrenchController> {
+    build_controller_scaled(cfg, 1.0)
+}
+
+/// [`build_controller`] with the per-step limits scaled by `du_scale` (a controller stepping once
+/// per move of a move-and-wait link keeps the configured correction rate, not the per-step size).
+fn build_controller_scaled(cfg: &LoopConfig, du_scale: f64) -> Result<WrenchController> {
     let c = &cfg.controller;
     let gains = match c.kind {
         ControllerKind::FuzzyPi => c.fuzzy_pi,
@@ -80,9 +86,9 @@ pub fn build_controller(cfg: &LoopConfig) -> Result<WrenchController> {
         let g = if i < 3 { gains.force } else { gains.torque };
         let g = Gains::new(g.kp, g.ki, g.kx)?;
         let lim = if i < 3 {
-            Limits::symmetric(c.du_max_mm, c.u_max_mm)?
+            Limits::symmetric(c.du_max_mm * du_scale, c.u_max_mm)?
         } else {
-            Limits::symmetric(c.du_max_deg, c.u_max_deg)?
+            Limits::symmetric(c.du_max_deg * du_scale, c.u_max_deg)?
         };
         axes[i] = match c.kind {
             ControllerKind::FuzzyPi => AxisController::FuzzyPi(FuzzyPi::new(
@@ -129,8 +135,60 @@ impl StopPlan {
     }
 }
 
+/// How the loop commands the robot, chosen from the link's semantics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Strategy {
+    /// A setpoint every command period; the controller steps at its own rate.
+    Stream,
+    /// One move at a time, the next once "running" has cleared; the controller steps once per
+    /// move, on the force measured after it.
+    MoveAndWait,
+}
+
+/// The gain schedule's state ([`fuzzy_pi::adapt`]).
+struct Adaptive {
+    axis: usize,
+    est: StiffnessEstimator,
+    guard: OscillationGuard,
+    sched: GainSchedule,
+    base: Gains,
+    fuzzy: Option<Mamdani>,
+    /// Stiffness bounds (N/mm): the prior is the stiffest contact expected.
+    k_prior: f64,
+    k_min: f64,
+    min_span_n: f64,
+    period_s: f64,
+    delay_s: f64,
+    touch: Option<Pose>,
+    logged: Option<(f64, bool)>,
+}
+
+impl Adaptive {
+    /// (k̂ in N/mm, whether it is measured).
+    fn stiffness(&self) -> (f64, bool) {
+        match self.est.estimate(self.min_span_n, 10) {
+            Some(k) => (k.clamp(self.k_min, self.k_prior), true),
+            None => (self.k_prior, false),
+        }
+    }
+
+    fn gains(&self) -> (Gains, f64) {
+        let (k, _) = self.stiffness();
+        let g = self.sched.step_gain(k, self.period_s, self.delay_s) * self.guard.factor();
+        let gains = match &self.fuzzy {
+            Some(flc) => GainSchedule::fuzzy_gains(g, self.base, flc),
+            None => GainSchedule::pi_gains(g, self.base),
+        };
+        (gains, g)
+    }
+}
+
 /// The loop's state: a plain struct the tasks below operate on.
 struct ForceLoop {
+    strategy: Strategy,
+    adapt: Option<Adaptive>,
+    guarded_logged: bool,
+    last_target: Option<Pose>,
     dt_s: f64,
     period_ns: u64,
     ctrl_dt_s: f64,
@@ -223,9 +281,86 @@ fn task_sensor(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
     Flow::Continue
 }
 
+/// First touch and the stiffness estimator: from the moment the controlled axis's force passes
+/// 10 % of its setpoint, every control tick feeds (displacement along the axis, force) to k̂.
+fn observe_contact(c: &mut Ctx<'_>, tick: u64, f: &[f64; 6]) {
+    let guarded = c.lp.mode == Mode::ForceControl
+        || (c.lp.mode == Mode::FreeMotion && c.path.guarded(c.lp.path_t_s));
+    let measured = c.cell.measured_tcp();
+    let Some(a) = c.lp.adapt.as_mut() else {
+        return;
+    };
+    let axis = a.axis;
+    let sp = c.lp.cfg.controller.setpoint[axis];
+    let level = if sp != 0.0 {
+        0.1 * sp.abs()
+    } else {
+        c.lp.cfg.contact.threshold_n
+    };
+    match a.touch {
+        None if guarded && c.lp.mode != Mode::Stopping && f[axis].abs() > level => {
+            a.touch = Some(measured);
+            let force_n = f[axis];
+            c.event(tick, Event::Touch { force_n });
+        }
+        Some(touch) if c.lp.mode != Mode::Stopping => {
+            let dir = touch.rotation * Vector3::ith(axis, 1.0);
+            let x_mm = (measured.translation.vector - touch.translation.vector).dot(&dir) * 1e3;
+            a.est.update(x_mm, f[axis]);
+        }
+        _ => {}
+    }
+}
+
+/// One controller step on the filtered wrench, with the gains scheduled from k̂ and the guard.
+fn control_step(c: &mut Ctx<'_>, tick: u64, f: &[f64; 6]) {
+    if let Some(a) = c.lp.adapt.as_mut() {
+        let axis = a.axis;
+        let e = c.lp.cfg.controller.setpoint[axis] - f[axis];
+        let backoff = a.guard.update(e);
+        let (gains, g) = a.gains();
+        let (k, measured) = a.stiffness();
+        let changed = match a.logged {
+            None => true,
+            Some((k0, m0)) => m0 != measured || (k / k0 - 1.0).abs() > 0.25,
+        };
+        if changed {
+            a.logged = Some((k, measured));
+        }
+        let selection = c.lp.cfg.controller.selection;
+        for (i, _) in selection.iter().enumerate().take(3).filter(|(_, s)| **s) {
+            if let Ok(axis) = c.lp.controller.axis_mut(i) {
+                axis.set_gains(gains);
+            }
+        }
+        if let Some(factor) = backoff {
+            c.event(tick, Event::GainBackoff { factor });
+        }
+        if changed {
+            c.event(
+                tick,
+                Event::Schedule {
+                    stiffness_n_per_m: k * 1e3,
+                    measured,
+                    step_gain_mm_per_n: g,
+                },
+            );
+        }
+    }
+    // The conditioner only ever holds finite values, so the controller cannot reject them.
+    if let Ok(s) = c.lp.controller.step(f) {
+        c.lp.last_step = s;
+    }
+}
+
 fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
     let tick = t.tick;
     let f = c.lp.conditioner.filtered();
+    if c.lp.mode == Mode::FreeMotion && !c.lp.guarded_logged && c.path.guarded(c.lp.path_t_s) {
+        c.lp.guarded_logged = true;
+        c.event(tick, Event::Guarded);
+    }
+    observe_contact(c, tick, &f);
     match c.lp.mode {
         Mode::Taring => {
             if !c.lp.conditioner.taring() {
@@ -251,6 +386,13 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
             if c.lp.above >= c.lp.cfg.contact.samples.max(1) {
                 c.lp.contact_tick = Some(tick);
                 c.lp.controller.reset();
+                if let Some(a) = c.lp.adapt.as_mut() {
+                    // Without a first touch on the controlled axis (contact came from another
+                    // axis), the displacement is counted from here.
+                    if a.touch.is_none() {
+                        a.touch = Some(c.cell.measured_tcp());
+                    }
+                }
                 c.event(tick, Event::Contact { force_n: mag });
                 c.set_mode(tick, Mode::ForceControl);
             } else {
@@ -262,9 +404,8 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
             }
         }
         Mode::ForceControl => {
-            // The conditioner only ever holds finite values, so the controller cannot reject them.
-            if let Ok(s) = c.lp.controller.step(&f) {
-                c.lp.last_step = s;
+            if c.lp.strategy == Strategy::Stream {
+                control_step(c, tick, &f);
             }
             let since = tick - c.lp.contact_tick.unwrap_or(tick);
             if since as f64 * c.lp.dt_s >= c.lp.cfg.contact.hold_s {
@@ -301,6 +442,26 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
 fn task_command(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
     let tick = t.tick;
     let nominal: PathPoint = c.path.sample(c.lp.path_t_s);
+    let wait = c.lp.strategy == Strategy::MoveAndWait;
+    if wait && c.cell.robot_running() {
+        // The move in progress runs to its end; nothing is sent meanwhile.
+        if let Some(last) = c.lp.last_target {
+            let t_ns = c.t_ns(tick);
+            let measured = c.cell.measured_tcp();
+            for (which, pose) in [
+                (TcpKind::Commanded, last),
+                (TcpKind::Nominal, nominal.pose),
+                (TcpKind::Measured, measured),
+            ] {
+                c.sink.record(&Record::Tcp { t_ns, which, pose });
+            }
+        }
+        return Flow::Continue;
+    }
+    if wait && c.lp.mode == Mode::ForceControl {
+        let f = c.lp.conditioner.filtered();
+        control_step(c, tick, &f);
+    }
     let target = match (c.lp.mode, &c.lp.stop) {
         (Mode::Stopping, Some(stop)) => stop.pose_at(tick, c.lp.dt_s),
         (Mode::ForceControl, _) => nominal.pose * correction_isometry(&c.lp.last_step.correction),
@@ -318,6 +479,7 @@ fn task_command(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
         c.end_at(EndReason::CellError, tick);
     }
     c.lp.safety.on_command(tick, seq);
+    c.lp.last_target = Some(target);
     // A stop keeps whatever the gripper holds: dropping a part is never the safe reaction.
     let want_vacuum = match c.lp.mode {
         Mode::Stopping => c.lp.vacuum.unwrap_or(false),
@@ -414,6 +576,64 @@ fn task_timing(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
     Flow::Continue
 }
 
+/// The gain schedule for this link, if enabled and a force axis is controlled.
+fn adaptive(
+    cfg: &LoopConfig,
+    link: &LinkInfo,
+    strategy: Strategy,
+    ctrl_dt_s: f64,
+) -> Option<Adaptive> {
+    let a = &cfg.adapt;
+    if !a.enabled {
+        return None;
+    }
+    let c = &cfg.controller;
+    let axis = (0..3).find(|&i| c.selection[i])?;
+    let base = match c.kind {
+        ControllerKind::FuzzyPi => c.fuzzy_pi.force,
+        ControllerKind::Pi => c.pi.force,
+    };
+    let base = Gains::new(base.kp, base.ki, base.kx).ok()?;
+    let (period_s, delay_s) = match strategy {
+        // Transport, lag, the command hold and the low-pass, plus half a controller step.
+        Strategy::Stream => (
+            ctrl_dt_s,
+            link.latency_s
+                + 0.5 * link.command_period_s.max(ctrl_dt_s)
+                + 1.0 / (2.0 * std::f64::consts::PI * cfg.conditioning.lowpass_hz)
+                + 0.5 * ctrl_dt_s,
+        ),
+        // Each step acts on the force measured after the previous move has settled.
+        Strategy::MoveAndWait => (link.latency_s, 0.0),
+    };
+    let guard_window = ((a.guard_window_s / period_s).ceil() as u32).max(a.guard_flips * 2);
+    let k_prior = crate::approach::k_eff_max_n_per_m(cfg) * 1e-3;
+    Some(Adaptive {
+        axis,
+        est: StiffnessEstimator::new(a.forgetting, k_prior),
+        guard: OscillationGuard::new(
+            crate::metrics::settling_band(c.setpoint[axis]),
+            guard_window,
+            a.guard_flips,
+            1.0 / 16.0,
+        ),
+        sched: GainSchedule {
+            phase_margin_rad: a.phase_margin_deg.to_radians(),
+            max_step_gain: a.max_step_gain,
+        },
+        base,
+        fuzzy: (c.kind == ControllerKind::FuzzyPi)
+            .then(|| Mamdani::new(c.rules.rules(), c.defuzz.defuzz())),
+        k_prior,
+        k_min: (a.k_min_n_per_m * 1e-3).min(k_prior),
+        min_span_n: a.min_force_span_n,
+        period_s,
+        delay_s,
+        touch: None,
+        logged: None,
+    })
+}
+
 /// Runs the loop until the path completes, the contact hold ends, a fault stops it, or the time
 /// limit. The clock's period must equal `cfg.schedule.tick_us`.
 pub fn run(
@@ -437,15 +657,41 @@ pub fn run(
         });
     }
     let dt_s = cfg.dt_s();
-    let limits = cfg.safety_limits(cfg.schedule.tick_us as f64);
+    let link = cell.link();
+    let strategy = match link.semantics {
+        MoveSemantics::Replace => Strategy::Stream,
+        MoveSemantics::Wait => Strategy::MoveAndWait,
+    };
+    let ctrl_dt_s = dt_s * cfg.schedule.controller_every as f64;
+    let mut limits = cfg.safety_limits(cfg.schedule.tick_us as f64);
+    // A reply cannot come sooner than the link delivers it.
+    limits.ack_timeout_ticks = limits
+        .ack_timeout_ticks
+        .max((2.0 * link.latency_s / dt_s).ceil() as u64);
     let conditioner = cfg.conditioner(1.0 / dt_s);
+    let command_every = match strategy {
+        Strategy::Stream => cfg
+            .schedule
+            .command_every
+            .max((link.command_period_s / dt_s - 1e-9).ceil() as u32),
+        Strategy::MoveAndWait => cfg.schedule.command_every,
+    };
+    let du_scale = match strategy {
+        Strategy::Stream => 1.0,
+        Strategy::MoveAndWait => (link.latency_s / ctrl_dt_s).max(1.0),
+    };
+    let adapt = adaptive(cfg, &link, strategy, ctrl_dt_s);
     let lp = ForceLoop {
+        strategy,
+        adapt,
+        guarded_logged: false,
+        last_target: None,
         dt_s,
         period_ns,
-        ctrl_dt_s: dt_s * cfg.schedule.controller_every as f64,
+        ctrl_dt_s,
         cfg: cfg.clone(),
         conditioner,
-        controller: build_controller(cfg)?,
+        controller: build_controller_scaled(cfg, du_scale)?,
         safety: SafetyMonitor::new(limits, 0),
         mode: Mode::Taring,
         above: 0,
@@ -476,7 +722,7 @@ pub fn run(
         every("control", cfg.schedule.controller_every),
         task_control,
     )?;
-    exec.add(every("command", cfg.schedule.command_every), task_command)?;
+    exec.add(every("command", command_every), task_command)?;
     exec.add(every("safety", 1), task_safety)?;
     exec.add(
         every("telemetry", cfg.schedule.controller_every),

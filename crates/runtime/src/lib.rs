@@ -11,6 +11,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod approach;
 pub mod cell;
 pub mod clock;
 pub mod conditioning;

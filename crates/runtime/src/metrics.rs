@@ -12,14 +12,19 @@ pub struct AxisMetrics {
     pub axis: usize,
     /// Setpoint (N or N·m).
     pub setpoint: f64,
-    /// Extremum in the setpoint's direction after contact (signed).
+    /// First touch (s, run time): the start of the force's rise through 10 % of |setpoint| that
+    /// led to contact.
+    pub first_touch_s: f64,
+    /// Extremum in the setpoint's direction from first touch on (signed).
     pub peak: f64,
     /// Overshoot beyond the setpoint, % of |setpoint| (0 when the setpoint is 0).
     pub overshoot_pct: f64,
-    /// Time from contact until the signal stays within ±max(5 % |setpoint|, 0.5) (s); `None` if it
-    /// is still outside the band at the end of the log.
+    /// Time from first touch until the signal stays within ±max(5 % |setpoint|, 0.25) (s); `None`
+    /// if it is still outside the band at the end of the log.
     pub settling_time_s: Option<f64>,
-    /// Mean of e = setpoint − f over the last 20 % of the contact phase.
+    /// Run time at which it settled (s).
+    pub settled_at_s: Option<f64>,
+    /// Mean of e = setpoint − f over the last 20 % of the contact phase (from first touch).
     pub steady_state_error: f64,
     /// RMS of e over the contact phase.
     pub rms_error: f64,
@@ -31,13 +36,28 @@ pub struct AxisMetrics {
     pub samples: usize,
 }
 
-/// Tolerance band half-width used for settling.
+/// Tolerance band half-width used for settling: ±max(5 % |setpoint|, 0.25 N).
 pub fn settling_band(setpoint: f64) -> f64 {
-    (0.05 * setpoint.abs()).max(0.5)
+    (0.05 * setpoint.abs()).max(0.25)
 }
 
-/// Computes [`AxisMetrics`] from samples `t` (s), measured `f`, correction `u`, over `t ≥ t_contact`.
-/// Returns `None` if there is no sample in the contact phase or the slices differ in length.
+/// The first touch before `t_contact`: the sample after the last one at or below 10 % of
+/// |setpoint| (in the setpoint's direction) before contact was declared; `t_contact` itself if the
+/// force was above that level throughout.
+pub fn first_touch(t: &[f64], f: &[f64], setpoint: f64, t_contact: f64) -> f64 {
+    let sign = if setpoint < 0.0 { -1.0 } else { 1.0 };
+    let level = 0.1 * setpoint.abs();
+    let end = t.partition_point(|&x| x <= t_contact).min(f.len());
+    match f[..end].iter().rposition(|&v| sign * v <= level) {
+        Some(i) if i + 1 < end => t[i + 1],
+        Some(_) => t_contact,
+        None => t.first().copied().unwrap_or(t_contact),
+    }
+}
+
+/// Computes [`AxisMetrics`] from samples `t` (s), measured `f`, correction `u`, over the contact
+/// phase: from the first touch before `t_contact` (contact declared) on. Returns `None` if there
+/// is no sample in the contact phase or the slices differ in length.
 pub fn axis_metrics(
     axis: usize,
     t: &[f64],
@@ -49,7 +69,11 @@ pub fn axis_metrics(
     if t.len() != f.len() || t.len() != u.len() {
         return None;
     }
-    let start = t.partition_point(|&x| x < t_contact);
+    if t.last().is_none_or(|&last| last < t_contact) {
+        return None;
+    }
+    let t_touch = first_touch(t, f, setpoint, t_contact);
+    let start = t.partition_point(|&x| x < t_touch);
     let (t, f, u) = (&t[start..], &f[start..], &u[start..]);
     let n = t.len();
     if n == 0 {
@@ -67,11 +91,12 @@ pub fn axis_metrics(
         0.0
     };
     let band = settling_band(setpoint);
-    let settling_time_s = match f.iter().rposition(|&v| (v - setpoint).abs() > band) {
-        None => Some(0.0),
+    let settled_at_s = match f.iter().rposition(|&v| (v - setpoint).abs() > band) {
+        None => Some(t[0]),
         Some(i) if i + 1 >= n => None,
-        Some(i) => Some(t[i + 1] - t_contact),
+        Some(i) => Some(t[i + 1]),
     };
+    let settling_time_s = settled_at_s.map(|at| at - t_touch);
     let tail = (n as f64 * 0.2).ceil().max(1.0) as usize;
     let steady_state_error = f[n - tail..].iter().map(|&v| setpoint - v).sum::<f64>() / tail as f64;
     let rms_error = (f.iter().map(|&v| (setpoint - v).powi(2)).sum::<f64>() / n as f64).sqrt();
@@ -83,6 +108,8 @@ pub fn axis_metrics(
     Some(AxisMetrics {
         axis,
         setpoint,
+        first_touch_s: t_touch,
+        settled_at_s,
         peak,
         overshoot_pct,
         settling_time_s,
@@ -109,6 +136,8 @@ pub struct LogSeries {
     pub selection: [bool; 6],
     /// Time contact was declared (s).
     pub contact_time_s: Option<f64>,
+    /// Time the guarded approach began (s).
+    pub approach_time_s: Option<f64>,
     /// Faults logged (cause names).
     pub faults: Vec<String>,
 }
@@ -130,6 +159,9 @@ impl LogSeries {
         match e {
             Event::Contact { .. } if self.contact_time_s.is_none() => {
                 self.contact_time_s = Some(t_ns as f64 * 1e-9)
+            }
+            Event::Guarded if self.approach_time_s.is_none() => {
+                self.approach_time_s = Some(t_ns as f64 * 1e-9)
             }
             Event::Fault { cause, .. } => self.faults.push(cause.name().to_string()),
             _ => {}
@@ -222,13 +254,13 @@ mod tests {
 
     #[test]
     fn first_order_step_has_no_overshoot_and_known_settling() {
-        // f = 5(1 − e^{−t/τ}), τ = 0.1 s: enters the ±0.5 N band (10 %) at t = τ·ln 10.
+        // f = 5(1 − e^{−t/τ}), τ = 0.1 s: enters the ±0.25 N band (5 %) at t = τ·ln 20.
         let t = ts(5001, 1e-3);
         let f: Vec<f64> = t.iter().map(|&x| 5.0 * (1.0 - (-x / 0.1).exp())).collect();
         let u = vec![0.0; t.len()];
         let m = axis_metrics(2, &t, &f, &u, 5.0, 0.0).unwrap();
         assert_eq!(m.overshoot_pct, 0.0);
-        let expect = 0.1 * 10f64.ln();
+        let expect = 0.1 * 20f64.ln();
         assert!((m.settling_time_s.unwrap() - expect).abs() < 2e-3, "{m:?}");
         assert!(m.steady_state_error.abs() < 1e-6);
         // IAE of the exponential: 5τ
@@ -262,16 +294,27 @@ mod tests {
     }
 
     #[test]
-    fn contact_phase_starts_at_contact_time() {
+    fn contact_phase_starts_at_first_touch() {
+        // A transfer transient (3 N at 0.10–0.15 s), free motion, the rise from 0.30 s, contact
+        // declared at 0.50 s: the contact phase starts at the rise, not at the transient or the
+        // declaration.
         let t = ts(100, 0.01);
         let f: Vec<f64> = t
             .iter()
-            .map(|&x| if x < 0.5 { 100.0 } else { 5.0 })
+            .map(|&x| match x {
+                x if (0.095..0.155).contains(&x) => 3.0,
+                x if x < 0.295 => 0.0,
+                x if x < 0.495 => 100.0,
+                _ => 5.0,
+            })
             .collect();
         let u = vec![0.0; 100];
         let m = axis_metrics(2, &t, &f, &u, 5.0, 0.5).unwrap();
-        assert_eq!(m.peak, 5.0);
-        assert_eq!(m.samples, 50);
+        assert!((m.first_touch_s - 0.3).abs() < 1e-9, "{m:?}");
+        assert_eq!(m.peak, 100.0);
+        assert_eq!(m.samples, 70);
+        assert!((m.settling_time_s.unwrap() - 0.2).abs() < 1e-9);
+        assert!((m.settled_at_s.unwrap() - 0.5).abs() < 1e-9);
         assert!(axis_metrics(2, &t, &f, &u, 5.0, 2.0).is_none());
     }
 }

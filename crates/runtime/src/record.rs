@@ -44,6 +44,27 @@ pub enum Event {
         /// |F| when contact was declared.
         force_n: f64,
     },
+    /// The path entered its guarded part: the approach through the band where contact can happen.
+    Guarded,
+    /// First touch: the controlled axis's force passed 10 % of its setpoint (N).
+    Touch {
+        /// Force on the controlled axis.
+        force_n: f64,
+    },
+    /// The gain schedule changed: the stiffness it uses and the integral gain per step.
+    Schedule {
+        /// k̂ (or the prior before it is measured), N/m.
+        stiffness_n_per_m: f64,
+        /// Whether k̂ is measured (false: the stiffest-contact prior).
+        measured: bool,
+        /// g, mm/N per controller step.
+        step_gain_mm_per_n: f64,
+    },
+    /// The oscillation guard backed the gain off.
+    GainBackoff {
+        /// The gain factor now in force.
+        factor: f64,
+    },
     /// The vacuum output changed.
     Vacuum {
         /// New state.

@@ -209,13 +209,28 @@ impl Plant {
             RigidBodyBuilder::kinematic_position_based().pose(to_rapier(&flange_pose)),
         );
         let tool_len = cfg.tool.length_m;
+        // With a bellows, the rigid body stops the stroke short of the suction point.
+        let body_len = match cfg.bellows {
+            Some(b) => {
+                positive("bellows.stiffness_n_per_m", b.stiffness_n_per_m)?;
+                if !(b.stroke_m >= 0.0 && b.stroke_m < 0.9 * tool_len) {
+                    return Err(SimError::Parameter {
+                        field: "bellows.stroke_m".into(),
+                        value: b.stroke_m.to_string(),
+                        expected: "a stroke >= 0 and shorter than the tool",
+                    });
+                }
+                tool_len - b.stroke_m
+            }
+            None => tool_len,
+        };
         let (tool, _) = world.insert(
             RigidBodyBuilder::dynamic()
                 .pose(to_rapier(&flange_pose))
                 .can_sleep(false),
-            ColliderBuilder::cylinder(0.5 * tool_len, cfg.tool.radius_m)
+            ColliderBuilder::cylinder(0.5 * body_len, cfg.tool.radius_m)
                 .position(RPose::from_parts(
-                    Vector::new(0.0, 0.0, 0.5 * tool_len),
+                    Vector::new(0.0, 0.0, 0.5 * body_len),
                     y_to_z(),
                 ))
                 .mass(cfg.tool.mass_kg)

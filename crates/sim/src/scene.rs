@@ -63,14 +63,19 @@ pub struct Bellows {
     pub stiffness_n_per_m: f64,
     /// Axial damping (N·s/m).
     pub damping_n_s_per_m: f64,
+    /// Free stroke (m): the gripper's rigid body ends this far above the suction point, so a part
+    /// pressed further bottoms out on it.
+    pub stroke_m: f64,
 }
 
 impl Default for Bellows {
-    /// 2 N/mm and 3 N·s/m: see the README's "Tool compliance" for where the figure comes from.
+    /// 2 N/mm, 8 N·s/m, 8 mm stroke: see the README's "Tool compliance" for where the figures come
+    /// from.
     fn default() -> Self {
         Bellows {
             stiffness_n_per_m: 2000.0,
-            damping_n_s_per_m: 3.0,
+            damping_n_s_per_m: 8.0,
+            stroke_m: 0.008,
         }
     }
 }
