@@ -1,12 +1,14 @@
 //! The robot links the plant can be driven through: each a documented parameter set of the
 //! plant's servo (command period, transport delay, servo lag or move profile, replace-or-wait).
+//! A streamed setpoint is reached linearly over one command period, so command-to-feedback is
+//! delay + period + lag.
 //!
 //! | profile | period | delay | lag / move | semantics | models |
 //! |---|---|---|---|---|---|
 //! | `stream-1khz` | 1 ms | 6 ms | 8 ms lag | replace | the project's plant until now: better than any documented Yaskawa interface |
 //! | `rt-4ms` | 4 ms | 4 ms | 8 ms lag | replace | a real-time streaming interface at 4 ms (MotoROS2's class) |
 //! | `hses-step` | — | 10 ms | 3 m/s², 250 mm/s, 24 ms settle | wait | HSES move commands: the next move once "running" has cleared, ≈ 45–70 ms per small step |
-//! | `slow-150ms` | 50 ms | 120 ms | 30 ms lag | replace | 20 Hz streaming with ≈ 150 ms command-to-feedback (public DX100/DX200 reports) |
+//! | `slow-150ms` | 50 ms | 70 ms | 30 ms lag | replace | 20 Hz streaming with ≈ 150 ms command-to-feedback (public DX100/DX200 reports) |
 
 use cellsim::{MoveProfile, ServoConfig, ServoMotion};
 
@@ -60,7 +62,7 @@ impl LinkProfile {
             },
             LinkProfile::Slow150Ms => ServoConfig {
                 lag_s: 0.030,
-                delay_s: 0.120,
+                delay_s: 0.070,
                 command_period_s: 0.050,
                 motion: ServoMotion::Replace,
             },

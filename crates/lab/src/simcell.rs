@@ -40,7 +40,7 @@ pub fn link_of(servo: &cellsim::ServoConfig) -> LinkInfo {
     match servo.motion {
         cellsim::ServoMotion::Replace => LinkInfo {
             command_period_s: servo.command_period_s,
-            latency_s: servo.delay_s + servo.lag_s,
+            latency_s: servo.delay_s + servo.command_period_s + servo.lag_s,
             semantics: MoveSemantics::Replace,
         },
         // One small correction (0.1 mm): delay, the move, the in-position settle.

@@ -186,6 +186,7 @@ impl Adaptive {
 /// The loop's state: a plain struct the tasks below operate on.
 struct ForceLoop {
     strategy: Strategy,
+    link_latency_s: f64,
     adapt: Option<Adaptive>,
     guarded_logged: bool,
     last_target: Option<Pose>,
@@ -303,6 +304,11 @@ fn observe_contact(c: &mut Ctx<'_>, tick: u64, f: &[f64; 6]) {
             let force_n = f[axis];
             c.event(tick, Event::Touch { force_n });
         }
+        // A transient (the start of the guarded move, a bump) that falls back is not a touch.
+        Some(_) if c.lp.mode == Mode::FreeMotion && f[axis].abs() < 0.5 * level => {
+            a.touch = None;
+            a.est = StiffnessEstimator::new(c.lp.cfg.adapt.forgetting, a.k_prior);
+        }
         Some(touch) if c.lp.mode != Mode::Stopping => {
             let dir = touch.rotation * Vector3::ith(axis, 1.0);
             let x_mm = (measured.translation.vector - touch.translation.vector).dot(&dir) * 1e3;
@@ -393,13 +399,18 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
                         a.touch = Some(c.cell.measured_tcp());
                     }
                 }
+                if matches!(c.lp.end, Some((EndReason::PathComplete, _))) {
+                    c.lp.end = None;
+                }
                 c.event(tick, Event::Contact { force_n: mag });
                 c.set_mode(tick, Mode::ForceControl);
             } else {
                 c.lp.path_t_s += c.lp.ctrl_dt_s;
                 if c.lp.path_t_s >= c.path.duration_s() {
                     c.lp.path_t_s = c.path.duration_s();
-                    c.end_at(EndReason::PathComplete, tick);
+                    // The robot is still on its way for about three link latencies.
+                    let dwell = (3.0 * c.lp.link_latency_s / c.lp.dt_s).ceil() as u64;
+                    c.end_at(EndReason::PathComplete, tick + dwell);
                 }
             }
         }
@@ -683,6 +694,7 @@ pub fn run(
     let adapt = adaptive(cfg, &link, strategy, ctrl_dt_s);
     let lp = ForceLoop {
         strategy,
+        link_latency_s: link.latency_s,
         adapt,
         guarded_logged: false,
         last_target: None,

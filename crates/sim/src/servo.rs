@@ -1,6 +1,6 @@
 //! The robot's position servo behind its command link: a transport delay, then either a streaming
-//! interpolator (each new setpoint replaces the one in progress, taken on the controller's
-//! interpolation cycle, followed by a first-order lag) or a move-and-wait executor (one move at a
+//! interpolator (each new setpoint replaces the one in progress: taken on the controller's
+//! interpolation cycle and reached linearly over one cycle, followed by a first-order lag) or a move-and-wait executor (one move at a
 //! time with the controller's acceleration and speed limits; "running" stays set until the move has
 //! settled in position, and a move sent while running is refused, as a controller answers a busy
 //! request).
@@ -27,6 +27,9 @@ struct Move {
 pub struct Servo {
     cfg: ServoConfig,
     queue: VecDeque<(f64, Pose)>,
+    /// Interpolation of a streaming servo: from `from` at `from_t_s` to `target` over one cycle.
+    from: Pose,
+    from_t_s: f64,
     target: Pose,
     pose: Pose,
     alpha: f64,
@@ -52,6 +55,8 @@ impl Servo {
         Servo {
             cfg,
             queue: VecDeque::new(),
+            from: start,
+            from_t_s: 0.0,
             target: start,
             pose: start,
             alpha,
@@ -113,12 +118,20 @@ impl Servo {
         // Half a step of tolerance so a delay that is a whole number of steps is exact.
         let cycle = self.cfg.command_period_s;
         if cycle <= 0.0 || t_s + 1e-9 >= self.next_cycle_s {
+            let mut newest = None;
             while let Some(&(due, p)) = self.queue.front() {
                 if due > t_s + 1e-9 {
                     break;
                 }
-                self.target = p;
+                newest = Some(p);
                 self.queue.pop_front();
+            }
+            if let Some(p) = newest {
+                // The interpolator moves from where its setpoint is now to the new one over one
+                // cycle (a first-order hold), so the setpoint's velocity has no jumps.
+                self.from = self.setpoint(t_s);
+                self.target = p;
+                self.from_t_s = t_s;
             }
             if cycle > 0.0 {
                 while self.next_cycle_s <= t_s + 1e-9 {
@@ -126,15 +139,40 @@ impl Servo {
                 }
             }
         }
+        let sp = self.setpoint(t_s);
         let v = self.pose.translation.vector
-            + (self.target.translation.vector - self.pose.translation.vector) * self.alpha;
+            + (sp.translation.vector - self.pose.translation.vector) * self.alpha;
         let r = self
             .pose
             .rotation
-            .try_slerp(&self.target.rotation, self.alpha, 1e-12)
-            .unwrap_or(self.target.rotation);
+            .try_slerp(&sp.rotation, self.alpha, 1e-12)
+            .unwrap_or(sp.rotation);
         self.pose = Pose::from_parts(Translation3::from(v), r);
         self.pose
+    }
+
+    /// The interpolator's setpoint at `t_s`.
+    fn setpoint(&self, t_s: f64) -> Pose {
+        let cycle = self.cfg.command_period_s;
+        let s = if cycle > 0.0 {
+            ((t_s - self.from_t_s) / cycle).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        if s >= 1.0 {
+            return self.target;
+        }
+        let v = self
+            .from
+            .translation
+            .vector
+            .lerp(&self.target.translation.vector, s);
+        let r = self
+            .from
+            .rotation
+            .try_slerp(&self.target.rotation, s, 1e-12)
+            .unwrap_or(self.target.rotation);
+        Pose::from_parts(Translation3::from(v), r)
     }
 
     fn step_move(&mut self, t_s: f64, p: MoveProfile) -> Pose {
