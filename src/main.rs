@@ -25,6 +25,9 @@ enum Cmd {
     Fuzzy(cli::fuzzy::FuzzyCmd),
     /// The main job: run everything that exists on the shipped example; outputs in one directory.
     Demo(cli::demo::DemoArgs),
+    /// Benchmarks on the simulated cell: `bench contact`.
+    #[command(subcommand)]
+    Bench(cli::bench::BenchCmd),
     /// Run one closed-loop experiment and print its metrics.
     Experiment(cli::experiment::ExperimentArgs),
     /// The paper's Figs. 8 and 9: fuzzy-PI and PI on the hammer scenario, figures and a table.
@@ -53,6 +56,7 @@ fn main() {
     let code = match cli.cmd {
         Cmd::Fuzzy(c) => cli::fuzzy::run(c),
         Cmd::Demo(a) => cli::demo::run(a),
+        Cmd::Bench(c) => cli::bench::run(c),
         Cmd::Experiment(a) => cli::experiment::run(a),
         Cmd::Report(a) => cli::report::run(a),
         Cmd::Paper(a) => cli::paper::run(a),

@@ -1,5 +1,6 @@
 //! The command line: one module per area.
 
+pub mod bench;
 pub mod demo;
 pub mod emulate;
 pub mod experiment;

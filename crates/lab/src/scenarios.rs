@@ -356,7 +356,11 @@ fn guarded_approach(
             (START_M, 0.0, Interp::MinJerk),
             (hover, t_hover, Interp::MinJerk),
             ([x, y, top], t_top, Interp::MinJerk),
-            ([x, y, bottom], t_top + (top - bottom) / v_guard, Interp::Linear),
+            (
+                [x, y, bottom],
+                t_top + (top - bottom) / v_guard,
+                Interp::Linear,
+            ),
         ],
         true,
     )?
@@ -391,7 +395,10 @@ pub fn build_from_cell(
 }
 
 /// [`build_from_cell`] through `variant`'s link and tool.
-#[allow(clippy::too_many_arguments, reason = "the scenario's knobs, each a plain number")]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the scenario's knobs, each a plain number"
+)]
 pub fn build_from_cell_with(
     scenario: Scenario,
     cell: &std::path::Path,

@@ -58,7 +58,13 @@ pub fn guarded_speed_m_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
 
 /// The force bound of a contact with environment `k_env` touched at `v_m_s`: the setpoint plus
 /// the impact excess k_eff·v·τ (N).
-pub fn force_bound_n(cfg: &LoopConfig, link: &LinkInfo, setpoint_n: f64, k_env: f64, v_m_s: f64) -> f64 {
+pub fn force_bound_n(
+    cfg: &LoopConfig,
+    link: &LinkInfo,
+    setpoint_n: f64,
+    k_env: f64,
+    v_m_s: f64,
+) -> f64 {
     let k_eff = series_n_per_m(k_env, cfg.approach.tool_stiffness_n_per_m);
     setpoint_n.abs() + k_eff * v_m_s * reaction_s(cfg, link)
 }
@@ -80,7 +86,10 @@ mod tests {
         ] {
             let v = guarded_speed_m_s(&cfg, &link);
             let excess = force_bound_n(&cfg, &link, 0.0, cfg.approach.k_max_n_per_m, v);
-            assert!(excess <= cfg.approach.max_excess_n * (1.0 + 1e-12), "{excess}");
+            assert!(
+                excess <= cfg.approach.max_excess_n * (1.0 + 1e-12),
+                "{excess}"
+            );
             assert!(v > 0.0);
         }
         assert_eq!(series_n_per_m(1e6, 0.0), 1e6);

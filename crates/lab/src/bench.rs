@@ -1,0 +1,297 @@
+//! `cellctl bench contact`: the contact benchmark matrix, stiffness × link × CAD error ×
+//! controller, each cell one [`Scenario::Contact`] run with the one shipped default configuration.
+
+use serde::Serialize;
+
+use crate::experiment::{run_experiment, ExperimentSpec, Scenario};
+use crate::link::LinkProfile;
+use crate::scenarios::Variant;
+use crate::Result;
+use cellctl_runtime::config::{ControllerKind, LoopConfig};
+
+/// The stiffnesses of the matrix (N/m).
+pub const STIFFNESSES: [f64; 4] = [1e3, 1e4, 1e5, 1e6];
+/// The CAD errors of the matrix (mm: the surface this much higher than the CAD says).
+pub const CAD_ERRORS_MM: [f64; 2] = [0.0, 8.0];
+/// The links of the matrix.
+pub const LINKS: [LinkProfile; 4] = [
+    LinkProfile::Stream1Khz,
+    LinkProfile::Rt4Ms,
+    LinkProfile::HsesStep,
+    LinkProfile::Slow150Ms,
+];
+
+/// One cell of the matrix.
+#[derive(Debug, Clone, Serialize)]
+pub struct ContactCell {
+    /// Environment stiffness (N/m).
+    pub stiffness_n_per_m: f64,
+    /// Link profile.
+    pub link: LinkProfile,
+    /// CAD error (mm).
+    pub cad_error_mm: f64,
+    /// Controller.
+    pub controller: &'static str,
+    /// First touch, from the start of the guarded approach (s).
+    pub first_touch_s: Option<f64>,
+    /// Peak force on the controlled axis from first touch (N).
+    pub peak_force_n: f64,
+    /// The setpoint plus the impact excess k_eff·v_touch·τ (N).
+    pub bound_n: f64,
+    /// peak / bound.
+    pub peak_ratio: f64,
+    /// Within ±max(5 %, 0.25 N) of the setpoint from some time on to the end of the hold.
+    pub settled: bool,
+    /// Settling time from first touch (s).
+    pub settling_s: Option<f64>,
+    /// From the start of the guarded approach to settled (s).
+    pub time_to_settled_s: Option<f64>,
+    /// RMS force error from first touch (N).
+    pub rms_error_n: Option<f64>,
+    /// Latched fault causes.
+    pub faults: Vec<&'static str>,
+    /// The force fell below 10 % of the setpoint after first touch.
+    pub lost_contact: bool,
+    /// Log digest.
+    pub digest: String,
+}
+
+/// The matrix and its summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct ContactBench {
+    /// Every cell.
+    pub cells: Vec<ContactCell>,
+    /// Counts and worst values.
+    pub summary: Summary,
+}
+
+/// Counts over the matrix and the worst values.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Cells run.
+    pub cells: usize,
+    /// Cells with a fault.
+    pub faulted: usize,
+    /// Cells that lost contact.
+    pub lost_contact: usize,
+    /// Cells that did not settle.
+    pub not_settled: usize,
+    /// Largest peak ratio.
+    pub worst_peak_ratio: f64,
+    /// Largest settling time (s).
+    pub worst_settling_s: Option<f64>,
+    /// Cells over the targets (peak ratio ≤ 1.1, settling ≤ 0.3 s on streaming links at
+    /// 1 and 4 ms and ≤ 10 × latency on the others, time to settled ≤ 1.5 s on stream-1khz).
+    pub over_target: Vec<String>,
+}
+
+/// The quick subset: {10³, 10⁶} N/m × {stream-1khz, hses-step} × 8 mm CAD error.
+pub fn quick_cells() -> Vec<(f64, LinkProfile, f64)> {
+    let mut v = Vec::new();
+    for k in [1e3, 1e6] {
+        for link in [LinkProfile::Stream1Khz, LinkProfile::HsesStep] {
+            v.push((k, link, 8.0));
+        }
+    }
+    v
+}
+
+/// The full matrix.
+pub fn all_cells() -> Vec<(f64, LinkProfile, f64)> {
+    let mut v = Vec::new();
+    for k in STIFFNESSES {
+        for link in LINKS {
+            for e in CAD_ERRORS_MM {
+                v.push((k, link, e));
+            }
+        }
+    }
+    v
+}
+
+fn run_cell(
+    k: f64,
+    link: LinkProfile,
+    cad_error_mm: f64,
+    controller: ControllerKind,
+) -> Result<ContactCell> {
+    let mut spec = ExperimentSpec::new(Scenario::Contact, controller);
+    spec.stiffness_n_per_m = Some(k);
+    spec.config = LoopConfig::default();
+    spec.variant = Variant {
+        link,
+        bellows: None,
+        cad_error_mm,
+    };
+    let r = run_experiment(&spec, None)?;
+    let cfg = &spec.config;
+    let link_info = crate::simcell::link_of(&link.servo());
+    let v = cellctl_runtime::approach::guarded_speed_m_s(cfg, &link_info);
+    let setpoint = 5.0;
+    let bound_n = cellctl_runtime::approach::force_bound_n(cfg, &link_info, setpoint, k, v);
+    let axis = r.axes.first();
+    let approach = r.series.approach_time_s;
+    let touch = axis.map(|a| a.first_touch_s);
+    let lost_contact = touch.is_some_and(|t0| {
+        r.series
+            .t
+            .iter()
+            .zip(&r.series.wrench)
+            .any(|(t, w)| *t > t0 + 0.05 && w[2] < 0.1 * setpoint)
+    });
+    let peak = axis.map_or(r.peak_force_n, |a| a.peak);
+    let settled = axis.is_some_and(|a| a.settling_time_s.is_some());
+    Ok(ContactCell {
+        stiffness_n_per_m: k,
+        link,
+        cad_error_mm,
+        controller: controller.name(),
+        first_touch_s: touch.zip(approach).map(|(t, a)| t - a),
+        peak_force_n: peak,
+        bound_n,
+        peak_ratio: peak / bound_n,
+        settled,
+        settling_s: axis.and_then(|a| a.settling_time_s),
+        time_to_settled_s: axis
+            .and_then(|a| a.settled_at_s)
+            .zip(approach)
+            .map(|(s, a)| s - a),
+        rms_error_n: axis.map(|a| a.rms_error),
+        faults: r.faults.clone(),
+        lost_contact,
+        digest: r.digest,
+    })
+}
+
+/// Runs `cells` × `controllers` on `threads` threads; the result is in matrix order whatever the
+/// threads.
+pub fn contact_bench(
+    cells: &[(f64, LinkProfile, f64)],
+    controllers: &[ControllerKind],
+    threads: usize,
+) -> Result<ContactBench> {
+    let jobs: Vec<(f64, LinkProfile, f64, ControllerKind)> = cells
+        .iter()
+        .flat_map(|&(k, l, e)| controllers.iter().map(move |&c| (k, l, e, c)))
+        .collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<Result<ContactCell>>>> =
+        jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(&(k, l, e, c)) = jobs.get(i) else {
+                    break;
+                };
+                let r = run_cell(k, l, e, c);
+                if let Ok(mut slot) = results[i].lock() {
+                    *slot = Some(r);
+                }
+            });
+        }
+    });
+    let mut out = Vec::with_capacity(jobs.len());
+    for slot in results {
+        match slot.into_inner().ok().flatten() {
+            Some(r) => out.push(r?),
+            None => {
+                return Err(crate::Error::Value {
+                    field: "bench contact",
+                    value: "a worker".into(),
+                    expected: "every cell run (a worker thread panicked)",
+                })
+            }
+        }
+    }
+    let summary = summarise(&out);
+    Ok(ContactBench {
+        cells: out,
+        summary,
+    })
+}
+
+fn summarise(cells: &[ContactCell]) -> Summary {
+    let mut over = Vec::new();
+    for c in cells {
+        let id = format!(
+            "{} {} k={:e} cad+{}mm",
+            c.controller,
+            c.link.name(),
+            c.stiffness_n_per_m,
+            c.cad_error_mm
+        );
+        let latency = crate::simcell::link_of(&c.link.servo()).latency_s;
+        let settle_limit = match c.link {
+            LinkProfile::Stream1Khz | LinkProfile::Rt4Ms => 0.3,
+            _ => 10.0 * latency,
+        };
+        let mut why = Vec::new();
+        if !c.faults.is_empty() {
+            why.push(format!("faults {:?}", c.faults));
+        }
+        if c.lost_contact {
+            why.push("lost contact".into());
+        }
+        match c.settling_s {
+            None => why.push("not settled".into()),
+            Some(s) if s > settle_limit => {
+                why.push(format!("settling {s:.3} s > {settle_limit:.3} s"))
+            }
+            _ => {}
+        }
+        if c.peak_ratio > 1.1 {
+            why.push(format!("peak ratio {:.2} > 1.1", c.peak_ratio));
+        }
+        if c.link == LinkProfile::Stream1Khz {
+            if let Some(t) = c.time_to_settled_s {
+                if t > 1.5 {
+                    why.push(format!("time to settled {t:.2} s > 1.5 s"));
+                }
+            }
+        }
+        if !why.is_empty() {
+            over.push(format!("{id}: {}", why.join(", ")));
+        }
+    }
+    Summary {
+        cells: cells.len(),
+        faulted: cells.iter().filter(|c| !c.faults.is_empty()).count(),
+        lost_contact: cells.iter().filter(|c| c.lost_contact).count(),
+        not_settled: cells.iter().filter(|c| !c.settled).count(),
+        worst_peak_ratio: cells.iter().map(|c| c.peak_ratio).fold(0.0, f64::max),
+        worst_settling_s: cells.iter().filter_map(|c| c.settling_s).reduce(f64::max),
+        over_target: over,
+    }
+}
+
+/// The matrix as a Markdown table.
+pub fn markdown(b: &ContactBench) -> String {
+    let mut s = String::from(
+        "| controller | link | k (N/m) | CAD error (mm) | first touch (s) | peak (N) | bound (N) | peak ratio | settling (s) | to settled (s) | RMS (N) | faults | lost |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let o = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3}"));
+    for c in &b.cells {
+        s.push_str(&format!(
+            "| {} | {} | {:.0e} | {} | {} | {:.2} | {:.2} | {:.2} | {} | {} | {} | {} | {} |\n",
+            c.controller,
+            c.link.name(),
+            c.stiffness_n_per_m,
+            c.cad_error_mm,
+            o(c.first_touch_s),
+            c.peak_force_n,
+            c.bound_n,
+            c.peak_ratio,
+            o(c.settling_s),
+            o(c.time_to_settled_s),
+            o(c.rms_error_n),
+            if c.faults.is_empty() {
+                "—".to_string()
+            } else {
+                c.faults.join(",")
+            },
+            if c.lost_contact { "yes" } else { "no" },
+        ));
+    }
+    s
+}

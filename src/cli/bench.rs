@@ -1,0 +1,62 @@
+//! `cellctl bench contact`: the contact benchmark matrix.
+
+use std::path::PathBuf;
+
+use cellctl_lab::bench::{all_cells, contact_bench, markdown, quick_cells};
+use cellctl_runtime::config::ControllerKind;
+use clap::{Args, Subcommand};
+
+#[derive(Debug, Subcommand)]
+pub enum BenchCmd {
+    /// Stiffness × link × CAD error × controller on the contact cell, default configuration.
+    Contact(ContactArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ContactArgs {
+    /// `fuzzy-pi`, `pi` or `both`.
+    #[arg(long, default_value = "both", value_parser = ["fuzzy-pi", "pi", "both"])]
+    controller: String,
+    /// The quick subset: {1e3, 1e6} N/m × {stream-1khz, hses-step} × 8 mm CAD error.
+    #[arg(long)]
+    quick: bool,
+    /// Print `{"cells": [...], "summary": {...}}`.
+    #[arg(long)]
+    json: bool,
+    /// Also write `contact.md` and `contact.json` here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+pub fn run(c: BenchCmd) -> anyhow::Result<i32> {
+    let BenchCmd::Contact(a) = c;
+    let controllers: Vec<ControllerKind> = match a.controller.as_str() {
+        "fuzzy-pi" => vec![ControllerKind::FuzzyPi],
+        "pi" => vec![ControllerKind::Pi],
+        _ => vec![ControllerKind::FuzzyPi, ControllerKind::Pi],
+    };
+    let cells = if a.quick { quick_cells() } else { all_cells() };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let b = contact_bench(&cells, &controllers, threads)?;
+    let json = serde_json::to_string(&b)?;
+    let md = markdown(&b);
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)?;
+        std::fs::write(dir.join("contact.md"), &md)?;
+        std::fs::write(dir.join("contact.json"), &json)?;
+    }
+    if a.json {
+        println!("{json}");
+    } else {
+        print!("{md}");
+        let s = &b.summary;
+        println!(
+            "\n{} cells: {} faulted, {} lost contact, {} not settled; worst peak ratio {:.2}",
+            s.cells, s.faulted, s.lost_contact, s.not_settled, s.worst_peak_ratio
+        );
+        for o in &s.over_target {
+            println!("  over target: {o}");
+        }
+    }
+    Ok(0)
+}
