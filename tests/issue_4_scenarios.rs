@@ -78,8 +78,12 @@ fn stiff_wall_holds_the_lateral_force() {
 
 #[test]
 fn an_impact_on_a_rigid_object_trips_the_force_limit_and_backs_off() {
+    // A rigid grasp and a cell configured for soft contacts (10³ N/m) approaches at the capped
+    // 20 mm/s: the hammer at 10⁶ N/m is an impact the loop cannot absorb.
     let r = run(Scenario::Hammer, ControllerKind::FuzzyPi, |s| {
-        s.stiffness_n_per_m = Some(1e6)
+        s.stiffness_n_per_m = Some(1e6);
+        s.variant.bellows = Some(false);
+        s.config.approach.k_max_n_per_m = 1e3;
     });
     assert_eq!(r.end, EndReason::Fault);
     assert_eq!(r.faults, vec!["force-limit"]);
@@ -107,7 +111,8 @@ fn a_robot_base_calibration_error_is_absorbed_by_force_control() {
 
 /// Pinned digest of `cellctl experiment --scenario hammer --controller pi --seed 1` with the default
 /// loop configuration. A change means the recorded behaviour changed: find out why before updating.
-const HAMMER_PI_SEED1: &str = "2ad956cb0aa99dd20c9d37e8ba1840f8479deba033b63b9a314d0064f7b5dc8f";
+// Changed with the contact issue: bellows on, first-order-hold streaming, gains scheduled from k̂.
+const HAMMER_PI_SEED1: &str = "36ff13fa7198b7a83af0a88f7859965b586e66c0e3cdf6c10198585de4953b8d";
 
 #[test]
 fn hammer_digest_is_pinned() {

@@ -52,9 +52,11 @@ impl Scenario {
         }
     }
 
-    /// Whether the held part hangs on the suction cup's bellows unless told otherwise.
+    /// Whether the held part hangs on the suction cup's bellows unless told otherwise: in every
+    /// vertical placement (the bellows is axial; the lateral push of `stiff-wall` meets the rigid
+    /// cup lip).
     pub fn default_bellows(self) -> bool {
-        matches!(self, Scenario::Hammer | Scenario::Contact)
+        !matches!(self, Scenario::StiffWall | Scenario::SpringContact)
     }
 }
 
@@ -302,6 +304,9 @@ pub fn build_with(
             vertical(2.0)?
         }
         Scenario::StiffWall => {
+            // The lateral push runs at a fixed 20 mm/s, outside the guarded-approach rule: at
+            // 10⁵ N/m its impact needs the configured (fast) gains, not the scheduled ones.
+            config.adapt.enabled = false;
             selection[0] = true;
             setpoint[0] = 5.0;
             config.contact.after = AfterContact::HoldThenEnd;
