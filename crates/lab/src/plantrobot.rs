@@ -32,11 +32,18 @@ pub fn for_scenario(
 ) -> crate::Result<PlantRobot> {
     let k = k.unwrap_or(scenario.default_stiffness_n_per_m());
     let cfg = cellctl_runtime::config::LoopConfig::default();
+    // The emulated controller streams (it replaces moves) and its plant keeps the rigid grasp the
+    // live-cell runs are measured against; link profiles and the bellows are the simulated
+    // cell's (`cellctl experiment --link`, `bench contact`) so far.
+    let variant = crate::scenarios::Variant {
+        bellows: Some(false),
+        ..Default::default()
+    };
     let built = match cell {
-        Some(cell) => {
-            crate::scenarios::build_from_cell(scenario, cell, k, 0.0, [0.0; 3], seed, &cfg)?
-        }
-        None => crate::scenarios::build(scenario, k, 0.0, [0.0; 3], seed, &cfg)?,
+        Some(cell) => crate::scenarios::build_from_cell_with(
+            scenario, cell, k, 0.0, [0.0; 3], seed, &cfg, &variant,
+        )?,
+        None => crate::scenarios::build_with(scenario, k, 0.0, [0.0; 3], seed, &cfg, &variant)?,
     };
     let plant = Plant::new(built.plant)?;
     PlantRobot::new(plant, Some(&plant_service(plant_name)))
