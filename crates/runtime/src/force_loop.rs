@@ -587,6 +587,60 @@ fn task_timing(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
     Flow::Continue
 }
 
+/// The tasks in their order, at their rates.
+fn executive<'a>(controller_every: u32, command_every: u32) -> Result<Executive<Ctx<'a>>> {
+    let mut exec = Executive::new();
+    let every = |name, n: u32| TaskSpec {
+        name,
+        period_ticks: n,
+        phase: 0,
+    };
+    exec.add(every("timing", 1), task_timing)?;
+    exec.add(every("plant", 1), task_plant)?;
+    exec.add(every("sensor", 1), task_sensor)?;
+    exec.add(every("control", controller_every), task_control)?;
+    exec.add(every("command", command_every), task_command)?;
+    exec.add(every("safety", 1), task_safety)?;
+    exec.add(every("telemetry", controller_every), task_telemetry)?;
+    Ok(exec)
+}
+
+/// How the loop drives this link.
+struct LinkPlan {
+    strategy: Strategy,
+    /// Base ticks between commands (streaming: at least the link's period).
+    command_every: u32,
+    /// Scale of the per-step correction limit (a move-and-wait step keeps the correction rate).
+    du_scale: f64,
+    /// A reply cannot come sooner than the link delivers it.
+    ack_timeout_ticks: u64,
+}
+
+impl LinkPlan {
+    fn new(cfg: &LoopConfig, link: &LinkInfo) -> LinkPlan {
+        let dt_s = cfg.dt_s();
+        let ctrl_dt_s = dt_s * cfg.schedule.controller_every as f64;
+        let ack_timeout_ticks = (2.0 * link.latency_s / dt_s).ceil() as u64;
+        match link.semantics {
+            MoveSemantics::Replace => LinkPlan {
+                strategy: Strategy::Stream,
+                command_every: cfg
+                    .schedule
+                    .command_every
+                    .max((link.command_period_s / dt_s - 1e-9).ceil() as u32),
+                du_scale: 1.0,
+                ack_timeout_ticks,
+            },
+            MoveSemantics::Wait => LinkPlan {
+                strategy: Strategy::MoveAndWait,
+                command_every: cfg.schedule.command_every,
+                du_scale: (link.latency_s / ctrl_dt_s).max(1.0),
+                ack_timeout_ticks,
+            },
+        }
+    }
+}
+
 /// The gain schedule for this link, if enabled and a force axis is controlled.
 fn adaptive(
     cfg: &LoopConfig,
@@ -669,28 +723,16 @@ pub fn run(
     }
     let dt_s = cfg.dt_s();
     let link = cell.link();
-    let strategy = match link.semantics {
-        MoveSemantics::Replace => Strategy::Stream,
-        MoveSemantics::Wait => Strategy::MoveAndWait,
-    };
+    let LinkPlan {
+        strategy,
+        command_every,
+        du_scale,
+        ack_timeout_ticks,
+    } = LinkPlan::new(cfg, &link);
     let ctrl_dt_s = dt_s * cfg.schedule.controller_every as f64;
     let mut limits = cfg.safety_limits(cfg.schedule.tick_us as f64);
-    // A reply cannot come sooner than the link delivers it.
-    limits.ack_timeout_ticks = limits
-        .ack_timeout_ticks
-        .max((2.0 * link.latency_s / dt_s).ceil() as u64);
+    limits.ack_timeout_ticks = limits.ack_timeout_ticks.max(ack_timeout_ticks);
     let conditioner = cfg.conditioner(1.0 / dt_s);
-    let command_every = match strategy {
-        Strategy::Stream => cfg
-            .schedule
-            .command_every
-            .max((link.command_period_s / dt_s - 1e-9).ceil() as u32),
-        Strategy::MoveAndWait => cfg.schedule.command_every,
-    };
-    let du_scale = match strategy {
-        Strategy::Stream => 1.0,
-        Strategy::MoveAndWait => (link.latency_s / ctrl_dt_s).max(1.0),
-    };
     let adapt = adaptive(cfg, &link, strategy, ctrl_dt_s);
     let lp = ForceLoop {
         strategy,
@@ -721,26 +763,7 @@ pub fn run(
         overruns: 0,
         skipped: 0,
     };
-    let mut exec = Executive::new();
-    let every = |name, n: u32| TaskSpec {
-        name,
-        period_ticks: n,
-        phase: 0,
-    };
-    exec.add(every("timing", 1), task_timing)?;
-    exec.add(every("plant", 1), task_plant)?;
-    exec.add(every("sensor", 1), task_sensor)?;
-    exec.add(
-        every("control", cfg.schedule.controller_every),
-        task_control,
-    )?;
-    exec.add(every("command", command_every), task_command)?;
-    exec.add(every("safety", 1), task_safety)?;
-    exec.add(
-        every("telemetry", cfg.schedule.controller_every),
-        task_telemetry,
-    )?;
-
+    let mut exec = executive(cfg.schedule.controller_every, command_every)?;
     let mut ctx = Ctx {
         lp,
         cell,
