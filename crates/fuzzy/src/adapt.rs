@@ -16,7 +16,8 @@
 //!
 //! The fuzzy-PI reaches that g through its output factor: near the origin FLC(ē, 0) ≈ s₀·ē with
 //! ē = K_I·e, so K_X = g / (K_I·s₀); the input factors K_I and K_P, which map forces onto the
-//! universe, stay as configured. The PI gets K_I = g and K_P scaled by the same factor.
+//! universe, stay as configured. The PI gets K_I = g and K_P scaled by the same factor, with
+//! K_P·k̂ also kept below `max_step_gain`.
 
 use crate::controller::Gains;
 use crate::inference::Flc;
@@ -153,11 +154,14 @@ impl GainSchedule {
         Gains { kx, ..base }
     }
 
-    /// PI gains reaching step gain `g`: K_I = g, K_P scaled by the same factor.
-    pub fn pi_gains(g: f64, base: Gains) -> Gains {
+    /// PI gains reaching step gain `g` at stiffness `k`: K_I = g, K_P scaled by the same factor
+    /// but with K_P·k within `max_step_gain` too (the incremental P term alone moves K_P·k times
+    /// a change of error per step; at 1 or more it over-corrects every step).
+    pub fn pi_gains(&self, g: f64, k: f64, base: Gains) -> Gains {
         let scale = if base.ki > 0.0 { g / base.ki } else { 0.0 };
+        let kp_max = if k > 0.0 { self.max_step_gain / k } else { 0.0 };
         Gains {
-            kp: base.kp * scale,
+            kp: (base.kp * scale).min(kp_max),
             ki: g,
             kx: base.kx,
         }

@@ -221,6 +221,10 @@ impl<F: Flc> FuzzyPi<F> {
     pub fn limits(&self) -> Limits {
         self.limits
     }
+    /// Changes the limits without touching u (the next step is limited by the new ones).
+    pub fn set_limits(&mut self, limits: Limits) {
+        self.limits = limits;
+    }
 }
 
 impl<F: Flc> Controller for FuzzyPi<F> {
@@ -274,6 +278,10 @@ impl Pi {
     pub fn limits(&self) -> Limits {
         self.limits
     }
+    /// Changes the limits without touching u (the next step is limited by the new ones).
+    pub fn set_limits(&mut self, limits: Limits) {
+        self.limits = limits;
+    }
 }
 
 impl Controller for Pi {
@@ -307,6 +315,23 @@ pub enum AxisController {
     FuzzyPi(FuzzyPi<Mamdani>),
     /// The PI baseline.
     Pi(Pi),
+}
+
+impl AxisController {
+    /// The limits.
+    pub fn limits(&self) -> Limits {
+        match self {
+            AxisController::FuzzyPi(c) => c.limits(),
+            AxisController::Pi(c) => c.limits(),
+        }
+    }
+    /// Changes the limits without touching u.
+    pub fn set_limits(&mut self, limits: Limits) {
+        match self {
+            AxisController::FuzzyPi(c) => c.set_limits(limits),
+            AxisController::Pi(c) => c.set_limits(limits),
+        }
+    }
 }
 
 impl Controller for AxisController {

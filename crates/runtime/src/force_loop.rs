@@ -159,6 +159,12 @@ struct Adaptive {
     min_span_n: f64,
     period_s: f64,
     delay_s: f64,
+    /// The configured per-step correction limit (mm), and what bounds it by k̂: the correction
+    /// never moves into the contact faster than ΔF / (k̂·τ).
+    du_max_mm: f64,
+    step_s: f64,
+    reaction_s: f64,
+    max_excess_n: f64,
     touch: Option<Pose>,
     logged: Option<(f64, bool)>,
 }
@@ -172,12 +178,19 @@ impl Adaptive {
         }
     }
 
+    /// The per-step correction limit for k̂ (mm).
+    fn du_limit_mm(&self) -> f64 {
+        let (k, _) = self.stiffness();
+        let v_mm_s = self.max_excess_n / (k * self.reaction_s);
+        self.du_max_mm.min(v_mm_s * self.step_s)
+    }
+
     fn gains(&self) -> (Gains, f64) {
         let (k, _) = self.stiffness();
         let g = self.sched.step_gain(k, self.period_s, self.delay_s) * self.guard.factor();
         let gains = match &self.fuzzy {
             Some(flc) => GainSchedule::fuzzy_gains(g, self.base, flc),
-            None => GainSchedule::pi_gains(g, self.base),
+            None => self.sched.pi_gains(g, k, self.base),
         };
         (gains, g)
     }
@@ -333,10 +346,15 @@ fn control_step(c: &mut Ctx<'_>, tick: u64, f: &[f64; 6]) {
         if changed {
             a.logged = Some((k, measured));
         }
+        let du = a.du_limit_mm();
         let selection = c.lp.cfg.controller.selection;
         for (i, _) in selection.iter().enumerate().take(3).filter(|(_, s)| **s) {
             if let Ok(axis) = c.lp.controller.axis_mut(i) {
                 axis.set_gains(gains);
+                let l = axis.limits();
+                if let Ok(l) = Limits::new(du, l.u_min(), l.u_max()) {
+                    axis.set_limits(l);
+                }
             }
         }
         if let Some(factor) = backoff {
@@ -469,15 +487,33 @@ fn task_command(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
         }
         return Flow::Continue;
     }
-    if wait && c.lp.mode == Mode::ForceControl {
+    let saved = (wait && c.lp.mode == Mode::ForceControl).then(|| {
+        let saved = (c.lp.controller.clone(), c.lp.last_step);
         let f = c.lp.conditioner.filtered();
         control_step(c, tick, &f);
-    }
+        saved
+    });
     let target = match (c.lp.mode, &c.lp.stop) {
         (Mode::Stopping, Some(stop)) => stop.pose_at(tick, c.lp.dt_s),
         (Mode::ForceControl, _) => nominal.pose * correction_isometry(&c.lp.last_step.correction),
         _ => nominal.pose,
     };
+    if let (Some((controller, last_step)), Some(last), Some(a)) =
+        (saved, c.lp.last_target, c.lp.adapt.as_ref())
+    {
+        // A move that would change the force by less than a tenth of the settling band is not worth a
+        // move-and-wait step (its own acceleration would disturb the force more): the robot
+        // holds and the controller does not integrate.
+        let (k, _) = a.stiffness();
+        let band = crate::metrics::settling_band(c.lp.cfg.controller.setpoint[a.axis]);
+        let min_move_m = 0.1 * band / k * 1e-3;
+        let moved = (target.translation.vector - last.translation.vector).norm();
+        if moved < min_move_m && target.rotation.angle_to(&last.rotation) < 1e-4 {
+            c.lp.controller = controller;
+            c.lp.last_step = last_step;
+            return Flow::Continue;
+        }
+    }
     if c.lp.mode != Mode::Stopping {
         let dev = (target.translation.vector - nominal.pose.translation.vector).norm();
         let rot = target.rotation.angle_to(&nominal.pose.rotation);
@@ -612,6 +648,7 @@ struct LinkPlan {
     command_every: u32,
     /// Scale of the per-step correction limit (a move-and-wait step keeps the correction rate).
     du_scale: f64,
+
     /// A reply cannot come sooner than the link delivers it.
     ack_timeout_ticks: u64,
 }
@@ -672,6 +709,10 @@ fn adaptive(
         Strategy::MoveAndWait => (link.latency_s, 0.0),
     };
     let guard_window = ((a.guard_window_s / period_s).ceil() as u32).max(a.guard_flips * 2);
+    let step_s = match strategy {
+        Strategy::Stream => ctrl_dt_s,
+        Strategy::MoveAndWait => link.latency_s,
+    };
     let k_prior = crate::approach::k_eff_max_n_per_m(cfg) * 1e-3;
     Some(Adaptive {
         axis,
@@ -694,6 +735,10 @@ fn adaptive(
         min_span_n: a.min_force_span_n,
         period_s,
         delay_s,
+        du_max_mm: c.du_max_mm * (step_s / ctrl_dt_s).max(1.0),
+        step_s,
+        reaction_s: crate::approach::reaction_s(cfg, link),
+        max_excess_n: cfg.approach.max_excess_n,
         touch: None,
         logged: None,
     })
