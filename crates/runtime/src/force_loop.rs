@@ -488,7 +488,7 @@ fn task_command(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
         return Flow::Continue;
     }
     let saved = (wait && c.lp.mode == Mode::ForceControl).then(|| {
-        let saved = (c.lp.controller.clone(), c.lp.last_step);
+        let saved = (c.lp.controller, c.lp.last_step);
         let f = c.lp.conditioner.filtered();
         control_step(c, tick, &f);
         saved
