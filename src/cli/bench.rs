@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use cellctl_lab::bench::{all_cells, contact_bench, markdown, quick_cells};
+use cellctl_lab::bench::{all_cells, contact_bench, heatmaps, markdown, quick_cells};
 use cellctl_runtime::config::ControllerKind;
 use clap::{Args, Subcommand};
 
@@ -23,7 +23,7 @@ pub struct ContactArgs {
     /// Print `{"cells": [...], "summary": {...}}`.
     #[arg(long)]
     json: bool,
-    /// Also write `contact.md` and `contact.json` here.
+    /// Also write `contact.md`, `contact.json` and PNG heat maps here.
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -44,6 +44,14 @@ pub fn run(c: BenchCmd) -> anyhow::Result<i32> {
         std::fs::create_dir_all(dir)?;
         std::fs::write(dir.join("contact.md"), &md)?;
         std::fs::write(dir.join("contact.json"), &json)?;
+        let pngs = heatmaps(&b, dir)?;
+        if !a.json {
+            println!(
+                "wrote {} and {} heat maps",
+                dir.join("contact.md").display(),
+                pngs.len()
+            );
+        }
     }
     if a.json {
         println!("{json}");

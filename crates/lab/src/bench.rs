@@ -295,3 +295,90 @@ pub fn markdown(b: &ContactBench) -> String {
     }
     s
 }
+
+/// Heat maps of the matrix: peak ratio, settling and time to settled, one PNG per metric,
+/// controller and CAD error (rows: links, columns: stiffness). Returns the files written.
+pub fn heatmaps(b: &ContactBench, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>> {
+    let mut written = Vec::new();
+    let mut controllers: Vec<&'static str> = b.cells.iter().map(|c| c.controller).collect();
+    controllers.dedup();
+    controllers.sort_unstable();
+    controllers.dedup();
+    let mut errors: Vec<f64> = b.cells.iter().map(|c| c.cad_error_mm).collect();
+    errors.sort_by(f64::total_cmp);
+    errors.dedup();
+    let mut ks: Vec<f64> = b.cells.iter().map(|c| c.stiffness_n_per_m).collect();
+    ks.sort_by(f64::total_cmp);
+    ks.dedup();
+    let links: Vec<LinkProfile> = LINKS
+        .iter()
+        .copied()
+        .filter(|l| b.cells.iter().any(|c| c.link == *l))
+        .collect();
+    type Metric = (
+        &'static str,
+        &'static str,
+        fn(&ContactCell) -> Option<f64>,
+        (f64, f64),
+    );
+    let metrics: [Metric; 3] = [
+        (
+            "peak_ratio",
+            "peak / bound",
+            |c| Some(c.peak_ratio),
+            (0.8, 1.3),
+        ),
+        (
+            "settling",
+            "settling from first touch (s)",
+            |c| c.settling_s,
+            (0.0, 1.5),
+        ),
+        (
+            "time_to_settled",
+            "approach start to settled (s)",
+            |c| c.time_to_settled_s,
+            (0.0, 5.0),
+        ),
+    ];
+    for controller in &controllers {
+        for &e in &errors {
+            for (file, what, get, range) in &metrics {
+                let values: Vec<Vec<Option<f64>>> = links
+                    .iter()
+                    .map(|l| {
+                        ks.iter()
+                            .map(|k| {
+                                b.cells
+                                    .iter()
+                                    .find(|c| {
+                                        c.controller == *controller
+                                            && c.link == *l
+                                            && c.cad_error_mm == e
+                                            && c.stiffness_n_per_m == *k
+                                    })
+                                    .and_then(get)
+                            })
+                            .collect()
+                    })
+                    .collect();
+                let path = dir.join(format!("{file}_{controller}_cad{e}mm.png"));
+                crate::plot::category_heatmap(
+                    &path,
+                    &format!("{what}: {controller}, CAD error {e} mm"),
+                    &links
+                        .iter()
+                        .map(|l| l.name().to_string())
+                        .collect::<Vec<_>>(),
+                    &ks.iter()
+                        .map(|k| format!("{k:.0e} N/m"))
+                        .collect::<Vec<_>>(),
+                    &values,
+                    *range,
+                )?;
+                written.push(path);
+            }
+        }
+    }
+    Ok(written)
+}

@@ -235,3 +235,63 @@ pub fn time_series(path: &Path, title: &str, panels: &[Panel], cols: usize) -> R
     root.present().map_err(|e| plot_err(path, e))?;
     Ok(())
 }
+
+/// A categorical heat map: `values[r][c]` at row label `rows[r]`, column label `cols[c]`, each cell
+/// coloured on white → red between `lo` and `hi` and labelled with its value (`—` for none).
+pub fn category_heatmap(
+    path: &Path,
+    title: &str,
+    rows: &[String],
+    cols: &[String],
+    values: &[Vec<Option<f64>>],
+    (lo, hi): (f64, f64),
+) -> Result<()> {
+    ensure_font(path)?;
+    let root = BitMapBackend::new(
+        path,
+        (160 + 150 * cols.len() as u32, 120 + 70 * rows.len() as u32),
+    )
+    .into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+    let root = root
+        .titled(title, ("sans-serif", 20))
+        .map_err(|e| plot_err(path, e))?;
+    let (nr, nc) = (rows.len().max(1), cols.len().max(1));
+    let (w, h) = root.dim_in_pixel();
+    let (x0, y0) = (130i32, 30i32);
+    let cw = ((w as i32 - x0 - 10) / nc as i32).max(1);
+    let ch = ((h as i32 - y0 - 10) / nr as i32).max(1);
+    let font = ("sans-serif", 15).into_font();
+    for (c, label) in cols.iter().enumerate() {
+        root.draw(&Text::new(
+            label.clone(),
+            (x0 + c as i32 * cw + 8, y0 - 22),
+            font.clone(),
+        ))
+        .map_err(|e| plot_err(path, e))?;
+    }
+    for (r, label) in rows.iter().enumerate() {
+        let y = y0 + r as i32 * ch;
+        root.draw(&Text::new(label.clone(), (6, y + ch / 2 - 8), font.clone()))
+            .map_err(|e| plot_err(path, e))?;
+        for c in 0..nc {
+            let x = x0 + c as i32 * cw;
+            let v = values.get(r).and_then(|row| row.get(c)).copied().flatten();
+            let colour = match v {
+                Some(v) if hi > lo => diverging(((v - lo) / (hi - lo)).clamp(0.0, 1.0)),
+                Some(_) => diverging(0.0),
+                None => RGBColor(200, 200, 200),
+            };
+            root.draw(&Rectangle::new(
+                [(x, y), (x + cw - 2, y + ch - 2)],
+                colour.filled(),
+            ))
+            .map_err(|e| plot_err(path, e))?;
+            let text = v.map_or("—".to_string(), |v| format!("{v:.3}"));
+            root.draw(&Text::new(text, (x + 10, y + ch / 2 - 8), font.clone()))
+                .map_err(|e| plot_err(path, e))?;
+        }
+    }
+    root.present().map_err(|e| plot_err(path, e))?;
+    Ok(())
+}
