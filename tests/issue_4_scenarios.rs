@@ -112,7 +112,7 @@ fn a_robot_base_calibration_error_is_absorbed_by_force_control() {
 /// Pinned digest of `cellctl experiment --scenario hammer --controller pi --seed 1` with the default
 /// loop configuration. A change means the recorded behaviour changed: find out why before updating.
 // Changed with the contact issue: bellows on, first-order-hold streaming, gains scheduled from k̂.
-const HAMMER_PI_SEED1: &str = "36ff13fa7198b7a83af0a88f7859965b586e66c0e3cdf6c10198585de4953b8d";
+const HAMMER_PI_SEED1: &str = "54816f9a89a7f86e5d4e4fd3bfd3b497f6566c12291372fbc65abc26ce73dae5";
 
 #[test]
 fn hammer_digest_is_pinned() {

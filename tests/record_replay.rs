@@ -18,9 +18,10 @@ fn tmp(name: &str) -> std::path::PathBuf {
 }
 
 /// Pinned digest of `cellctl experiment --scenario spring-contact --controller fuzzy-pi --seed 1`.
-/// A change here means the recorded behaviour changed: check why before updating it.
+/// A change here means the recorded behaviour changed: check why before updating it. (Changed with
+/// the contact issue: gains scheduled from k̂, first-touch and schedule events.)
 const SPRING_CONTACT_FUZZY_SEED1: &str =
-    "c16bee3e50b38e37bf19f39d3f748888e1f68fd5fecfbcde8abaac680a061f45";
+    "0d388fa088a044f02e39ca8fb5622bd264b5eb9444d94a0c0c3fcf08e3bfd76e";
 
 #[test]
 fn reference_run_digest_is_pinned() {
