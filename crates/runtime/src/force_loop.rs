@@ -433,7 +433,9 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
             }
         }
         Mode::ForceControl => {
-            if c.lp.strategy == Strategy::Stream {
+            // After the release the part is no longer held: the loop holds its last correction
+            // instead of chasing the force the gripper no longer transmits.
+            if c.lp.strategy == Strategy::Stream && !c.lp.released {
                 control_step(c, tick, &f);
             }
             let since = tick - c.lp.contact_tick.unwrap_or(tick);
@@ -487,7 +489,7 @@ fn task_command(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
         }
         return Flow::Continue;
     }
-    let saved = (wait && c.lp.mode == Mode::ForceControl).then(|| {
+    let saved = (wait && c.lp.mode == Mode::ForceControl && !c.lp.released).then(|| {
         let saved = (c.lp.controller, c.lp.last_step);
         let f = c.lp.conditioner.filtered();
         control_step(c, tick, &f);

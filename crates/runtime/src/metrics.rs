@@ -138,6 +138,8 @@ pub struct LogSeries {
     pub contact_time_s: Option<f64>,
     /// Time the guarded approach began (s).
     pub approach_time_s: Option<f64>,
+    /// Time the part was released after contact (vacuum off, s): the contact phase ends there.
+    pub release_time_s: Option<f64>,
     /// Faults logged (cause names).
     pub faults: Vec<String>,
 }
@@ -159,6 +161,11 @@ impl LogSeries {
         match e {
             Event::Contact { .. } if self.contact_time_s.is_none() => {
                 self.contact_time_s = Some(t_ns as f64 * 1e-9)
+            }
+            Event::Vacuum { on: false }
+                if self.contact_time_s.is_some() && self.release_time_s.is_none() =>
+            {
+                self.release_time_s = Some(t_ns as f64 * 1e-9)
             }
             Event::Guarded if self.approach_time_s.is_none() => {
                 self.approach_time_s = Some(t_ns as f64 * 1e-9)
@@ -220,7 +227,8 @@ impl LogSeries {
         Ok(s)
     }
 
-    /// Metrics of every selected axis after contact (empty without contact).
+    /// Metrics of every selected axis from first touch to the release (or the end of the log);
+    /// empty without contact.
     pub fn axis_metrics(&self) -> Vec<AxisMetrics> {
         let Some(tc) = self.contact_time_s else {
             return Vec::new();
@@ -228,9 +236,13 @@ impl LogSeries {
         (0..6)
             .filter(|&i| self.selection[i])
             .filter_map(|i| {
-                let f: Vec<f64> = self.wrench.iter().map(|w| w[i]).collect();
-                let u: Vec<f64> = self.correction.iter().map(|w| w[i]).collect();
-                axis_metrics(i, &self.t, &f, &u, self.setpoint[i], tc)
+                // The contact phase ends when the part is released.
+                let n = self
+                    .release_time_s
+                    .map_or(self.t.len(), |tr| self.t.partition_point(|&x| x < tr));
+                let f: Vec<f64> = self.wrench[..n].iter().map(|w| w[i]).collect();
+                let u: Vec<f64> = self.correction[..n].iter().map(|w| w[i]).collect();
+                axis_metrics(i, &self.t[..n], &f, &u, self.setpoint[i], tc)
             })
             .collect()
     }
