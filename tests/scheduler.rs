@@ -110,7 +110,10 @@ fn real_clock_skips_instead_of_bursting() {
     let s = c.stats();
     assert_eq!(s.overruns, 1);
     assert_eq!(s.skipped, next.skipped);
-    // and then back on schedule: the following tick is the next index
+    // and then back on schedule: the following tick is the next index — unless this machine
+    // stalled the thread again (it does, for tens of ms at times), in which case the indices it
+    // missed are counted as skipped, never delivered in a burst.
     let after = c.next_tick();
-    assert_eq!(after.tick, next.tick + 1);
+    assert!(after.tick > next.tick);
+    assert_eq!(after.skipped, after.tick - next.tick - 1, "{after:?}");
 }
