@@ -61,6 +61,11 @@ pub struct EmulateArgs {
     /// Refuse a load over an existing job (E28C) instead of overwriting it.
     #[arg(long)]
     strict_overwrite: bool,
+    /// The controller's move semantics, stated so a client's choice is testable: `replace` (a
+    /// move sent while one runs replaces its target, the default) or `wait` (it is refused with
+    /// 2010 "running": move-and-wait).
+    #[arg(long, default_value = "replace", value_parser = ["replace", "wait"])]
+    moves: String,
     /// Number a one-block list or file 0x8000_0000 instead of 0x8000_0001, as some controller
     /// emulators do (clients must take bit 31 as the end).
     #[arg(long)]
@@ -176,6 +181,7 @@ fn emulator_config(a: &EmulateArgs) -> EmulatorConfig {
         strict_status: a.strict,
         strict_sizes: a.strict_sizes,
         strict_overwrite: a.strict_overwrite,
+        refuse_move_while_moving: a.moves == "wait",
         one_block_as_zero: a.one_block_zero,
         tools: a.tools.iter().copied().collect(),
         writable_inputs: a.writable_inputs,

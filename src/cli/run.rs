@@ -49,6 +49,12 @@ pub struct RunArgs {
     /// since the previous one, up to this.
     #[arg(long, default_value_t = 1500.0)]
     move_speed_mm_s: f64,
+    /// How the loop learns the robot link: `probe` (measure the round trip, the feedback delay
+    /// and whether a move replaces one in progress, with two small moves up and back at the path
+    /// start), `stream` (assume the project's emulator: 1 kHz replacement) or `wait`
+    /// (move-and-wait, what an unmeasured controller gets).
+    #[arg(long, default_value = "probe", value_parser = ["probe", "stream", "wait"])]
+    link: String,
     /// Sensor deadline (ms). The default allows for a shared host's scheduling stalls (tick lateness of
     /// up to ~100 ms, and the stream crosses two processes); a real-time host can use the
     /// configuration's 2 ms.
@@ -82,18 +88,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
     }
     let stop = StopFlag::on_signals()?;
     let base = LoopConfig::load(a.config.as_deref(), Shipped::Tuned)?;
-    let k = a.scenario.default_stiffness_n_per_m();
-    let built = match &a.plan {
-        Some(cell) => {
-            cellctl_lab::scenarios::build_from_cell(a.scenario, cell, k, 0.0, [0.0; 3], 1, &base)?
-        }
-        None => cellctl_lab::scenarios::build(a.scenario, k, 0.0, [0.0; 3], 1, &base)?,
-    };
-    let mut cfg = built.config;
-    cfg.controller.kind = a.controller;
-    cfg.safety.sensor_timeout_ms = a.sensor_timeout_ms;
-    cfg.contact.axes = a.contact_axes;
-    cfg.validate()?;
+    let (cfg, _) = build(&a, &base, None)?;
 
     let rt = a.rt.then(|| {
         let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -112,7 +107,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         let port = port.unwrap_or(nx100::es_client::EMULATOR_PORT);
         // The Ethernet Server's commands are slower than HSES's: allow it the longer timeout.
         let robot = connect_ready_es(&host, port, timeout.max(Duration::from_millis(1000)))?;
-        return run_path_and_print(Box::new(robot), &a, &cfg, &built.path, stop, rt);
+        return run_path_and_print(Box::new(robot), &a, &base, stop, rt);
     }
     let robot_hostport = match port {
         Some(p) => format!("{host}:{p}"),
@@ -138,29 +133,68 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         }
         return Ok(s.exit_code);
     }
-    run_path_and_print(Box::new(robot), &a, &cfg, &built.path, stop, rt)
+    run_path_and_print(Box::new(robot), &a, &base, stop, rt)
+}
+
+/// The scenario's loop configuration and path, its guarded speed for `link` (the default
+/// simulated link when none is known yet).
+fn build(
+    a: &RunArgs,
+    base: &LoopConfig,
+    link: Option<cellctl_runtime::cell::LinkInfo>,
+) -> anyhow::Result<(LoopConfig, cellctl_runtime::path::Waypoints)> {
+    let k = a.scenario.default_stiffness_n_per_m();
+    let variant = cellctl_lab::scenarios::Variant {
+        assumed_link: link,
+        ..Default::default()
+    };
+    let built = match &a.plan {
+        Some(cell) => cellctl_lab::scenarios::build_from_cell_with(
+            a.scenario, cell, k, 0.0, [0.0; 3], 1, base, &variant,
+        )?,
+        None => {
+            cellctl_lab::scenarios::build_with(a.scenario, k, 0.0, [0.0; 3], 1, base, &variant)?
+        }
+    };
+    let mut cfg = built.config;
+    cfg.controller.kind = a.controller;
+    cfg.safety.sensor_timeout_ms = a.sensor_timeout_ms;
+    cfg.contact.axes = a.contact_axes;
+    cfg.validate()?;
+    Ok((cfg, built.path))
 }
 
 fn run_path_and_print(
-    robot: Box<dyn cellctl_live::link::RobotLink>,
+    mut robot: Box<dyn cellctl_live::link::RobotLink>,
     a: &RunArgs,
-    cfg: &LoopConfig,
-    path: &cellctl_runtime::path::Waypoints,
+    base: &LoopConfig,
     stop: StopFlag,
     rt: Option<cellctl_live::rt::RtReport>,
 ) -> anyhow::Result<i32> {
+    // Know the link before planning the approach: its guarded speed depends on it.
+    let (link, probe) = match a.link.as_str() {
+        "stream" => (cellctl_live::livecell::STREAMING_LINK, None),
+        "wait" => (cellctl_runtime::cell::LinkInfo::UNKNOWN, None),
+        _ => {
+            let p = cellctl_live::probe::probe(robot.as_mut())?;
+            (p.link, Some(p))
+        }
+    };
+    let (cfg, path) = build(a, base, Some(link))?;
     let run = PathRun {
-        cfg,
-        path,
+        cfg: &cfg,
+        path: &path,
         sensor: &a.sensor,
         move_speed_mm_s: a.move_speed_mm_s,
         record: a.record.as_deref(),
         stop,
         rt,
+        link: cellctl_live::run::LinkChoice::Given(link),
     };
-    let Some(s) = run_path(robot, run)? else {
+    let Some(mut s) = run_path(robot, run)? else {
         return Ok(exit::INTERRUPTED);
     };
+    s.probe = probe;
     if a.json {
         println!("{}", serde_json::to_value(&s)?);
     } else {

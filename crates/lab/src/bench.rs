@@ -122,6 +122,7 @@ fn run_cell(
         link,
         bellows: None,
         cad_error_mm,
+        assumed_link: None,
     };
     let r = run_experiment(&spec, None)?;
     let cfg = &spec.config;

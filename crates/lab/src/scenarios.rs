@@ -78,6 +78,9 @@ pub struct Variant {
     pub bellows: Option<bool>,
     /// How much higher than the CAD says the contact surface really is (mm; `contact` only).
     pub cad_error_mm: f64,
+    /// The link the guarded speed is planned for, when it is not the plant's own (a live run
+    /// plans for the link it measured).
+    pub assumed_link: Option<cellctl_runtime::cell::LinkInfo>,
 }
 
 /// The link, the tool and the guarded speed applied to a built scene; returns the guarded speed
@@ -96,7 +99,9 @@ fn apply_variant(
         // The loop's model of the tool must be the tool.
         config.approach.tool_stiffness_n_per_m = 0.0;
     }
-    let link = crate::simcell::link_of(&plant.servo);
+    let link = variant
+        .assumed_link
+        .unwrap_or_else(|| crate::simcell::link_of(&plant.servo));
     cellctl_runtime::approach::guarded_speed_m_s(config, &link)
 }
 

@@ -32,6 +32,9 @@ pub enum Error {
     /// The Net F/T sensor failed.
     #[error(transparent)]
     NetFt(#[from] crate::netft::NetFtError),
+    /// Measuring the robot link failed.
+    #[error(transparent)]
+    Probe(#[from] crate::probe::ProbeError),
     /// A recorded run cannot be replayed.
     #[error("{path}: {message}")]
     Replay {

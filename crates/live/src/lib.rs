@@ -12,6 +12,7 @@ pub mod error;
 pub mod link;
 pub mod livecell;
 pub mod netft;
+pub mod probe;
 pub mod rt;
 pub mod run;
 pub mod signals;

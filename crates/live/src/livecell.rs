@@ -35,6 +35,9 @@ pub struct LiveCell {
     last_command: Option<(Pose, std::time::Instant)>,
     stop: StopFlag,
     link: LinkInfo,
+    /// "Running" as last polled (move-and-wait links only), and when.
+    running: bool,
+    polled: Option<std::time::Instant>,
     /// Moves sent.
     pub moves: u64,
 }
@@ -90,8 +93,16 @@ impl LiveCell {
             last_command: None,
             stop,
             link: STREAMING_LINK,
+            running: false,
+            polled: None,
             moves: 0,
         })
+    }
+
+    /// The link the loop will command by (measured with [`crate::probe::probe`], or assumed).
+    pub fn with_link(mut self, link: LinkInfo) -> LiveCell {
+        self.link = link;
+        self
     }
 
     /// The robot link (for the stop sequence after the run).
@@ -111,12 +122,32 @@ impl Cell for LiveCell {
     }
 
     fn robot_running(&self) -> bool {
-        false
+        self.running
     }
 
     fn tick(&mut self, _tick: u64, _dt_s: f64) -> Result<()> {
         if self.stop.is_set() {
             return Err(Error::cell("interrupted (SIGINT/SIGTERM)"));
+        }
+        // A move-and-wait link: poll "running" while a move runs, at most once a millisecond.
+        if self.link.semantics == MoveSemantics::Wait
+            && self.running
+            && self
+                .polled
+                .is_none_or(|t| t.elapsed() >= std::time::Duration::from_millis(1))
+        {
+            let s = self
+                .robot
+                .status()
+                .map_err(robot_err("reading the status"))?;
+            self.running = s.running();
+            self.polled = Some(std::time::Instant::now());
+            if !self.running {
+                self.measured = self
+                    .robot
+                    .measured_tcp()
+                    .map_err(robot_err("reading the TCP position"))?;
+            }
         }
         if let Some(s) = self
             .sensor
@@ -156,6 +187,11 @@ impl Cell for LiveCell {
             .map_err(robot_err("sending a move"))?;
         self.moves += 1;
         self.acked = Some(seq);
+        if self.link.semantics == MoveSemantics::Wait {
+            // The controller reports "running" from now until the move has settled.
+            self.running = true;
+            self.polled = Some(now);
+        }
         self.measured = self
             .robot
             .measured_tcp()

@@ -142,6 +142,17 @@ pub struct PathRun<'a> {
     pub stop: StopFlag,
     /// Real-time hygiene applied before the run, if asked for.
     pub rt: Option<RtReport>,
+    /// How to know the robot link.
+    pub link: LinkChoice,
+}
+
+/// How `cellctl run` knows its robot link.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LinkChoice {
+    /// Measure it at the path start ([`crate::probe::probe`]).
+    Probe,
+    /// Take this one as given.
+    Given(cellctl_runtime::cell::LinkInfo),
 }
 
 /// What a live force-loop run did (the JSON of `cellctl run --json`).
@@ -177,6 +188,10 @@ pub struct PathSummary {
     pub records_dropped: u64,
     /// Real-time hygiene applied.
     pub rt: Option<RtReport>,
+    /// The link the loop commanded by.
+    pub link: cellctl_runtime::cell::LinkInfo,
+    /// What the probe measured, if it ran.
+    pub probe: Option<crate::probe::LinkProbe>,
 }
 
 /// Moves `robot` to `start` unless it is there already (within 2 mm and 1°), waiting for the move to
@@ -220,8 +235,15 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
     if !move_to_start(robot.as_mut(), &start, &r.stop)? {
         return Ok(None);
     }
+    let (link, probe) = match r.link {
+        LinkChoice::Probe => {
+            let p = crate::probe::probe(robot.as_mut())?;
+            (p.link, Some(p))
+        }
+        LinkChoice::Given(l) => (l, None),
+    };
     let sensor = subscribe_live(r.sensor)?;
-    let mut cell = LiveCell::new(robot, sensor, r.move_speed_mm_s, r.stop.clone())?;
+    let mut cell = LiveCell::new(robot, sensor, r.move_speed_mm_s, r.stop.clone())?.with_link(link);
     let mut clock = RealClock::new(r.cfg.schedule.tick_us as u64 * 1000);
     let mut memory = MemoryLog::new(false);
     let wall = Instant::now();
@@ -265,6 +287,8 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
         stream: cell.stream_stats(),
         records_dropped: outcome.dropped,
         rt: r.rt,
+        link,
+        probe,
     }))
 }
 
