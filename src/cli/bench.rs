@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
-use cellctl_lab::bench::{all_cells, contact_bench, heatmaps, markdown, quick_cells};
+use cellctl_lab::bench::{
+    all_cells, approach_tradeoff, contact_bench, heatmaps, markdown, quick_cells,
+};
 use cellctl_runtime::config::ControllerKind;
 use clap::{Args, Subcommand};
 
@@ -45,9 +47,20 @@ pub fn run(c: BenchCmd) -> anyhow::Result<i32> {
         std::fs::write(dir.join("contact.md"), &md)?;
         std::fs::write(dir.join("contact.json"), &json)?;
         let pngs = heatmaps(&b, dir)?;
+        let trade = approach_tradeoff(dir)?;
+        let mut md = String::from(
+            "| link | ΔF (N) | band top → first touch (s) | peak (N) |\n|---|---|---|---|\n",
+        );
+        for (link, excess, approach_s, peak) in &trade {
+            md.push_str(&format!(
+                "| {} | {excess} | {approach_s:.3} | {peak:.2} |\n",
+                link.name()
+            ));
+        }
+        std::fs::write(dir.join("approach_tradeoff.md"), &md)?;
         if !a.json {
             println!(
-                "wrote {} and {} heat maps",
+                "wrote {}, {} heat maps, approach_tradeoff.png/.md",
                 dir.join("contact.md").display(),
                 pngs.len()
             );

@@ -383,3 +383,45 @@ pub fn heatmaps(b: &ContactBench, dir: &std::path::Path) -> Result<Vec<std::path
     }
     Ok(written)
 }
+
+/// The approach trade-off: for ΔF = `approach.max_excess_n` ∈ {0.25, 0.5, 1, 2, 4} N (the speed cap
+/// lifted to 200 mm/s), the time from the top of the band to first touch against the peak force, at
+/// 10⁶ N/m and 0 mm CAD error, fuzzy-PI, on `stream-1khz` and `hses-step`. Writes
+/// `approach_tradeoff.png` in `dir`; returns (link, ΔF, approach s, peak N) per run.
+pub fn approach_tradeoff(dir: &std::path::Path) -> Result<Vec<(LinkProfile, f64, f64, f64)>> {
+    let mut rows = Vec::new();
+    let mut panels = Vec::new();
+    for link in [LinkProfile::Stream1Khz, LinkProfile::HsesStep] {
+        let mut points = Vec::new();
+        for excess in [0.25, 0.5, 1.0, 2.0, 4.0] {
+            let mut spec = ExperimentSpec::new(Scenario::Contact, ControllerKind::FuzzyPi);
+            spec.stiffness_n_per_m = Some(1e6);
+            spec.config.approach.max_excess_n = excess;
+            spec.config.approach.max_guarded_speed_mm_s = 200.0;
+            spec.variant.link = link;
+            let r = run_experiment(&spec, None)?;
+            let (Some(a), Some(t0)) = (r.axes.first(), r.series.approach_time_s) else {
+                continue;
+            };
+            let approach_s = a.first_touch_s - t0;
+            points.push((approach_s, a.peak));
+            rows.push((link, excess, approach_s, a.peak));
+        }
+        panels.push(crate::plot::Panel {
+            y_desc: format!("peak force [N], {}", link.name()),
+            series: vec![crate::plot::Series {
+                label: "ΔF 0.25 … 4 N".into(),
+                points,
+            }],
+            setpoint: Some(5.0),
+            band: None,
+        });
+    }
+    crate::plot::time_series(
+        &dir.join("approach_tradeoff.png"),
+        "peak force against approach time (x: band top to first touch, s), 10⁶ N/m",
+        &panels,
+        2,
+    )?;
+    Ok(rows)
+}
