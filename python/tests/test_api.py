@@ -59,10 +59,16 @@ def test_experiment_equals_the_cli_json(cellctl_bin):
 
 
 def test_gains_reach_the_controller():
+    # With the gain schedule (the default) the loop sets K_X from K_I, so a lower K_I changes the
+    # run but not its speed; with fixed gains a lower K_I settles more slowly.
     a = sim.experiment("spring-contact", "fuzzy-pi")
     b = sim.experiment("spring-contact", "fuzzy-pi", ki=0.02)
     assert a.digest != b.digest
-    assert b.settling_time_s is None or b.settling_time_s > a.settling_time_s
+    fixed = "[adapt]\nenabled = false\n"
+    c = sim.experiment("spring-contact", "fuzzy-pi", config=fixed)
+    d = sim.experiment("spring-contact", "fuzzy-pi", ki=0.02, config=fixed)
+    assert c.digest != a.digest
+    assert d.settling_time_s is None or d.settling_time_s > c.settling_time_s
 
 
 def test_bad_arguments_raise_value_error():
