@@ -125,6 +125,11 @@ pub struct EmulateArgs {
     /// Name of the plant's raw-sensor service.
     #[arg(long, default_value = "default")]
     plant_name: String,
+    /// The robot link the plant's servo behaves as: a streaming profile sets its delay,
+    /// interpolation cycle and lag; `hses-step` also makes the controller refuse a move while one
+    /// runs (as `--moves wait`).
+    #[arg(long, requires = "plant", value_parser = crate::cli::named::<cellctl_lab::link::LinkProfile>())]
+    link: Option<cellctl_lab::link::LinkProfile>,
     /// Environment stiffness of the plant scenario (N/m; default: the scenario's).
     #[arg(long)]
     stiffness: Option<f64>,
@@ -181,7 +186,8 @@ fn emulator_config(a: &EmulateArgs) -> EmulatorConfig {
         strict_status: a.strict,
         strict_sizes: a.strict_sizes,
         strict_overwrite: a.strict_overwrite,
-        refuse_move_while_moving: a.moves == "wait",
+        refuse_move_while_moving: a.moves == "wait"
+            || a.link == Some(cellctl_lab::link::LinkProfile::HsesStep),
         one_block_as_zero: a.one_block_zero,
         tools: a.tools.iter().copied().collect(),
         writable_inputs: a.writable_inputs,
@@ -252,6 +258,7 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
             a.stiffness,
             a.plant_seed,
             &a.plant_name,
+            a.link.unwrap_or_default(),
         )?),
         None => robot_model(&a.robot)?,
     };

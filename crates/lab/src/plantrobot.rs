@@ -22,20 +22,28 @@ pub use cellctl_live::source::plant_service;
 const MAX_CATCH_UP_S: f64 = 0.05;
 
 /// The plant of `scenario` (built in, or from the cell file `cell`) at stiffness `k` (default: the
-/// scenario's) with sensor seed `seed`, publishing its raw F/T on the service of `plant_name`.
+/// scenario's) with sensor seed `seed`, its servo behaving as `link`, publishing its raw F/T on the
+/// service of `plant_name`.
 pub fn for_scenario(
     scenario: crate::scenarios::Scenario,
     cell: Option<&std::path::Path>,
     k: Option<f64>,
     seed: u64,
     plant_name: &str,
+    link: crate::link::LinkProfile,
 ) -> crate::Result<PlantRobot> {
     let k = k.unwrap_or(scenario.default_stiffness_n_per_m());
     let cfg = cellctl_runtime::config::LoopConfig::default();
-    // The emulated controller streams (it replaces moves) and its plant keeps the rigid grasp the
-    // live-cell runs are measured against; link profiles and the bellows are the simulated
-    // cell's (`cellctl experiment --link`, `bench contact`) so far.
+    // The plant keeps the rigid grasp the live-cell runs are measured against (with the bellows,
+    // a job driven into the hammer bottoms it out with a 228 N transient). The emulator's robot
+    // model interpolates each move itself and streams it into the plant: a move-and-wait link is
+    // the controller's refusal of a move while one runs (`--moves wait`), over a streaming servo.
+    let servo_link = match link {
+        crate::link::LinkProfile::HsesStep => crate::link::LinkProfile::Stream1Khz,
+        other => other,
+    };
     let variant = crate::scenarios::Variant {
+        link: servo_link,
         bellows: Some(false),
         ..Default::default()
     };
