@@ -189,7 +189,7 @@ fn run_path_and_print(
         record: a.record.as_deref(),
         stop,
         rt,
-        link: cellctl_live::run::LinkChoice::Given(link),
+        link,
     };
     let Some(mut s) = run_path(robot, run)? else {
         return Ok(exit::INTERRUPTED);

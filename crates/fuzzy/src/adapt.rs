@@ -143,9 +143,9 @@ impl GainSchedule {
         }
     }
 
-    /// Fuzzy-PI gains reaching step gain `g`: K_X = g / (K_I·s₀), K_P and K_I from `base`.
-    pub fn fuzzy_gains(g: f64, base: Gains, flc: &impl Flc) -> Gains {
-        let s0 = origin_slope(flc);
+    /// Fuzzy-PI gains reaching step gain `g`: K_X = g / (K_I·s₀), K_P and K_I from `base`; `s0` is
+    /// the surface's [`origin_slope`] (a constant of the rule base: compute it once).
+    pub fn fuzzy_gains(g: f64, base: Gains, s0: f64) -> Gains {
         let kx = if base.ki > 0.0 && s0 > 0.0 {
             g / (base.ki * s0)
         } else {

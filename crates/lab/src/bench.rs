@@ -302,7 +302,6 @@ pub fn markdown(b: &ContactBench) -> String {
 pub fn heatmaps(b: &ContactBench, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>> {
     let mut written = Vec::new();
     let mut controllers: Vec<&'static str> = b.cells.iter().map(|c| c.controller).collect();
-    controllers.dedup();
     controllers.sort_unstable();
     controllers.dedup();
     let mut errors: Vec<f64> = b.cells.iter().map(|c| c.cad_error_mm).collect();

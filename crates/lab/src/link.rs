@@ -7,7 +7,7 @@
 //! |---|---|---|---|---|---|
 //! | `stream-1khz` | 1 ms | 6 ms | 8 ms lag | replace | the project's plant until now: better than any documented Yaskawa interface |
 //! | `rt-4ms` | 4 ms | 4 ms | 8 ms lag | replace | a real-time streaming interface at 4 ms (MotoROS2's class) |
-//! | `hses-step` | — | 10 ms | 3 m/s², 250 mm/s, 24 ms settle | wait | HSES move commands: the next move once "running" has cleared, ≈ 45–70 ms per small step |
+//! | `hses-step` | — | 10 ms | 3 m/s², 250 mm/s, 24 ms settle | wait | HSES move commands: the next move once "running" has cleared, 45.5 ms for a 0.1 mm step, 70 ms for 1 mm (by the profile's formula) |
 //! | `slow-150ms` | 50 ms | 70 ms | 30 ms lag | replace | 20 Hz streaming with ≈ 150 ms command-to-feedback (public DX100/DX200 reports) |
 
 use cellsim::{MoveProfile, ServoConfig, ServoMotion};

@@ -142,17 +142,8 @@ pub struct PathRun<'a> {
     pub stop: StopFlag,
     /// Real-time hygiene applied before the run, if asked for.
     pub rt: Option<RtReport>,
-    /// How to know the robot link.
-    pub link: LinkChoice,
-}
-
-/// How `cellctl run` knows its robot link.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum LinkChoice {
-    /// Measure it at the path start ([`crate::probe::probe`]).
-    Probe,
-    /// Take this one as given.
-    Given(cellctl_runtime::cell::LinkInfo),
+    /// The robot link the loop commands by (measured with [`crate::probe::probe`], or assumed).
+    pub link: cellctl_runtime::cell::LinkInfo,
 }
 
 /// What a live force-loop run did (the JSON of `cellctl run --json`).
@@ -190,7 +181,7 @@ pub struct PathSummary {
     pub rt: Option<RtReport>,
     /// The link the loop commanded by.
     pub link: cellctl_runtime::cell::LinkInfo,
-    /// What the probe measured, if it ran.
+    /// What the probe measured, if it ran (the caller that probed fills it in).
     pub probe: Option<crate::probe::LinkProbe>,
 }
 
@@ -235,13 +226,7 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
     if !move_to_start(robot.as_mut(), &start, &r.stop)? {
         return Ok(None);
     }
-    let (link, probe) = match r.link {
-        LinkChoice::Probe => {
-            let p = crate::probe::probe(robot.as_mut())?;
-            (p.link, Some(p))
-        }
-        LinkChoice::Given(l) => (l, None),
-    };
+    let link = r.link;
     let sensor = subscribe_live(r.sensor)?;
     let mut cell = LiveCell::new(robot, sensor, r.move_speed_mm_s, r.stop.clone())?.with_link(link);
     let mut clock = RealClock::new(r.cfg.schedule.tick_us as u64 * 1000);
@@ -288,7 +273,7 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
         records_dropped: outcome.dropped,
         rt: r.rt,
         link,
-        probe,
+        probe: None,
     }))
 }
 

@@ -25,12 +25,16 @@ pub fn series_n_per_m(k_env: f64, k_tool: f64) -> f64 {
     }
 }
 
+/// The low-pass's delay, taken as 1/(2π·f_c) (s).
+pub fn filter_delay_s(cfg: &LoopConfig) -> f64 {
+    1.0 / (2.0 * std::f64::consts::PI * cfg.conditioning.lowpass_hz)
+}
+
 /// The detection delay of the loop (s): `contact.samples` controller periods plus the low-pass's
-/// group delay 1/(2π·f_c).
+/// delay.
 pub fn detection_s(cfg: &LoopConfig) -> f64 {
     let ctrl = cfg.dt_s() * cfg.schedule.controller_every as f64;
-    cfg.contact.samples.max(1) as f64 * ctrl
-        + 1.0 / (2.0 * std::f64::consts::PI * cfg.conditioning.lowpass_hz)
+    cfg.contact.samples.max(1) as f64 * ctrl + filter_delay_s(cfg)
 }
 
 /// τ: touch → the robot stops pressing further (s).

@@ -152,7 +152,8 @@ struct Adaptive {
     guard: OscillationGuard,
     sched: GainSchedule,
     base: Gains,
-    fuzzy: Option<Mamdani>,
+    /// The fuzzy surface's slope at the origin (fuzzy-PI), `None` for PI.
+    fuzzy_slope: Option<f64>,
     /// Stiffness bounds (N/mm): the prior is the stiffest contact expected.
     k_prior: f64,
     k_min: f64,
@@ -178,18 +179,17 @@ impl Adaptive {
         }
     }
 
-    /// The per-step correction limit for k̂ (mm).
-    fn du_limit_mm(&self) -> f64 {
-        let (k, _) = self.stiffness();
+    /// The per-step correction limit for stiffness `k` (mm).
+    fn du_limit_mm(&self, k: f64) -> f64 {
         let v_mm_s = self.max_excess_n / (k * self.reaction_s);
         self.du_max_mm.min(v_mm_s * self.step_s)
     }
 
-    fn gains(&self) -> (Gains, f64) {
-        let (k, _) = self.stiffness();
+    /// The gains for stiffness `k`, and the step gain g they reach.
+    fn gains(&self, k: f64) -> (Gains, f64) {
         let g = self.sched.step_gain(k, self.period_s, self.delay_s) * self.guard.factor();
-        let gains = match &self.fuzzy {
-            Some(flc) => GainSchedule::fuzzy_gains(g, self.base, flc),
+        let gains = match self.fuzzy_slope {
+            Some(s0) => GainSchedule::fuzzy_gains(g, self.base, s0),
             None => self.sched.pi_gains(g, k, self.base),
         };
         (gains, g)
@@ -300,6 +300,9 @@ fn task_sensor(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
 fn observe_contact(c: &mut Ctx<'_>, tick: u64, f: &[f64; 6]) {
     let guarded = c.lp.mode == Mode::ForceControl
         || (c.lp.mode == Mode::FreeMotion && c.path.guarded(c.lp.path_t_s));
+    if c.lp.adapt.is_none() {
+        return;
+    }
     let measured = c.cell.measured_tcp();
     let Some(a) = c.lp.adapt.as_mut() else {
         return;
@@ -337,8 +340,8 @@ fn control_step(c: &mut Ctx<'_>, tick: u64, f: &[f64; 6]) {
         let axis = a.axis;
         let e = c.lp.cfg.controller.setpoint[axis] - f[axis];
         let backoff = a.guard.update(e);
-        let (gains, g) = a.gains();
         let (k, measured) = a.stiffness();
+        let (gains, g) = a.gains(k);
         let changed = match a.logged {
             None => true,
             Some((k0, m0)) => m0 != measured || (k / k0 - 1.0).abs() > 0.25,
@@ -346,9 +349,9 @@ fn control_step(c: &mut Ctx<'_>, tick: u64, f: &[f64; 6]) {
         if changed {
             a.logged = Some((k, measured));
         }
-        let du = a.du_limit_mm();
+        let du = a.du_limit_mm(k);
         let selection = c.lp.cfg.controller.selection;
-        for (i, _) in selection.iter().enumerate().take(3).filter(|(_, s)| **s) {
+        for i in (0..3).filter(|&i| selection[i]) {
             if let Ok(axis) = c.lp.controller.axis_mut(i) {
                 axis.set_gains(gains);
                 let l = axis.limits();
@@ -704,7 +707,7 @@ fn adaptive(
             ctrl_dt_s,
             link.latency_s
                 + 0.5 * link.command_period_s.max(ctrl_dt_s)
-                + 1.0 / (2.0 * std::f64::consts::PI * cfg.conditioning.lowpass_hz)
+                + crate::approach::filter_delay_s(cfg)
                 + 0.5 * ctrl_dt_s,
         ),
         // Each step acts on the force measured after the previous move has settled.
@@ -730,8 +733,9 @@ fn adaptive(
             max_step_gain: a.max_step_gain,
         },
         base,
-        fuzzy: (c.kind == ControllerKind::FuzzyPi)
-            .then(|| Mamdani::new(c.rules.rules(), c.defuzz.defuzz())),
+        fuzzy_slope: (c.kind == ControllerKind::FuzzyPi).then(|| {
+            fuzzy_pi::adapt::origin_slope(&Mamdani::new(c.rules.rules(), c.defuzz.defuzz()))
+        }),
         k_prior,
         k_min: (a.k_min_n_per_m * 1e-3).min(k_prior),
         min_span_n: a.min_force_span_n,

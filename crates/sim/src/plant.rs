@@ -408,15 +408,6 @@ impl Plant {
         self.servo.refused()
     }
 
-    /// Bellows compression (m, positive when pressed together), if a part is held by a bellows.
-    pub fn bellows_compression_m(&self) -> Option<f64> {
-        self.cfg.bellows?;
-        let g = self.grasp?;
-        let tool = from_rapier(self.world.bodies[self.tool].position());
-        let cup = from_rapier(self.world.bodies[self.cups[g.cup]].position());
-        Some(-delta(&(tool * g.frame_tool), &(cup * g.frame_cup))[2])
-    }
-
     /// Switches the vacuum. On: a cup within reach is grasped on the next step. Off: releases.
     pub fn set_vacuum(&mut self, on: bool) {
         if !on {

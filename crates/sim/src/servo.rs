@@ -162,17 +162,7 @@ impl Servo {
         if s >= 1.0 {
             return self.target;
         }
-        let v = self
-            .from
-            .translation
-            .vector
-            .lerp(&self.target.translation.vector, s);
-        let r = self
-            .from
-            .rotation
-            .try_slerp(&self.target.rotation, s, 1e-12)
-            .unwrap_or(self.target.rotation);
-        Pose::from_parts(Translation3::from(v), r)
+        blend(&self.from, &self.target, s)
     }
 
     fn step_move(&mut self, t_s: f64, p: MoveProfile) -> Pose {
@@ -204,15 +194,7 @@ impl Servo {
             } else {
                 1.0
             };
-            let v = from
-                .translation
-                .vector
-                .lerp(&m.target.translation.vector, s);
-            let r = from
-                .rotation
-                .try_slerp(&m.target.rotation, s, 1e-12)
-                .unwrap_or(m.target.rotation);
-            self.pose = Pose::from_parts(Translation3::from(v), r);
+            self.pose = blend(&from, &m.target, s);
             self.current = Some(m);
         }
         self.pose
@@ -227,6 +209,17 @@ impl Servo {
     pub fn in_flight(&self) -> usize {
         self.queue.len() + usize::from(self.current.is_some())
     }
+}
+
+/// The pose a fraction `s` of the way from `a` to `b` (lerp and slerp); for antipodal rotations,
+/// which have no unique slerp, the rotation of `b`.
+fn blend(a: &Pose, b: &Pose, s: f64) -> Pose {
+    a.try_lerp_slerp(b, s, 1e-12).unwrap_or_else(|| {
+        Pose::from_parts(
+            Translation3::from(a.translation.vector.lerp(&b.translation.vector, s)),
+            b.rotation,
+        )
+    })
 }
 
 impl MoveProfile {
