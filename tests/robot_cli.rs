@@ -180,10 +180,11 @@ fn the_robot_subcommands_work_over_the_ethernet_server() {
     let (code, s) = es_robot(&["status"]);
     assert_eq!(code, 0, "{s}");
     assert_eq!(s["servo_on"], false, "{s}");
-    // A move with the servo off is refused by the controller: exit 3 with the message.
+    // A move with the servo off is not sent (RSTATS is checked first, as over HSES): exit 3
+    // naming why. The controller's own refusal (2070) is checked in crates/nx100/tests.
     let (code, e) = es_robot(&["move-cartesian", "450", "0", "250", "180", "0", "0"]);
     assert_eq!(code, 3, "{e}");
-    assert!(e["error"].as_str().unwrap().contains("2070"), "{e}");
+    assert!(e["error"].as_str().unwrap().contains("servo off"), "{e}");
     assert_eq!(es_robot(&["servo", "on"]).0, 0);
     let (code, p) = es_robot(&[
         "move-cartesian",
@@ -199,7 +200,41 @@ fn the_robot_subcommands_work_over_the_ethernet_server() {
     assert_eq!(code, 0, "{p}");
     assert_eq!(p["xyz_mm"], serde_json::json!([450.0, 0.0, 250.0]), "{p}");
     assert_eq!(es_robot(&["var", "set", "D5", "-42"]).0, 0);
-    assert_eq!(es_robot(&["var", "get", "D5"]).1["value"], "-42");
+    assert_eq!(
+        es_robot(&["var", "get", "D5"]).1,
+        -42,
+        "SAVEV parsed as a D value"
+    );
+    assert_eq!(es_robot(&["var", "set", "R2", "1.5"]).0, 0);
+    assert_eq!(es_robot(&["var", "get", "R2"]).1, 1.5);
+    // Pulse moves (PMOVJ), the job position (RJSEQ) and cycle mode go through the same
+    // interface as over HSES.
+    let (code, p) = es_robot(&["position"]);
+    assert_eq!(code, 0, "{p}");
+    let pulses: Vec<i64> = p["pulses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_i64().unwrap())
+        .collect();
+    let mut target: Vec<String> = pulses.iter().map(|v| v.to_string()).collect();
+    target[0] = (pulses[0] + 2000).to_string();
+    let mut args = vec!["move-pulse"];
+    args.extend(target.iter().map(String::as_str));
+    args.extend(["--speed-pct", "50"]);
+    let (code, m) = es_robot(&args);
+    assert_eq!(code, 0, "{m}");
+    assert_eq!(m["pulses"][0].as_i64().unwrap(), pulses[0] + 2000, "{m}");
+    assert_eq!(es_robot(&["cycle", "step"]).1["cycle"], "step");
+    assert_eq!(es_robot(&["cycle", "continuous"]).1["cycle"], "continuous");
+    let (code, j) = es_robot(&["job"]);
+    assert_eq!(code, 0, "{j}");
+    assert!(
+        j["speed_override_pct"].is_null(),
+        "RJSEQ has no override: {j}"
+    );
+    let (code, e) = es_robot(&["var", "get", "D5", "--count", "2"]);
+    assert_eq!(code, 1, "plural reads are HSES only: {e}");
     let (code, e) = es_robot(&["start", "NOSUCHJ"]);
     assert_eq!(code, 3, "{e}");
     assert!(e["error"].as_str().unwrap().contains("4040"), "{e}");

@@ -86,6 +86,10 @@ pub struct EmulateArgs {
     /// Write each Ethernet Server answer in pieces of this many bytes (partial writes; 0 = whole).
     #[arg(long, default_value_t = 0)]
     es_chunk: usize,
+    /// Percentage of Ethernet Server commands after which the connection is closed instead of
+    /// answered (the command has run; seeded by --seed).
+    #[arg(long, default_value_t = 0.0)]
+    es_close_pct: f64,
     /// A tool file, `N=X,Y,Z,RX,RY,RZ` (the TCP in the flange frame, mm and degrees), as
     /// `cellctl plan` prints it; repeat for more tools. Without one, tool N is the bare flange.
     #[arg(long = "tool", value_parser = parse_tool)]
@@ -227,6 +231,7 @@ fn server_config(a: &EmulateArgs) -> ServerConfig {
         },
         es_delay: Duration::from_millis(a.es_delay_ms),
         es_chunk: a.es_chunk,
+        es_close_pct: a.es_close_pct,
     }
 }
 
@@ -235,6 +240,7 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
         ("--drop-pct", a.drop_pct),
         ("--duplicate-pct", a.duplicate_pct),
         ("--reorder-pct", a.reorder_pct),
+        ("--es-close-pct", a.es_close_pct),
     ] {
         if !(0.0..=100.0).contains(&v) {
             bail!("{name} {v}: expected 0..=100");

@@ -10,7 +10,6 @@ pub mod paper;
 pub mod plan;
 pub mod report;
 pub mod robot;
-pub mod robot_es;
 pub mod run;
 
 pub mod sensor;

@@ -1,7 +1,10 @@
-//! `cellctl robot --host H <command>`: the human front end of the HSES client, `--json` for scripts.
+//! `cellctl robot --robot URL <command>`: the human front end of [`nx100::robot::Robot`] over
+//! HSES or the NX100's Ethernet Server, `--json` for scripts. Every subcommand goes through the
+//! one interface; what only HSES has (files, plural reads, system information) asks for the HSES
+//! client and is an input error over the Ethernet Server.
 //!
-//! (Longer than 600 lines: the `cellctl robot` subcommands' arguments and one small printer per
-//! subcommand; every robot operation itself is a client method.)
+//! (Longer than 600 lines: the subcommands' arguments and one small printer per subcommand;
+//! every robot operation itself is a library method.)
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -9,9 +12,10 @@ use std::time::Duration;
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
 use nx100::client::{job_stem, Client, ClientConfig, ClientError, FILE_PORT, ROBOT_PORT};
-use nx100::command::{Cycle, MoveCartesian, MovePulse, Value, Var};
+use nx100::command::{Cycle, Value, Var};
+use nx100::es_client::{EsClient, EsClientError, EsConfig, EMULATOR_PORT};
 use nx100::reply::Status;
-use nx100::units::Speed;
+use nx100::robot::{ActiveAlarm, Protocol, Robot, RobotError};
 use serde_json::json;
 
 #[derive(Debug, Args)]
@@ -283,50 +287,116 @@ impl Out {
     }
 }
 
-fn wait_motion(c: &mut Client, timeout: Duration) -> anyhow::Result<()> {
-    if !c.wait_idle(timeout, Duration::from_millis(20))? {
+/// A connected controller: the protocol-specific client behind the [`Robot`] interface.
+enum Link {
+    Hses(Client),
+    Es(EsClient),
+}
+
+impl Link {
+    fn robot(&mut self) -> &mut dyn Robot {
+        match self {
+            Link::Hses(c) => c,
+            Link::Es(c) => c,
+        }
+    }
+
+    /// The HSES client, for what only HSES has.
+    fn hses(&mut self, operation: &'static str) -> Result<&mut Client, RobotError> {
+        match self {
+            Link::Hses(c) => Ok(c),
+            Link::Es(_) => Err(RobotError::Unsupported {
+                operation,
+                protocol: Protocol::EthernetServer,
+            }),
+        }
+    }
+}
+
+/// `(scheme, host, port)` of `hses://H[:P]`, `es://H[:P]` or a plain `H[:P]` (HSES).
+pub(super) fn parse_url(url: &str) -> anyhow::Result<(&'static str, String, Option<u16>)> {
+    let (scheme, rest) = match url.split_once("://") {
+        Some(("es", r)) => ("es", r),
+        Some(("hses", r)) => ("hses", r),
+        Some((other, _)) => {
+            bail!("--robot {url}: unknown scheme `{other}`; expected hses:// or es://")
+        }
+        None => ("hses", url),
+    };
+    let (host, port) = match rest.rsplit_once(':') {
+        Some((h, p)) if !h.is_empty() => {
+            let p: u16 = p
+                .parse()
+                .with_context(|| format!("--robot {url}: port `{p}` is not a number"))?;
+            (h.to_string(), Some(p))
+        }
+        _ => (rest.to_string(), None),
+    };
+    if host.is_empty() {
+        bail!("--robot {url}: no host");
+    }
+    Ok((scheme, host, port))
+}
+
+fn wait_motion(r: &mut dyn Robot, timeout: Duration) -> anyhow::Result<()> {
+    if !r.wait_idle(timeout, Duration::from_millis(20))? {
         bail!("motion still running after {:.0} s", timeout.as_secs_f64());
     }
-    let s = c.status()?;
+    let s = r.status()?;
     if s.alarm() {
-        let alarms = c.alarms()?;
-        let list: Vec<String> = alarms
-            .iter()
-            .map(|a| format!("{} {}", a.code, a.name))
-            .collect();
+        let list: Vec<String> = r.alarms()?.iter().map(alarm_text).collect();
         bail!("the controller raised an alarm: {}", list.join("; "));
     }
     Ok(())
 }
 
-pub fn run(a: RobotArgs) -> anyhow::Result<i32> {
-    let out = Out { json: a.json };
-    let timeout = Duration::from_millis(a.timeout_ms.max(1));
+fn alarm_text(a: &ActiveAlarm) -> String {
+    match (&a.time, &a.name, a.data) {
+        (Some(t), Some(n), Some(d)) => format!("{:4} {t}  {n} (data {d})", a.code),
+        _ => format!("{:4}", a.code),
+    }
+}
+
+fn connect(a: &RobotArgs, timeout: Duration) -> anyhow::Result<Link> {
     let (scheme, host, port) = match (&a.robot, &a.host) {
-        (Some(url), _) => super::robot_es::parse_url(url)?,
+        (Some(url), _) => parse_url(url)?,
         (None, Some(h)) => ("hses", h.clone(), None),
-        (None, None) => anyhow::bail!("give --host HOST or --robot URL"),
+        (None, None) => bail!("give --host HOST or --robot URL"),
     };
-    let result = if scheme == "es" {
-        super::robot_es::execute(&host, port, timeout, a.cmd, &out)
+    Ok(if scheme == "es" {
+        let cfg = EsConfig {
+            timeout: timeout.max(Duration::from_millis(200)),
+            keep_alive: -1,
+        };
+        Link::Es(EsClient::new(&host, port.unwrap_or(EMULATOR_PORT), cfg)?)
     } else {
         let cfg = ClientConfig {
             timeout,
             ..ClientConfig::default()
         };
-        Client::connect_ports(&host, port.unwrap_or(a.port), a.file_port, cfg)
-            .map_err(anyhow::Error::from)
-            .and_then(|mut c| execute(&mut c, a.cmd, &out))
-    };
+        Link::Hses(Client::connect_ports(
+            &host,
+            port.unwrap_or(a.port),
+            a.file_port,
+            cfg,
+        )?)
+    })
+}
+
+pub fn run(a: RobotArgs) -> anyhow::Result<i32> {
+    let out = Out { json: a.json };
+    let timeout = Duration::from_millis(a.timeout_ms.max(1));
+    let result = connect(&a, timeout).and_then(|mut link| execute(&mut link, a.cmd, &out));
     match result {
         Ok(()) => Ok(cellctl_runtime::exit::OK),
         Err(e) => {
             // Refusals, timeouts and bad replies are the robot link's errors (exit 3); bad
-            // arguments are input errors (exit 1).
+            // arguments and operations the protocol lacks are input errors (exit 1).
             let link = e.chain().any(|c| {
-                c.downcast_ref::<ClientError>().is_some()
-                    || c.downcast_ref::<nx100::es_client::EsClientError>()
-                        .is_some()
+                c.downcast_ref::<RobotError>()
+                    .is_some_and(RobotError::is_link)
+                    || c.downcast_ref::<ClientError>().is_some()
+                    || c.downcast_ref::<EsClientError>().is_some()
             });
             if a.json {
                 println!("{}", json!({"error": format!("{e:#}")}));
@@ -341,14 +411,15 @@ pub fn run(a: RobotArgs) -> anyhow::Result<i32> {
     }
 }
 
-fn var_cmd(c: &mut Client, op: VarOp, out: &Out) -> anyhow::Result<()> {
+fn var_cmd(link: &mut Link, op: VarOp, out: &Out) -> anyhow::Result<()> {
     match op {
         VarOp::Get { var, count } => {
             let (kind, n) = parse_var(&var)?;
             let values = if count == 1 {
-                vec![c.read_var(kind, n)?]
+                vec![link.robot().read_var(kind, n)?]
             } else {
-                c.read_vars(kind, n, count)?
+                link.hses("plural variable read (var get --count)")?
+                    .read_vars(kind, n, count)?
             };
             let j: Vec<_> = values.iter().map(value_json).collect();
             out.emit(if count == 1 { j[0].clone() } else { json!(j) }, || {
@@ -370,7 +441,7 @@ fn var_cmd(c: &mut Client, op: VarOp, out: &Out) -> anyhow::Result<()> {
         VarOp::Set { var, value } => {
             let (kind, n) = parse_var(&var)?;
             let v = parse_value(kind, &value)?;
-            c.write_var(n, v.clone())?;
+            link.robot().write_var(n, &v)?;
             out.emit(json!({"var": var, "value": value_json(&v)}), || {
                 format!("{}{n} = {}", kind.letter(), value_json(&v))
             });
@@ -379,16 +450,16 @@ fn var_cmd(c: &mut Client, op: VarOp, out: &Out) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn io_cmd(c: &mut Client, op: IoOp, out: &Out) -> anyhow::Result<()> {
+fn io_cmd(r: &mut dyn Robot, op: IoOp, out: &Out) -> anyhow::Result<()> {
     match op {
         IoOp::Get { byte } => {
-            let v = c.read_io(byte)?;
+            let v = r.read_io(byte)?;
             out.emit(json!({"byte": byte, "value": v}), || {
                 format!("I/O byte {byte} = {v:#010b}")
             });
         }
         IoOp::Set { byte, value } => {
-            c.write_io(byte, value)?;
+            r.write_io(byte, value)?;
             out.emit(json!({"byte": byte, "value": value}), || {
                 format!("I/O byte {byte} = {value:#010b}")
             });
@@ -398,7 +469,7 @@ fn io_cmd(c: &mut Client, op: IoOp, out: &Out) -> anyhow::Result<()> {
 }
 
 fn move_cartesian_cmd(
-    c: &mut Client,
+    r: &mut dyn Robot,
     pose: &[f64],
     speed: f64,
     (joint, incremental): (bool, bool),
@@ -406,29 +477,30 @@ fn move_cartesian_cmd(
     out: &Out,
 ) -> anyhow::Result<()> {
     if joint && incremental {
-        bail!("move-cartesian: --joint and --incremental cannot be combined (HSES has no incremental joint move)");
+        bail!("move-cartesian: --joint and --incremental cannot be combined (neither protocol has an incremental joint move)");
     }
-    let pose: [f64; 6] = [pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]];
-    let m = MoveCartesian::base_mm_deg(&pose, speed, joint, incremental).context(
-        "move-cartesian: pose values must be finite and in range, --speed finite and > 0",
-    )?;
-    c.check_ready()?;
-    c.move_cartesian(m)?;
+    let pose: [f64; 6] = std::array::from_fn(|i| pose[i]);
+    r.check_ready()?;
+    if incremental {
+        r.move_incremental(&pose, speed)?;
+    } else {
+        r.move_to(&pose, speed, joint)?;
+    }
     if !no_wait {
-        wait_motion(c, Duration::from_secs(600))?;
+        wait_motion(r, Duration::from_secs(600))?;
     }
-    let (xyz, rxyz) = c.position(true)?.mm_deg();
-    out.emit(json!({"xyz_mm": xyz, "rxyz_deg": rxyz}), || {
+    let (p, _) = r.tcp_mm_deg()?;
+    out.emit(json!({"xyz_mm": &p[..3], "rxyz_deg": &p[3..]}), || {
         format!(
             "at X {:.3} Y {:.3} Z {:.3} mm  Rx {:.4} Ry {:.4} Rz {:.4} deg",
-            xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2]
+            p[0], p[1], p[2], p[3], p[4], p[5]
         )
     });
     Ok(())
 }
 
 fn move_pulse_cmd(
-    c: &mut Client,
+    r: &mut dyn Robot,
     pulses: &[i32],
     speed_pct: f64,
     no_wait: bool,
@@ -437,23 +509,14 @@ fn move_pulse_cmd(
     if !(speed_pct > 0.0 && speed_pct <= 100.0) {
         bail!("move-pulse: --speed-pct {speed_pct}: expected 0 < pct <= 100");
     }
-    let mut axes = [0i32; 8];
-    axes[..6].copy_from_slice(pulses);
-    c.check_ready()?;
-    c.move_pulse(MovePulse {
-        kind: 1,
-        robot_group: 1,
-        speed: Speed::joint_pct(speed_pct),
-        axes,
-        tool: 0,
-    })?;
+    let pulses: [i32; 6] = std::array::from_fn(|i| pulses[i]);
+    r.check_ready()?;
+    r.move_pulses(&pulses, speed_pct)?;
     if !no_wait {
-        wait_motion(c, Duration::from_secs(600))?;
+        wait_motion(r, Duration::from_secs(600))?;
     }
-    let p = c.position(false)?;
-    out.emit(json!({"pulses": p.axes}), || {
-        format!("at pulses {:?}", p.axes)
-    });
+    let p = r.pulses()?;
+    out.emit(json!({"pulses": p}), || format!("at pulses {p:?}"));
     Ok(())
 }
 
@@ -480,56 +543,49 @@ fn upload_cmd(
     Ok(())
 }
 
-fn position_cmd(c: &mut Client, out: &Out) -> anyhow::Result<()> {
-    let cart = c.position(true)?;
-    let pulse = c.position(false)?;
-    let (xyz, rxyz) = cart.mm_deg();
+fn position_cmd(r: &mut dyn Robot, out: &Out) -> anyhow::Result<()> {
+    let (p, tool) = r.tcp_mm_deg()?;
+    let pulses = r.pulses()?;
     out.emit(
-            json!({"xyz_mm": xyz, "rxyz_deg": rxyz, "tool": cart.tool, "figure": cart.figure,
-                   "pulses": pulse.axes}),
-            || {
-                format!(
-                    "X {:.3} Y {:.3} Z {:.3} mm  Rx {:.4} Ry {:.4} Rz {:.4} deg  (tool {})\npulses {:?}",
-                    xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2], cart.tool, pulse.axes
-                )
-            },
-        );
+        json!({"xyz_mm": &p[..3], "rxyz_deg": &p[3..], "tool": tool, "pulses": pulses}),
+        || {
+            format!(
+                "X {:.3} Y {:.3} Z {:.3} mm  Rx {:.4} Ry {:.4} Rz {:.4} deg  (tool {tool})\npulses {pulses:?}",
+                p[0], p[1], p[2], p[3], p[4], p[5]
+            )
+        },
+    );
     Ok(())
 }
 
-fn alarms_cmd(c: &mut Client, out: &Out) -> anyhow::Result<()> {
-    let alarms = c.alarms()?;
+fn alarms_cmd(r: &mut dyn Robot, out: &Out) -> anyhow::Result<()> {
+    let alarms = r.alarms()?;
     let j: Vec<_> = alarms
-            .iter()
-            .map(|a| json!({"code": a.code, "data": a.data, "type": a.data_type, "time": a.time, "name": a.name}))
-            .collect();
+        .iter()
+        .map(|a| json!({"code": a.code, "data": a.data, "type": a.data_type, "time": a.time, "name": a.name}))
+        .collect();
     out.emit(json!(j), || {
         if alarms.is_empty() {
             "no alarm".into()
         } else {
-            alarms
-                .iter()
-                .map(|a| format!("{:4} {}  {} (data {})", a.code, a.time, a.name, a.data))
-                .collect::<Vec<_>>()
-                .join("\n")
+            alarms.iter().map(alarm_text).collect::<Vec<_>>().join("\n")
         }
     });
     Ok(())
 }
 
 fn start_cmd(
-    c: &mut Client,
+    r: &mut dyn Robot,
     job: &str,
     wait_timeout_s: Option<f64>,
     out: &Out,
 ) -> anyhow::Result<()> {
     let wait = wait_timeout_s.is_some();
-    c.select_job(job)?;
-    c.start_job()?;
+    r.start_job(job)?;
     if let Some(t) = wait_timeout_s {
-        wait_motion(c, Duration::from_secs_f64(t.max(0.1)))?;
+        wait_motion(r, Duration::from_secs_f64(t.max(0.1)))?;
     }
-    let j = c.executing_job()?;
+    let j = r.job()?;
     let stem = job_stem(job);
     out.emit(
         json!({"job": stem, "finished": wait, "line": j.line, "step": j.step}),
@@ -544,103 +600,135 @@ fn start_cmd(
     Ok(())
 }
 
-fn bench_cmd(c: &mut Client, requests: usize, out: &Out) -> anyhow::Result<()> {
+fn bench_cmd(r: &mut dyn Robot, requests: usize, out: &Out) -> anyhow::Result<()> {
     if requests == 0 {
         bail!("bench --requests 0: expected at least 1");
     }
-    let r = c.bench_position_reads(requests)?;
-    let (p50, p99, max, rate, retries) = (r.p50_us, r.p99_us, r.max_us, r.rate_per_s, r.retries);
+    let b = r.bench(requests)?;
     out.emit(
-            json!({"requests": requests, "p50_us": p50, "p99_us": p99, "max_us": max,
-                   "rate_per_s": rate, "retries": retries}),
-            || format!("{requests} read-position round trips: p50 {p50:.1} µs, p99 {p99:.1} µs, max {max:.1} µs; {rate:.0} requests/s sustained ({retries} retries)"),
-        );
+        json!({"command": b.command, "requests": b.requests, "p50_us": b.p50_us, "p99_us": b.p99_us,
+               "max_us": b.max_us, "rate_per_s": b.rate_per_s, "retries": b.retries,
+               "reconnects": b.reconnects}),
+        || format!(
+            "{} {} round trips: p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs; {:.0} requests/s sustained ({} retries, {} reconnects)",
+            b.requests, b.command, b.p50_us, b.p99_us, b.max_us, b.rate_per_s, b.retries, b.reconnects
+        ),
+    );
     Ok(())
 }
 
-fn execute(c: &mut Client, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
+fn print_status(r: &mut dyn Robot, out: &Out) -> anyhow::Result<()> {
+    let s = r.status()?;
+    out.emit(status_json(&s), || status_text(&s));
+    Ok(())
+}
+
+fn download_cmd(
+    link: &mut Link,
+    name: &str,
+    path: Option<PathBuf>,
+    out: &Out,
+) -> anyhow::Result<()> {
+    let data = link
+        .hses("download (the Ethernet Server has no file transfer)")?
+        .download(name)?;
+    let path = path.unwrap_or_else(|| PathBuf::from(name));
+    std::fs::write(&path, &data).with_context(|| format!("writing {}", path.display()))?;
+    out.emit(
+        json!({"downloaded": name, "bytes": data.len(), "path": path}),
+        || format!("{name}: {} bytes → {}", data.len(), path.display()),
+    );
+    Ok(())
+}
+
+fn job_cmd(r: &mut dyn Robot, out: &Out) -> anyhow::Result<()> {
+    let j = r.job()?;
+    out.emit(
+        json!({"name": j.name, "line": j.line, "step": j.step, "speed_override_pct": j.speed_override_pct}),
+        || {
+            let o = j
+                .speed_override_pct
+                .map_or(String::new(), |o| format!(" override {o:.2} %"));
+            format!("{} line {} step {}{o}", j.name, j.line, j.step)
+        },
+    );
+    Ok(())
+}
+
+fn execute(link: &mut Link, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
     match cmd {
-        RobotCmd::Status => {
-            let s = c.status()?;
-            out.emit(status_json(&s), || status_text(&s));
-        }
-        RobotCmd::Position => position_cmd(c, out)?,
+        RobotCmd::Status => print_status(link.robot(), out)?,
+        RobotCmd::Position => position_cmd(link.robot(), out)?,
         RobotCmd::Servo { state } => {
-            c.servo(matches!(state, OnOff::On))?;
-            let s = c.status()?;
-            out.emit(status_json(&s), || status_text(&s));
+            link.robot().servo(matches!(state, OnOff::On))?;
+            print_status(link.robot(), out)?;
         }
         RobotCmd::Hold { state } => {
-            c.hold(matches!(state, OnOff::On))?;
-            let s = c.status()?;
-            out.emit(status_json(&s), || status_text(&s));
+            link.robot().hold(matches!(state, OnOff::On))?;
+            print_status(link.robot(), out)?;
         }
         RobotCmd::Reset => {
-            c.reset_alarm()?;
-            c.cancel_error()?;
-            let s = c.status()?;
-            out.emit(status_json(&s), || status_text(&s));
+            link.robot().reset()?;
+            print_status(link.robot(), out)?;
         }
-        RobotCmd::Alarms => alarms_cmd(c, out)?,
-        RobotCmd::Var { op } => var_cmd(c, op, out)?,
-        RobotCmd::Io { op } => io_cmd(c, op, out)?,
+        RobotCmd::Alarms => alarms_cmd(link.robot(), out)?,
+        RobotCmd::Var { op } => var_cmd(link, op, out)?,
+        RobotCmd::Io { op } => io_cmd(link.robot(), op, out)?,
         RobotCmd::MoveCartesian {
             pose,
             speed,
             joint,
             incremental,
             no_wait,
-        } => move_cartesian_cmd(c, &pose, speed, (joint, incremental), no_wait, out)?,
+        } => move_cartesian_cmd(link.robot(), &pose, speed, (joint, incremental), no_wait, out)?,
         RobotCmd::MovePulse {
             pulses,
             speed_pct,
             no_wait,
-        } => move_pulse_cmd(c, &pulses, speed_pct, no_wait, out)?,
+        } => move_pulse_cmd(link.robot(), &pulses, speed_pct, no_wait, out)?,
         RobotCmd::Files { pattern } => {
-            let names = c.files(pattern.as_deref().unwrap_or(""))?;
+            let names = link
+                .hses("file listing (the Ethernet Server has no file transfer; RJDIR lists jobs)")?
+                .files(pattern.as_deref().unwrap_or(""))?;
             out.emit(json!(names), || names.join("\n"));
         }
         RobotCmd::Upload {
             file,
             name,
             replace,
-        } => upload_cmd(c, &file, name, replace, out)?,
-        RobotCmd::Download { name, out: path } => {
-            let data = c.download(&name)?;
-            let path = path.unwrap_or_else(|| PathBuf::from(&name));
-            std::fs::write(&path, &data).with_context(|| format!("writing {}", path.display()))?;
-            out.emit(
-                json!({"downloaded": name, "bytes": data.len(), "path": path}),
-                || format!("{name}: {} bytes → {}", data.len(), path.display()),
-            );
-        }
+        } => upload_cmd(
+            link.hses("upload (the Ethernet Server has no file transfer: load jobs from the pendant's card or by FTP)")?,
+            &file,
+            name,
+            replace,
+            out,
+        )?,
+        RobotCmd::Download { name, out: path } => download_cmd(link, &name, path, out)?,
         RobotCmd::Delete { name } => {
-            c.delete(&name)?;
+            match link {
+                Link::Hses(c) => c.delete(&name)?,
+                // The Ethernet Server deletes jobs only (DELETE), not arbitrary files.
+                Link::Es(c) => Robot::delete_job(c, &name)?,
+            }
             out.emit(json!({"deleted": name}), || format!("deleted {name}"));
         }
         RobotCmd::Start {
             job,
             wait,
             wait_timeout_s,
-        } => start_cmd(c, &job, wait.then_some(wait_timeout_s), out)?,
+        } => start_cmd(link.robot(), &job, wait.then_some(wait_timeout_s), out)?,
         RobotCmd::Cycle { mode } => {
-            c.cycle(match mode {
+            link.robot().cycle(match mode {
                 CycleArg::Step => Cycle::Step,
                 CycleArg::Once => Cycle::OneCycle,
                 CycleArg::Continuous => Cycle::Continuous,
             })?;
-            let s = c.status()?;
-            out.emit(status_json(&s), || status_text(&s));
+            print_status(link.robot(), out)?;
         }
-        RobotCmd::Job => {
-            let j = c.executing_job()?;
-            out.emit(
-                json!({"name": j.name, "line": j.line, "step": j.step, "speed_override_pct": j.speed_override as f64 / 100.0}),
-                || format!("{} line {} step {} override {:.2} %", j.name, j.line, j.step, j.speed_override as f64 / 100.0),
-            );
-        }
-        RobotCmd::Bench { requests } => bench_cmd(c, requests, out)?,
+        RobotCmd::Job => job_cmd(link.robot(), out)?,
+        RobotCmd::Bench { requests } => bench_cmd(link.robot(), requests, out)?,
         RobotCmd::Info => {
+            let c = link.hses("system information")?;
             let i = c.system_info(11)?;
             let t = c.management_time(1)?;
             out.emit(

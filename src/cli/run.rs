@@ -99,7 +99,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         r
     });
     let timeout = Duration::from_millis(a.timeout_ms.max(1));
-    let (scheme, host, port) = super::robot_es::parse_url(&a.robot)?;
+    let (scheme, host, port) = super::robot::parse_url(&a.robot)?;
     if scheme == "es" {
         if a.job.is_some() {
             bail!("--job needs HSES file transfer; the Ethernet Server has none (load the job from the pendant and use `cellctl robot --robot es://… start`)");

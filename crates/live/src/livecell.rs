@@ -10,8 +10,7 @@
 //! bit 0 (the only I/O area HSES may write; the controller's ladder maps it to the valve).
 //! A move or read that fails or times out is a cell error, which ends the run.
 
-use nx100::command::MoveCartesian;
-use nx100::pose::{mm_deg_from_pose, pose_from_mm_deg};
+use nx100::pose::pose_from_mm_deg;
 
 use crate::link::{LinkError, RobotLink};
 use crate::signals::StopFlag;
@@ -55,7 +54,7 @@ pub const STREAMING_LINK: LinkInfo = LinkInfo {
 fn robot_err(what: &'static str) -> impl FnOnce(LinkError) -> Error {
     move |e| Error::Cell {
         message: what.into(),
-        source: Some(e),
+        source: Some(Box::new(e)),
     }
 }
 
@@ -63,13 +62,6 @@ fn robot_err(what: &'static str) -> impl FnOnce(LinkError) -> Error {
 pub fn pose_of(p: &nx100::command::Position) -> Pose {
     let (xyz, r) = p.mm_deg();
     pose_from_mm_deg(&[xyz[0], xyz[1], xyz[2], r[0], r[1], r[2]])
-}
-
-/// The HSES move to `pose` at `speed_mm_s` (base frame, linear, absolute).
-pub fn move_to(pose: &Pose, speed_mm_s: f64) -> Result<MoveCartesian> {
-    let v = mm_deg_from_pose(pose);
-    MoveCartesian::base_mm_deg(&v, speed_mm_s, false, false)
-        .ok_or_else(|| Error::cell(format!("move to {v:?} at {speed_mm_s} mm/s: out of range")))
 }
 
 impl LiveCell {

@@ -72,7 +72,7 @@ pub fn connect_ready_es(host: &str, port: u16, timeout: Duration) -> Result<EsCl
             keep_alive: -1,
         },
     )
-    .map_err(|e| link_err(Box::new(e)))?;
+    .map_err(|e| link_err(e.into()))?;
     make_ready(&mut robot)?;
     Ok(robot)
 }
@@ -81,7 +81,7 @@ pub fn connect_ready_es(host: &str, port: u16, timeout: Duration) -> Result<EsCl
 fn link_err(e: LinkError) -> Error {
     Error::Runtime(cellctl_runtime::Error::Cell {
         message: "robot link".into(),
-        source: Some(e),
+        source: Some(Box::new(e)),
     })
 }
 

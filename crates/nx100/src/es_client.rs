@@ -417,6 +417,37 @@ impl EsClient {
             .collect())
     }
 
+    /// CYCLE: step, one cycle or continuous.
+    pub fn cycle(&mut self, mode: es::CycleMode) -> Result<()> {
+        self.done(&Command::Cycle(mode))
+    }
+
+    /// RJSEQ: the executing (or selected) job, its line and step.
+    pub fn executing_job(&mut self) -> Result<crate::robot::JobPosition> {
+        let a = self.command(&Command::Rjseq)?;
+        let bad = || EsClientError::BadAnswer {
+            command: "RJSEQ",
+            answer: format!("{a:?}"),
+            expected: "job name, line, step",
+        };
+        let Answer::Data(d) = &a else {
+            return Err(bad());
+        };
+        let mut f = d.split(',').map(str::trim);
+        let (Some(name), Some(line), Some(step)) = (f.next(), f.next(), f.next()) else {
+            return Err(bad());
+        };
+        match (line.parse(), step.parse()) {
+            (Ok(line), Ok(step)) => Ok(crate::robot::JobPosition {
+                name: name.to_string(),
+                line,
+                step,
+                speed_override_pct: None,
+            }),
+            _ => Err(bad()),
+        }
+    }
+
     /// START `job` from its first line.
     pub fn start(&mut self, job: &str) -> Result<()> {
         self.done(&Command::Start(Some(job.to_string())))
@@ -461,6 +492,21 @@ impl EsClient {
                 ext: [0; 6],
             },
         })
+    }
+
+    /// PMOVJ to axis pulses S L U R B T at `speed_pct` % of maximum.
+    pub fn move_pulses(&mut self, pulses: &[i32; 6], speed_pct: f64, tool: u8) -> Result<()> {
+        self.done(&Command::Pmovj {
+            speed_pct,
+            pulses: *pulses,
+            tool,
+            ext: [0; 6],
+        })
+    }
+
+    /// DELETE a job (`NAME`, without `.JBI`).
+    pub fn delete_job(&mut self, job: &str) -> Result<()> {
+        self.done(&Command::Delete(job.to_string()))
     }
 
     /// SAVEV of a D variable.

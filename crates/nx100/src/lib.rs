@@ -1,7 +1,7 @@
-//! Yaskawa Motoman **High-Speed Ethernet Server** (HSES, UDP ports 10040/10041), as documented for
-//! the DX100 / FS100 / DX200 / YRC1000 family. The NX100 (the paper's controller) does not have HSES;
-//! its older TCP "Ethernet Server" protocol is a separate, later piece of work. Nothing here claims
-//! NX100 support.
+//! The robot link to Yaskawa Motoman controllers over both of their remote protocols: the
+//! **High-Speed Ethernet Server** (HSES, UDP ports 10040/10041) of the DX100 / FS100 / DX200 /
+//! YRC1000 family, and the older TCP **Ethernet Server** ([`es`], port 80) that the NX100 — the
+//! paper's controller, which has no HSES — offers and later controllers keep.
 //!
 //! Layers, each behind the one before (features in `Cargo.toml`):
 //! - the codec, always built and free of I/O: [`header`], [`command`], [`reply`], [`file`],
@@ -13,7 +13,8 @@
 //! - [`es`]: the NX100's own "Ethernet Server" TCP text protocol — a socket-free codec (start
 //!   request, banner, framing, typed commands, answers; `docs/nx100-ethernet-server.md`).
 //! - [`exchange`]: the robot-port request/reply exchange as a socket-free state machine.
-//! - `client` (default feature): the blocking UDP client over the codec.
+//! - `client` (default feature): the blocking UDP client over the codec, the Ethernet Server's
+//!   blocking TCP client, and [`robot::Robot`], the one interface both implement.
 //! - `emulator` (default feature): an emulated controller with a file store, INFORM job execution
 //!   and robot models; the only part that uses kinematics and the JBI parser (cadpath).
 //!
@@ -39,6 +40,8 @@ pub mod header;
 pub mod latency;
 pub mod pose;
 pub mod reply;
+#[cfg(feature = "client")]
+pub mod robot;
 pub mod sizes;
 pub mod units;
 

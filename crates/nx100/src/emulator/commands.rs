@@ -311,6 +311,7 @@ impl Controller {
             _ => refuse(code::RANGE),
         })?;
         self.hses_motion = self.robot.moving();
+        self.counters.moves += 1;
         Ok(Vec::new())
     }
 }

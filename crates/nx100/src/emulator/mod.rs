@@ -139,6 +139,8 @@ pub struct Counters {
     pub loads: u64,
     /// Jobs finished (END reached).
     pub jobs_finished: u64,
+    /// Moves accepted and started (either protocol).
+    pub moves: u64,
 }
 
 /// An HSES error answer: the added code (or a bare strict status).

@@ -59,6 +59,10 @@ pub struct ServerConfig {
     /// Write each Ethernet Server answer in pieces of this many bytes, 1 ms apart (0 = whole):
     /// partial writes, for client tests.
     pub es_chunk: usize,
+    /// Percentage of Ethernet Server commands after which the connection is closed instead of
+    /// answered — the command has taken effect, its answer is lost (seeded by `faults.seed`):
+    /// what a client must survive without repeating a move.
+    pub es_close_pct: f64,
 }
 
 impl ServerConfig {
@@ -75,6 +79,7 @@ impl ServerConfig {
             es_product: "NX",
             es_delay: Duration::ZERO,
             es_chunk: 0,
+            es_close_pct: 0.0,
         }
     }
 }
@@ -83,14 +88,24 @@ struct Shared {
     ctl: Controller,
     last: Instant,
     scale: f64,
+    /// Wall-clock time not simulated (see [`MAX_CATCH_UP`]).
+    slipped: Duration,
 }
+
+/// The most wall-clock time one catch-up simulates. A model slower than real time (a plant on a
+/// busy host) would otherwise hold the controller for ever longer catch-ups and starve the
+/// request threads; past this the simulated clock slips behind the wall clock instead, and the
+/// link keeps answering.
+const MAX_CATCH_UP: Duration = Duration::from_millis(20);
 
 impl Shared {
     fn catch_up(&mut self) {
         let now = Instant::now();
-        let dt = now.duration_since(self.last).as_secs_f64();
+        let wall = now.duration_since(self.last);
         self.last = now;
-        self.ctl.advance(dt * self.scale);
+        let dt = wall.min(MAX_CATCH_UP);
+        self.slipped += wall - dt;
+        self.ctl.advance(dt.as_secs_f64() * self.scale);
     }
 }
 
@@ -180,6 +195,7 @@ impl Emulator {
         let shared = Arc::new(Mutex::new(Shared {
             ctl,
             last: Instant::now(),
+            slipped: Duration::ZERO,
             scale: if cfg.time_scale > 0.0 {
                 cfg.time_scale
             } else {
@@ -252,7 +268,13 @@ impl Emulator {
                 addr,
                 &shared,
                 &stop,
-                (cfg.es_product, cfg.es_delay, cfg.es_chunk),
+                EsWire {
+                    product: cfg.es_product,
+                    delay: cfg.es_delay,
+                    chunk: cfg.es_chunk,
+                    close_pct: cfg.es_close_pct,
+                    seed: cfg.faults.seed,
+                },
                 &mut threads,
             )?),
             None => None,
@@ -272,6 +294,12 @@ impl Emulator {
         let mut g = lock(&self.shared);
         g.catch_up();
         ControllerGuard(g)
+    }
+
+    /// Wall-clock time the emulator did not simulate because its model ran slower than real
+    /// time (0 when it kept up).
+    pub fn slipped(&self) -> Duration {
+        lock(&self.shared).slipped
     }
 
     /// Stops the threads and waits for them.
@@ -296,13 +324,23 @@ impl Drop for Emulator {
 /// Longest silence on an Ethernet Server connection before the server closes it (§9 rule 3).
 const ES_IDLE: Duration = Duration::from_secs(30);
 
+/// How the emulated Ethernet Server behaves on the wire: banner, timing and injected faults.
+#[derive(Debug, Clone, Copy)]
+struct EsWire {
+    product: &'static str,
+    delay: Duration,
+    chunk: usize,
+    close_pct: f64,
+    seed: u64,
+}
+
 /// Listens for Ethernet Server connections; each gets a thread with its own [`EsSession`] over
 /// the shared controller.
 fn spawn_es(
     addr: SocketAddr,
     shared: &Arc<Mutex<Shared>>,
     stop: &Arc<AtomicBool>,
-    (product, delay, chunk): (&'static str, Duration, usize),
+    wire: EsWire,
     threads: &mut Vec<JoinHandle<()>>,
 ) -> io::Result<SocketAddr> {
     let listener = std::net::TcpListener::bind(addr)?;
@@ -312,13 +350,17 @@ fn spawn_es(
     let stop = stop.clone();
     threads.push(std::thread::spawn(move || {
         let mut conns: Vec<JoinHandle<()>> = Vec::new();
+        let mut accepted = 0u64;
         while !stop.load(Ordering::Relaxed) {
             match listener.accept() {
                 Ok((stream, _)) => {
                     let shared = shared.clone();
                     let stop = stop.clone();
+                    // Each connection its own fault sequence, reproducible from the seed.
+                    accepted += 1;
+                    let rng = wire.seed ^ accepted.wrapping_mul(0xA24B_AED4_963E_E407);
                     conns.push(std::thread::spawn(move || {
-                        serve_es(stream, &shared, &stop, product, (delay, chunk));
+                        serve_es(stream, &shared, &stop, wire, rng);
                     }));
                 }
                 Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
@@ -341,9 +383,21 @@ fn serve_es(
     mut stream: std::net::TcpStream,
     shared: &Mutex<Shared>,
     stop: &AtomicBool,
-    product: &'static str,
-    (delay, chunk): (Duration, usize),
+    wire: EsWire,
+    rng: u64,
 ) {
+    let EsWire {
+        product,
+        delay,
+        chunk,
+        close_pct,
+        ..
+    } = wire;
+    let mut faults = FaultState {
+        faults: Faults::default(),
+        rng,
+        held: None,
+    };
     use std::io::{Read, Write};
     let _ = stream.set_nonblocking(false);
     let _ = stream.set_read_timeout(Some(Duration::from_millis(20)));
@@ -378,6 +432,11 @@ fn serve_es(
         if !out.is_empty() {
             if !delay.is_zero() {
                 std::thread::sleep(delay);
+            }
+            if faults.roll(close_pct) {
+                // The command ran; its answer never leaves.
+                let _ = stream.shutdown(std::net::Shutdown::Both);
+                return;
             }
             let piece = if chunk == 0 { out.len() } else { chunk };
             for (i, p) in out.chunks(piece).enumerate() {
