@@ -177,6 +177,16 @@ fn run_path_and_print(
         "wait" => (cellctl_runtime::cell::LinkInfo::UNKNOWN, None),
         _ => {
             let p = cellctl_live::probe::probe(robot.as_mut())?;
+            eprintln!(
+                "link probe: round trip {:.2} ms, feedback {:.1} ms, moves {}; a command every {:.1} ms",
+                p.round_trip_s * 1e3,
+                p.feedback_s * 1e3,
+                match p.link.semantics {
+                    cellctl_runtime::cell::MoveSemantics::Replace => "replace the one running",
+                    cellctl_runtime::cell::MoveSemantics::Wait => "wait for the one running",
+                },
+                p.link.command_period_s * 1e3
+            );
             (p.link, Some(p))
         }
     };

@@ -231,6 +231,15 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
     let mut cell = LiveCell::new(robot, sensor, r.move_speed_mm_s, r.stop.clone())?.with_link(link);
     let mut clock = RealClock::new(r.cfg.schedule.tick_us as u64 * 1000);
     let mut memory = MemoryLog::new(false);
+    eprintln!(
+        "control loop running: {} Hz, {} via {}",
+        1_000_000 / r.cfg.schedule.tick_us.max(1),
+        match link.semantics {
+            cellctl_runtime::cell::MoveSemantics::Replace => "streaming moves",
+            cellctl_runtime::cell::MoveSemantics::Wait => "one move at a time",
+        },
+        cell.robot().describe()
+    );
     let wall = Instant::now();
     let outcome: RunOutcome = match r.record {
         Some(p) => {
