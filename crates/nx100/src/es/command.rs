@@ -209,13 +209,99 @@ fn bit(b: bool) -> &'static str {
     }
 }
 
-fn target_fields(t: &MoveTarget, out: &mut Vec<String>) {
-    out.push(t.coord.to_string());
-    out.extend(t.xyz_mm.iter().map(|v| format!("{v:.3}")));
-    out.extend(t.rxyz_deg.iter().map(|v| format!("{v:.4}")));
-    out.push(t.figure.to_string());
-    out.push(t.tool.to_string());
-    out.extend(t.ext.iter().map(|v| v.to_string()));
+fn target_fields(t: &MoveTarget, d: &mut DataLine) {
+    d.display(t.coord);
+    for &v in &t.xyz_mm {
+        d.fixed(v, 3);
+    }
+    for &v in &t.rxyz_deg {
+        d.fixed(v, 4);
+    }
+    d.display(t.figure);
+    d.display(t.tool);
+    for &v in &t.ext {
+        d.display(v);
+    }
+}
+
+/// A data line being written: fields with commas between them, and where each starts when the
+/// fields are wanted one by one.
+struct DataLine {
+    s: String,
+    /// Fields written.
+    n: usize,
+    starts: Option<Vec<usize>>,
+}
+
+impl DataLine {
+    fn sep(&mut self) {
+        if self.n > 0 {
+            self.s.push(',');
+        }
+        self.n += 1;
+        if let Some(st) = &mut self.starts {
+            st.push(self.s.len());
+        }
+    }
+    fn text(&mut self, t: &str) {
+        self.sep();
+        self.s.push_str(t);
+    }
+    fn display(&mut self, v: impl std::fmt::Display) {
+        use std::fmt::Write;
+        self.sep();
+        let _ = write!(self.s, "{v}");
+    }
+    fn fixed(&mut self, v: f64, decimals: usize) {
+        self.sep();
+        push_fixed(&mut self.s, v, decimals);
+    }
+}
+
+/// Appends `v` with `decimals` (≤ 4) digits after the point, the same text as
+/// `format!("{v:.decimals$}")`, without the formatting machinery on the common path: the value
+/// scaled to an integer, unless it lies so close to a rounding tie that the scaling's own
+/// rounding could decide it (then `format!` does).
+pub(super) fn push_fixed(out: &mut String, v: f64, decimals: usize) {
+    const SCALE: [f64; 5] = [1.0, 10.0, 100.0, 1000.0, 10000.0];
+    let m = (v * SCALE[decimals.min(4)]).abs();
+    // Below 10^12 the product's error (half an ulp) is under 1e-4 of a unit of the last digit.
+    if decimals <= 4 && v.is_finite() && m < 1.0e12 && ((m - m.trunc()) - 0.5).abs() > 1e-3 {
+        let n = m.round() as u64;
+        if v.is_sign_negative() {
+            out.push('-');
+        }
+        let p = 10u64.pow(decimals as u32);
+        push_u64(out, n / p);
+        if decimals > 0 {
+            out.push('.');
+            let mut digits = [b'0'; 4];
+            let mut f = n % p;
+            for i in (0..decimals).rev() {
+                digits[i] = b'0' + (f % 10) as u8;
+                f /= 10;
+            }
+            // Only ASCII digits were written.
+            out.push_str(std::str::from_utf8(&digits[..decimals]).unwrap_or("0000"));
+        }
+    } else {
+        use std::fmt::Write;
+        let _ = write!(out, "{v:.decimals$}");
+    }
+}
+
+fn push_u64(out: &mut String, mut n: u64) {
+    let mut buf = [0u8; 20];
+    let mut i = buf.len();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or("0"));
 }
 
 impl Command {
@@ -273,7 +359,27 @@ impl Command {
 
     /// The data fields (empty when the command has no data line).
     pub fn fields(&self) -> Vec<String> {
-        let mut f = Vec::new();
+        let mut d = DataLine {
+            s: String::new(),
+            n: 0,
+            starts: Some(Vec::new()),
+        };
+        self.write_data(&mut d);
+        let starts = d.starts.unwrap_or_default();
+        let ends = starts
+            .iter()
+            .skip(1)
+            .map(|&e| e - 1)
+            .chain(std::iter::once(d.s.len()));
+        starts
+            .iter()
+            .zip(ends)
+            .map(|(&a, b)| d.s[a..b].to_string())
+            .collect()
+    }
+
+    /// The data fields written into `d`, in wire order.
+    fn write_data(&self, d: &mut DataLine) {
         match self {
             Command::Ralarm
             | Command::Rposj
@@ -284,38 +390,40 @@ impl Command {
             | Command::Cancel
             | Command::Start(None) => {}
             Command::Rposc { coord, ext } => {
-                f.push(coord.to_string());
-                f.push(bit(*ext).into());
+                d.display(coord);
+                d.text(bit(*ext));
             }
             Command::Rjdir(s)
             | Command::Mdsp(s)
             | Command::Start(Some(s))
             | Command::Delete(s)
-            | Command::Setmj(s) => f.push(s.clone()),
+            | Command::Setmj(s) => d.text(s),
             Command::Savev { var, index } => {
-                f.push((*var as u32).to_string());
-                f.push(index.to_string());
+                d.display(*var as u32);
+                d.display(index);
             }
             Command::Ioread { start, count } => {
-                f.push(start.to_string());
-                f.push(count.to_string());
+                d.display(start);
+                d.display(count);
             }
-            Command::Jwait(s) => f.push(format!("{s:.1}")),
-            Command::Hold(b) | Command::Hlock(b) | Command::Svon(b) => f.push(bit(*b).into()),
-            Command::Mode { play } => f.push(if *play { "2" } else { "1" }.into()),
-            Command::Cycle(c) => f.push((*c as u32).to_string()),
+            Command::Jwait(s) => d.fixed(*s, 1),
+            Command::Hold(b) | Command::Hlock(b) | Command::Svon(b) => d.text(bit(*b)),
+            Command::Mode { play } => d.text(if *play { "2" } else { "1" }),
+            Command::Cycle(c) => d.display(*c as u32),
             Command::Jseq { job, line } => {
-                f.push(job.clone());
-                f.push(line.to_string());
+                d.text(job);
+                d.display(line);
             }
             Command::Loadv { var, index, value } => {
-                f.push((*var as u32).to_string());
-                f.push(index.to_string());
-                f.extend(value.iter().cloned());
+                d.display(*var as u32);
+                d.display(index);
+                for v in value {
+                    d.text(v);
+                }
             }
             Command::Movj { speed_pct, target } => {
-                f.push(format!("{speed_pct:.2}"));
-                target_fields(target, &mut f);
+                d.fixed(*speed_pct, 2);
+                target_fields(target, d);
             }
             Command::Movl {
                 orientation,
@@ -327,9 +435,9 @@ impl Command {
                 speed,
                 target,
             } => {
-                f.push(bit(*orientation).into());
-                f.push(format!("{speed:.1}"));
-                target_fields(target, &mut f);
+                d.text(bit(*orientation));
+                d.fixed(*speed, 1);
+                target_fields(target, d);
             }
             Command::Pmovj {
                 speed_pct,
@@ -337,37 +445,52 @@ impl Command {
                 tool,
                 ext,
             } => {
-                f.push(format!("{speed_pct:.2}"));
-                f.extend(pulses.iter().map(|p| p.to_string()));
-                f.push(tool.to_string());
-                f.extend(ext.iter().map(|p| p.to_string()));
+                d.fixed(*speed_pct, 2);
+                for p in pulses {
+                    d.display(p);
+                }
+                d.display(tool);
+                for p in ext {
+                    d.display(p);
+                }
             }
             Command::Iowrite {
                 start,
                 count,
                 bytes,
             } => {
-                f.push(start.to_string());
-                f.push(count.to_string());
-                f.extend(bytes.iter().map(|b| b.to_string()));
+                d.display(start);
+                d.display(count);
+                for b in bytes {
+                    d.display(b);
+                }
             }
         }
-        f
     }
 
     /// The header and data line as a client sends them (§4): the header with CR LF, the data
     /// with one CR, counted in the size.
     pub fn encode(&self) -> String {
-        let f = self.fields();
-        if f.is_empty() {
-            return format!("HOSTCTRL_REQUEST {} 0\r\n", self.name());
+        let mut d = DataLine {
+            s: String::with_capacity(96),
+            n: 0,
+            starts: None,
+        };
+        self.write_data(&mut d);
+        let mut out = String::with_capacity(d.s.len() + 40);
+        out.push_str("HOSTCTRL_REQUEST ");
+        out.push_str(self.name());
+        out.push(' ');
+        if d.n == 0 {
+            out.push_str("0\r\n");
+        } else {
+            // The size counts the data line's CR (§4).
+            push_u64(&mut out, d.s.len() as u64 + 1);
+            out.push_str("\r\n");
+            out.push_str(&d.s);
+            out.push('\r');
         }
-        let data = f.join(",");
-        format!(
-            "HOSTCTRL_REQUEST {} {}\r\n{data}\r",
-            self.name(),
-            data.len() + 1
-        )
+        out
     }
 
     /// The command `name` with the data line `data` (without its terminator; empty when the

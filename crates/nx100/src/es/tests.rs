@@ -222,3 +222,74 @@ proptest::proptest! {
         }
     }
 }
+
+fn fixed(v: f64, d: usize) -> String {
+    let mut s = String::new();
+    super::command::push_fixed(&mut s, v, d);
+    s
+}
+
+#[test]
+fn fixed_point_fields_are_what_format_writes_at_ties_and_edges() {
+    for v in [
+        0.0,
+        -0.0,
+        0.0005,
+        -0.0005,
+        0.00049999,
+        1.0005,
+        2.5,
+        -2.5,
+        0.125,
+        1e11,
+        -1e13,
+        123.45675,
+        f64::NAN,
+        f64::INFINITY,
+        5e-324,
+    ] {
+        for d in 0..=4 {
+            assert_eq!(fixed(v, d), format!("{v:.d$}"), "{v} to {d} decimals");
+        }
+    }
+    // Every exact tie of the fourth decimal in ±2 (k/20000), and its neighbours.
+    for k in -40_000i64..40_000 {
+        let v = k as f64 / 20_000.0;
+        for w in [v, v.next_up(), v.next_down()] {
+            assert_eq!(fixed(w, 4), format!("{w:.4}"), "{w:e}");
+            assert_eq!(fixed(w, 3), format!("{w:.3}"), "{w:e}");
+        }
+    }
+}
+
+proptest::proptest! {
+    #[test]
+    fn fixed_point_fields_match_format(v in -1.0e7f64..1.0e7, d in 0usize..=4) {
+        proptest::prop_assert_eq!(fixed(v, d), format!("{v:.d$}"));
+    }
+
+    /// A motion command's wire text against the §6.5 layout written out with `format!` here.
+    #[test]
+    fn a_movl_is_encoded_as_its_fields_written_out(
+        xyz in proptest::array::uniform3(-3000.0f64..3000.0),
+        rxyz in proptest::array::uniform3(-180.0f64..180.0),
+        speed in 0.1f64..1500.0,
+        tool in 0u8..16,
+        figure in 0u8..8,
+    ) {
+        let c = Command::Movl {
+            orientation: false,
+            speed,
+            target: MoveTarget { coord: 0, xyz_mm: xyz, rxyz_deg: rxyz, figure, tool, ext: [0; 6] },
+        };
+        let data = format!(
+            "0,{speed:.1},0,{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{figure},{tool},0,0,0,0,0,0",
+            xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2]
+        );
+        proptest::prop_assert_eq!(
+            c.encode(),
+            format!("HOSTCTRL_REQUEST MOVL {}\r\n{data}\r", data.len() + 1)
+        );
+        proptest::prop_assert_eq!(c.fields().join(","), data);
+    }
+}
