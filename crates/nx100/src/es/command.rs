@@ -210,17 +210,17 @@ fn bit(b: bool) -> &'static str {
 }
 
 fn target_fields(t: &MoveTarget, d: &mut DataLine) {
-    d.display(t.coord);
+    d.int(i64::from(t.coord));
     for &v in &t.xyz_mm {
         d.fixed(v, 3);
     }
     for &v in &t.rxyz_deg {
         d.fixed(v, 4);
     }
-    d.display(t.figure);
-    d.display(t.tool);
+    d.int(i64::from(t.figure));
+    d.int(i64::from(t.tool));
     for &v in &t.ext {
-        d.display(v);
+        d.int(i64::from(v));
     }
 }
 
@@ -251,6 +251,13 @@ impl DataLine {
         use std::fmt::Write;
         self.sep();
         let _ = write!(self.s, "{v}");
+    }
+    fn int(&mut self, v: i64) {
+        self.sep();
+        if v < 0 {
+            self.s.push('-');
+        }
+        push_u64(&mut self.s, v.unsigned_abs());
     }
     fn fixed(&mut self, v: f64, decimals: usize) {
         self.sep();
@@ -446,12 +453,12 @@ impl Command {
                 ext,
             } => {
                 d.fixed(*speed_pct, 2);
-                for p in pulses {
-                    d.display(p);
+                for &p in pulses {
+                    d.int(i64::from(p));
                 }
-                d.display(tool);
-                for p in ext {
-                    d.display(p);
+                d.int(i64::from(*tool));
+                for &p in ext {
+                    d.int(i64::from(p));
                 }
             }
             Command::Iowrite {

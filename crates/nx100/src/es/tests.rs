@@ -276,20 +276,38 @@ proptest::proptest! {
         speed in 0.1f64..1500.0,
         tool in 0u8..16,
         figure in 0u8..8,
+        ext in proptest::array::uniform6(proptest::prelude::any::<i32>()),
     ) {
         let c = Command::Movl {
             orientation: false,
             speed,
-            target: MoveTarget { coord: 0, xyz_mm: xyz, rxyz_deg: rxyz, figure, tool, ext: [0; 6] },
+            target: MoveTarget { coord: 0, xyz_mm: xyz, rxyz_deg: rxyz, figure, tool, ext },
         };
         let data = format!(
-            "0,{speed:.1},0,{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{figure},{tool},0,0,0,0,0,0",
-            xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2]
+            "0,{speed:.1},0,{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{figure},{tool},{},{},{},{},{},{}",
+            xyz[0], xyz[1], xyz[2], rxyz[0], rxyz[1], rxyz[2],
+            ext[0], ext[1], ext[2], ext[3], ext[4], ext[5]
         );
         proptest::prop_assert_eq!(
             c.encode(),
             format!("HOSTCTRL_REQUEST MOVL {}\r\n{data}\r", data.len() + 1)
         );
         proptest::prop_assert_eq!(c.fields().join(","), data);
+    }
+
+    /// PMOVJ's integer fields, negative and extreme ones included.
+    #[test]
+    fn a_pmovj_is_encoded_as_its_fields_written_out(
+        pulses in proptest::array::uniform6(proptest::prelude::any::<i32>()),
+        speed_pct in 0.01f64..100.0,
+        tool in 0u8..64,
+    ) {
+        let c = Command::Pmovj { speed_pct, pulses, tool, ext: [i32::MIN, -1, 0, 1, i32::MAX, 7] };
+        let p = pulses.map(|v| v.to_string()).join(",");
+        let data = format!("{speed_pct:.2},{p},{tool},{},-1,0,1,{},7", i32::MIN, i32::MAX);
+        proptest::prop_assert_eq!(
+            c.encode(),
+            format!("HOSTCTRL_REQUEST PMOVJ {}\r\n{data}\r", data.len() + 1)
+        );
     }
 }
