@@ -575,16 +575,7 @@ impl EsClient {
 
     /// Polls RSTATS "running" every `poll` until it clears; `Ok(false)` if `timeout` passed first.
     pub fn wait_idle(&mut self, timeout: Duration, poll: Duration) -> Result<bool> {
-        let deadline = Instant::now() + timeout;
-        loop {
-            if !self.status()?.running() {
-                return Ok(true);
-            }
-            if Instant::now() >= deadline {
-                return Ok(false);
-            }
-            std::thread::sleep(poll);
-        }
+        crate::latency::wait_idle(timeout, poll, || Ok(self.status()?.running()))
     }
 
     /// Times `requests` RSTATS round trips on the session (after up to 100 to warm it):

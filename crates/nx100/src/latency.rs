@@ -1,7 +1,26 @@
 //! Round-trip timing for the clients' bench commands: warm up, time each request, report the
-//! percentiles and the sustained rate.
+//! percentiles and the sustained rate; and the clients' shared wait for "running" to clear.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
+
+/// Calls `running` every `poll` until it returns false (`Ok(true)`) or `timeout` has passed
+/// (`Ok(false)`); its first error ends the wait.
+pub(crate) fn wait_idle<E>(
+    timeout: Duration,
+    poll: Duration,
+    mut running: impl FnMut() -> Result<bool, E>,
+) -> Result<bool, E> {
+    let deadline = Instant::now() + timeout;
+    loop {
+        if !running()? {
+            return Ok(true);
+        }
+        if Instant::now() >= deadline {
+            return Ok(false);
+        }
+        std::thread::sleep(poll);
+    }
+}
 
 /// What [`measure`] timed.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -7,7 +7,7 @@
 //! that client; asking the other for it is [`RobotError::Unsupported`].
 
 use std::fmt;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use crate::client::{job_stem, Client, ClientError};
 use crate::command::{Cycle, MoveCartesian, Value, Var};
@@ -232,16 +232,7 @@ pub trait Robot: Send {
 
     /// Polls "running" every `poll` until it clears; `Ok(false)` if `timeout` passed first.
     fn wait_idle(&mut self, timeout: Duration, poll: Duration) -> Result<bool> {
-        let deadline = Instant::now() + timeout;
-        loop {
-            if !self.status()?.running() {
-                return Ok(true);
-            }
-            if Instant::now() >= deadline {
-                return Ok(false);
-            }
-            std::thread::sleep(poll);
-        }
+        crate::latency::wait_idle(timeout, poll, || Ok(self.status()?.running()))
     }
 }
 

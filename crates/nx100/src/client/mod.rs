@@ -603,22 +603,7 @@ impl Client {
     /// Checks 0x72 before a move (§10 rule 9): play, command remote, servo on, no hold or alarm.
     pub fn check_ready(&mut self) -> Result<Status, ClientError> {
         let s = self.status()?;
-        let mut why = Vec::new();
-        if !s.play() {
-            why.push("not in play mode");
-        }
-        if !s.remote() {
-            why.push("command remote off");
-        }
-        if !s.servo_on() {
-            why.push("servo off");
-        }
-        if s.hold_pendant() || s.hold_external() || s.hold_command() {
-            why.push("hold");
-        }
-        if s.alarm() || s.error() {
-            why.push("alarm or error");
-        }
+        let why = crate::robot::not_ready_reasons(&s);
         if why.is_empty() {
             Ok(s)
         } else {
@@ -637,16 +622,7 @@ impl Client {
 
     /// Polls "running" every `poll` until it clears; `Ok(false)` if `timeout` passed first.
     pub fn wait_idle(&mut self, timeout: Duration, poll: Duration) -> Result<bool, ClientError> {
-        let deadline = Instant::now() + timeout;
-        loop {
-            if !self.status()?.running() {
-                return Ok(true);
-            }
-            if Instant::now() >= deadline {
-                return Ok(false);
-            }
-            std::thread::sleep(poll);
-        }
+        crate::latency::wait_idle(timeout, poll, || Ok(self.status()?.running()))
     }
 
     /// Times `requests` read-position round trips after a warm-up of up to 100 (neighbour
