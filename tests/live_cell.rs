@@ -268,7 +268,7 @@ fn a_job_that_drives_into_the_hammer_is_held_at_the_force_limit() {
     // rigidly (the tool's stroke bottoms out), so the force rises at about 20 kN/m × 20 mm/s =
     // 400 N/s until HOLD takes effect: a few ms on an idle host; on this VM a hypervisor stall of
     // up to ~0.3 s has been seen (136 N once), so the bound allows 0.4 s. A supervisor that did not
-    // stop would drive the last 70 mm of the job into the hammer (over 1 kN).
+    // stop would keep pressing at 400 N/s down to the job's last point.
     assert!(
         summary["peak_force_n"].as_f64().unwrap() < 60.0 + 400.0 * 0.4,
         "{summary}"
