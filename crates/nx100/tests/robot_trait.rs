@@ -168,8 +168,10 @@ fn wait_idle_through_faults(r: &mut dyn Robot) {
 
 #[test]
 fn a_move_whose_answer_is_lost_is_not_sent_again() {
-    // One answer in ten never leaves: the connection closes after the command has run.
-    let e = emulator(10.0);
+    // One command in five loses its answer: the connection closes after the command has run.
+    // Which ones depends on the status polls between moves (timing), so the counts vary from run
+    // to run; the checks below hold for any of them (no lost answer at all in 60 moves: 0.8^60).
+    let e = emulator(20.0);
     let (mut hses, mut es) = both(&e);
     hses.servo(true).unwrap();
     let attempts = 60;
@@ -197,7 +199,7 @@ fn a_move_whose_answer_is_lost_is_not_sent_again() {
         "moved {} mm for {moves} moves",
         at[0] - HOME[0]
     );
-    assert!(lost > 0, "the fault must fire in 60 moves at 10 %");
+    assert!(lost > 0, "the fault must fire in 60 moves at 20 %");
     assert!(moves <= attempts, "{moves} moves for {attempts} attempts");
     assert!(
         moves > ok,

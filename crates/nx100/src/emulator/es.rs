@@ -33,6 +33,8 @@ pub struct EsSession {
     /// Commands left before the server closes (`None`: unlimited).
     left: Option<u32>,
     product: &'static str,
+    /// Commands run (answered with data, `0000` or `ERROR`) on this connection.
+    ran: u64,
 }
 
 /// The interpreter message for an HSES added-status code: the same four digits (0x2070 → 2070).
@@ -49,7 +51,13 @@ impl EsSession {
             output: Vec::new(),
             left: Some(1),
             product,
+            ran: 0,
         }
+    }
+
+    /// Commands run on this connection so far (their final answer produced).
+    pub fn commands_run(&self) -> u64 {
+        self.ran
     }
 
     /// Whether the server has closed this connection.
@@ -134,6 +142,7 @@ impl EsSession {
     }
 
     fn run(&mut self, name: &str, data: &str, ctl: &mut Controller) {
+        self.ran += 1;
         let answer = match Command::parse(name, data) {
             Ok(c) => ctl.es_command(&c),
             Err(e) => Answer::not_successful(name, e.interpreter_code().unwrap_or(1010)),

@@ -60,8 +60,8 @@ pub struct ServerConfig {
     /// partial writes, for client tests.
     pub es_chunk: usize,
     /// Percentage of Ethernet Server commands after which the connection is closed instead of
-    /// answered — the command has taken effect, its answer is lost (seeded by `faults.seed`):
-    /// what a client must survive without repeating a move.
+    /// answered — the command has run (banner and `OK:` lines are never dropped), its answer is
+    /// lost (seeded by `faults.seed`): what a client must survive without repeating a move.
     pub es_close_pct: f64,
 }
 
@@ -423,17 +423,18 @@ fn serve_es(
             Err(_) => return,
         };
         last = Instant::now();
-        let out = {
+        let (out, ran) = {
             let mut g = lock(shared);
             g.catch_up();
+            let before = session.commands_run();
             session.handle(&buf[..n], eof, &mut g.ctl);
-            session.take_output()
+            (session.take_output(), session.commands_run() > before)
         };
         if !out.is_empty() {
             if !delay.is_zero() {
                 std::thread::sleep(delay);
             }
-            if faults.roll(close_pct) {
+            if ran && faults.roll(close_pct) {
                 // The command ran; its answer never leaves.
                 let _ = stream.shutdown(std::net::Shutdown::Both);
                 return;
