@@ -107,6 +107,15 @@ fn real_time_met(summary: &serde_json::Value) -> bool {
     ran >= 0.5
 }
 
+/// The loop ends at its run-time limit (`schedule.max_time_s`, 30 s by default) even when the
+/// host skips most ticks: once CI ran only 1 tick in 127 and the loop, counting ticks run
+/// instead of time, went on for 300 s until the emulator exited under it. The 15 s margin is for
+/// this machine's stalls and the loop's start and finish.
+fn assert_within_time_limit(summary: &serde_json::Value) {
+    let wall = summary["wall_time_s"].as_f64().unwrap();
+    assert!(wall < 30.0 + 15.0, "the run outlived its time limit: {summary}");
+}
+
 fn tmp(name: &str) -> PathBuf {
     common::tmp("live", name)
 }
@@ -132,6 +141,7 @@ fn the_three_process_cell_holds_the_contact_force() {
     let received = summary["stream"]["received"].as_u64().unwrap();
     let lost = summary["stream"]["lost"].as_u64().unwrap();
     assert!(received > 10_000, "{summary}");
+    assert_within_time_limit(&summary);
     if !real_time_met(&summary) {
         return;
     }
@@ -349,10 +359,13 @@ fn the_cell_holds_the_contact_force_over_the_ethernet_server() {
     });
     assert_eq!(out.status.code(), Some(0), "{summary}");
     assert_eq!(summary["faults"], serde_json::json!([]), "{summary}");
-    assert!(summary["moves"].as_u64().unwrap() > 100, "{summary}");
+    assert_within_time_limit(&summary);
     if !real_time_met(&summary) {
         return;
     }
+    // How many moves fit depends on the link the probe measured: on a starved host the
+    // emulator's plant falls behind and a status read once took 50 ms (84 moves in 30 s).
+    assert!(summary["moves"].as_u64().unwrap() > 100, "{summary}");
     let log = read_log(&record).unwrap();
     let series = LogSeries::from_messages(&log).unwrap();
     assert!(series.contact_time_s.is_some(), "contact detected");

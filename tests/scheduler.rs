@@ -117,3 +117,45 @@ fn real_clock_skips_instead_of_bursting() {
     assert!(after.tick > next.tick);
     assert_eq!(after.skipped, after.tick - next.tick - 1, "{after:?}");
 }
+
+/// A clock that runs one tick in ten, as a starved host's real clock does (the nine between
+/// are skipped as late).
+struct StarvedClock {
+    next: u64,
+}
+
+impl Clock for StarvedClock {
+    fn period_ns(&self) -> u64 {
+        1_000_000
+    }
+    fn next_tick(&mut self) -> cellctl_runtime::clock::TickInfo {
+        let tick = self.next;
+        self.next += 10;
+        cellctl_runtime::clock::TickInfo {
+            tick,
+            lateness_ns: if tick == 0 { 0 } else { 9_000_000 },
+            skipped: if tick == 0 { 0 } else { 9 },
+        }
+    }
+    fn stats(&self) -> cellctl_runtime::clock::ClockStats {
+        cellctl_runtime::clock::ClockStats::default()
+    }
+}
+
+#[test]
+fn the_time_limit_is_run_time_even_when_ticks_are_skipped() {
+    let mut ex: Executive<Trace> = Executive::new();
+    ex.add(spec("sensor", 1, 0), |t, i| {
+        t.0.push((i.tick, "sensor"));
+        Flow::Continue
+    })
+    .unwrap();
+    let mut trace = Trace::default();
+    // 100 ticks of run time; the clock gives ticks 0, 10, …, 90, then 100 which is past the limit.
+    let end = ex.run(&mut StarvedClock { next: 0 }, &mut trace, 100);
+    assert!(!end.stopped);
+    assert_eq!(end.ticks, 10, "ticks run");
+    assert_eq!(end.last_tick, 90);
+    let ran: Vec<u64> = trace.0.iter().map(|(t, _)| *t).collect();
+    assert_eq!(ran, (0..10).map(|i| i * 10).collect::<Vec<_>>());
+}

@@ -307,7 +307,15 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
         }
     }
     let counters = emu.controller().counters;
+    let slipped = emu.slipped();
     emu.shutdown();
+    if !slipped.is_zero() {
+        // The model ran slower than real time (a busy host): say so, the robot's clock lagged.
+        println!(
+            "the model fell behind real time: {:.3} s of wall time not simulated",
+            slipped.as_secs_f64()
+        );
+    }
     println!(
         "served {} requests ({} refused, {} dropped), {} files loaded, {} jobs finished",
         counters.ok + counters.refused,

@@ -44,7 +44,8 @@ pub struct RunOutcome {
     pub end: EndReason,
     /// Base ticks run.
     pub ticks: u64,
-    /// Run time (s) = ticks × period.
+    /// Run time (s): (last tick index + 1) × period; equals ticks × period unless a real clock
+    /// skipped late ticks.
     pub time_s: f64,
     /// The fault that decided the exit code.
     pub first_fault: Option<Fault>,
@@ -841,7 +842,12 @@ pub fn run(
     Ok(RunOutcome {
         end: reason,
         ticks: end.ticks,
-        time_s: end.ticks as f64 * dt_s,
+        // Run time from the tick index: on a real clock late ticks are skipped, not run.
+        time_s: if end.ticks == 0 {
+            0.0
+        } else {
+            (end.last_tick + 1) as f64 * dt_s
+        },
         first_fault,
         faults: lp.safety.faults().collect(),
         exit_code,

@@ -74,12 +74,17 @@ impl<C> Executive<C> {
         self.tasks.iter().map(|(s, _)| s)
     }
 
-    /// Runs until a task returns [`Flow::Stop`] or `max_ticks` ticks have run.
+    /// Runs until a task returns [`Flow::Stop`] or the clock reaches tick `max_ticks`. The limit is
+    /// on run time (the tick index), not on ticks run: a real clock that skips late ticks still
+    /// ends the run at `max_ticks × period`, however few ticks the host managed to run.
     pub fn run(&mut self, clock: &mut dyn Clock, ctx: &mut C, max_ticks: u64) -> RunEnd {
         let mut ticks = 0;
         let mut last_tick = 0;
         while ticks < max_ticks {
             let info = clock.next_tick();
+            if info.tick >= max_ticks {
+                break;
+            }
             last_tick = info.tick;
             ticks += 1;
             let mut stop = false;
