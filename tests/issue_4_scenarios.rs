@@ -122,7 +122,8 @@ fn hammer_digest_is_pinned() {
 
 /// The same for the fuzzy-PI controller, pinned before the fast fuzzy step (speed issue) so that
 /// the step's rewrite is shown to change no recorded value.
-const HAMMER_FUZZY_PI_SEED1: &str = "d7f354dfb82bde907ec7c394781926ae6b0f9c4e0136eccebf683e0c2972b75f";
+const HAMMER_FUZZY_PI_SEED1: &str =
+    "d7f354dfb82bde907ec7c394781926ae6b0f9c4e0136eccebf683e0c2972b75f";
 
 #[test]
 fn hammer_fuzzy_pi_digest_is_pinned() {

@@ -113,7 +113,10 @@ fn real_time_met(summary: &serde_json::Value) -> bool {
 /// this machine's stalls and the loop's start and finish.
 fn assert_within_time_limit(summary: &serde_json::Value) {
     let wall = summary["wall_time_s"].as_f64().unwrap();
-    assert!(wall < 30.0 + 15.0, "the run outlived its time limit: {summary}");
+    assert!(
+        wall < 30.0 + 15.0,
+        "the run outlived its time limit: {summary}"
+    );
 }
 
 fn tmp(name: &str) -> PathBuf {

@@ -32,6 +32,48 @@ fn bench_steps(c: &mut Criterion) {
         });
     }
 
+    // The step as the crate computed it before the speed issue (scatter the four strengths into
+    // seven slots, gather them back), on the public `fired`: the A/B reference in the same run.
+    let m = Mamdani::default();
+    let mut prev: Option<f64> = None;
+    let mut u = 0.0f64;
+    let mut k = 0usize;
+    c.bench_function("reference_step_scatter", |b| {
+        b.iter(|| {
+            k = (k + 1) & 1023;
+            let e = black_box(sig[k]);
+            if !e.is_finite() {
+                return black_box(None);
+            }
+            let de = prev.map_or(0.0, |p| e - p);
+            let r = m.fired(gains.ki * e, gains.kp * de);
+            let cs = m.out.centres();
+            let mut s = [0.0f64; 7];
+            for &(o, w) in &r {
+                s[o] = if w > s[o] { w } else { s[o] };
+            }
+            let (mut num, mut den) = (0.0, 0.0);
+            for &(o, _) in &r {
+                let w = s[o];
+                s[o] = 0.0;
+                num += w * cs[o];
+                den += w;
+            }
+            let y = if den > 0.0 { num / den } else { 0.0 };
+            let du = (gains.kx * y).max(-limits.du_max()).min(limits.du_max());
+            let u_new = (u + du).max(limits.u_min()).min(limits.u_max());
+            let step = Step {
+                e,
+                de,
+                du: u_new - u,
+                u: u_new,
+            };
+            u = u_new;
+            prev = Some(e);
+            black_box(Some(step))
+        })
+    });
+
     let mut pi = Pi::new(gains, limits);
     let mut k = 0usize;
     c.bench_function("pi_step", |b| {

@@ -63,14 +63,32 @@ impl Limits {
     /// u_k = clamp(u_{k−1} + clamp(Δu, ±du_max), u_min, u_max). NaN Δu counts as 0.
     #[inline]
     fn apply(&self, u_prev: f64, du: f64) -> f64 {
-        // max/min rather than f64::clamp: no assertion branch in the loop, and NaN maps to a bound
-        // check below instead of propagating.
-        let du = if du.is_nan() {
-            0.0
-        } else {
-            du.max(-self.du_max).min(self.du_max)
-        };
-        (u_prev + du).max(self.u_min).min(self.u_max)
+        // NaN is handled first, so the bounds are plain compare-selects (`maxsd`/`minsd`), not
+        // f64::max/min with their NaN blends. u_prev is finite (it only ever holds this result)
+        // and the bounds are finite, so u_prev + du is not NaN either.
+        let du = if du.is_nan() { 0.0 } else { du };
+        let du = upper(lower(du, -self.du_max), self.du_max);
+        upper(lower(u_prev + du, self.u_min), self.u_max)
+    }
+}
+
+/// max(x, lo) for a non-NaN `x`, as a compare-select. +∞/−∞ saturate at the bounds.
+#[inline(always)]
+fn lower(x: f64, lo: f64) -> f64 {
+    if x < lo {
+        lo
+    } else {
+        x
+    }
+}
+
+/// min(x, hi) for a non-NaN `x`, as a compare-select.
+#[inline(always)]
+fn upper(x: f64, hi: f64) -> f64 {
+    if x > hi {
+        hi
+    } else {
+        x
     }
 }
 

@@ -83,31 +83,102 @@ impl Mamdani {
         ]
     }
 
-    /// Equation (5) from the fired rules directly. Max-aggregation: scatter the four strengths into
-    /// per-label slots with max, then read each rule's slot back and clear it, so a label shared by
-    /// several rules is counted once at its strongest. Same value as [`singleton`] on
-    /// [`Mamdani::strengths`], with fewer instructions for the 8 kHz loop.
-    #[inline]
+    /// Equation (5) from the four rules that can fire, without the per-label array: each rule
+    /// contributes its label's aggregated (max) strength at the label's first rule in the cell
+    /// and nothing at its repeats, so a label shared by several rules counts once at its
+    /// strongest. Which rules share a label is four byte compares, so the whole sum stays in
+    /// registers, and it is summed in the order the rules come in: the same value, bit for bit,
+    /// as max-aggregating into seven slots and summing them in that order.
+    #[inline(always)]
     fn singleton_fired(&self, e: f64, de: f64) -> f64 {
-        let r = self.fired(e, de);
+        let fe = self.e.fuzzify(e);
+        let fd = self.de.fuzzify(de);
+        let ([o0, o1, o2, o3], shared) = self.rules.cell(fe.lower, fd.lower);
+        let w0 = min(fe.mu_lower, fd.mu_lower);
+        let w1 = min(fe.mu_upper, fd.mu_lower);
+        let w2 = min(fe.mu_lower, fd.mu_upper);
+        let w3 = min(fe.mu_upper, fd.mu_upper);
+        // Strengths are ≥ +0, so 0 is neutral for max and a repeat contributes 0. Which rules share
+        // a label changes from cell to cell as the error moves, and as branches (what the
+        // compiler makes of selects here) they were mispredicted: the rule base keeps each cell's
+        // sharing pattern as an index, and the selects are products with its 0/1 factors
+        // (w·1 = w and w·0 = +0 exactly).
+        let f = &SHARING[shared as usize & 63];
+        let s0 = max(max(w0, f[S01] * w1), max(f[S02] * w2, f[S03] * w3));
+        let s1 = f[FIRST1] * max(w1, max(f[S12] * w2, f[S13] * w3));
+        let s2 = f[FIRST2] * max(w2, f[S23] * w3);
+        let s3 = f[FIRST3] * w3;
         let c = self.out.centres();
-        let mut s = [0.0f64; LABELS];
-        for &(o, w) in &r {
-            s[o] = if w > s[o] { w } else { s[o] };
-        }
-        let mut num = 0.0;
-        let mut den = 0.0;
-        for &(o, _) in &r {
-            let w = s[o];
-            s[o] = 0.0;
-            num += w * c[o];
-            den += w;
-        }
+        let (c0, c1, c2, c3) = (c[o0], c[o1], c[o2], c[o3]);
+        // 0.0 + first term, as a running sum from 0 has it (a −0 product becomes +0).
+        let num = 0.0 + s0 * c0 + s1 * c1 + s2 * c2 + s3 * c3;
+        let den = 0.0 + s0 + s1 + s2 + s3;
         if den > 0.0 {
             num / den
         } else {
             0.0
         }
+    }
+}
+
+/// min for non-NaN operands, as a select (a `minsd`, not a branch).
+#[inline(always)]
+fn min(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+// Factors of one sharing pattern of the four rules of a cell (rules 0..3 in `cell` order):
+// `S_ij` is 1 when rules i and j have the same consequent, `FIRSTj` is 1 when rule j is the
+// first of its label.
+const S01: usize = 0;
+const S02: usize = 1;
+const S03: usize = 2;
+const S12: usize = 3;
+const S13: usize = 4;
+const S23: usize = 5;
+const FIRST1: usize = 6;
+const FIRST2: usize = 7;
+const FIRST3: usize = 8;
+
+/// [`crate::rules::sharing_index`] → the nine 0/1 factors. Indices no four labels can produce (equality not
+/// transitive) are filled the same way and never read.
+static SHARING: [[f64; 9]; 64] = {
+    let mut t = [[0.0f64; 9]; 64];
+    let mut m = 0;
+    while m < 64 {
+        let (s01, s02, s03) = ((m & 1) as f64, ((m >> 1) & 1) as f64, ((m >> 2) & 1) as f64);
+        let (s12, s13, s23) = (
+            ((m >> 3) & 1) as f64,
+            ((m >> 4) & 1) as f64,
+            (m >> 5) as f64,
+        );
+        t[m] = [
+            s01,
+            s02,
+            s03,
+            s12,
+            s13,
+            s23,
+            1.0 - s01,
+            (1.0 - s02) * (1.0 - s12),
+            (1.0 - s03) * (1.0 - s13) * (1.0 - s23),
+        ];
+        m += 1;
+    }
+    t
+};
+
+/// max for non-NaN operands, as a select.
+#[inline(always)]
+fn max(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
     }
 }
 
@@ -119,7 +190,8 @@ impl Default for Mamdani {
 }
 
 impl Flc for Mamdani {
-    #[inline]
+    // Always inlined: as a call, the controller's step spilled its state around it.
+    #[inline(always)]
     fn infer(&self, e: f64, de: f64) -> f64 {
         match self.defuzz {
             Defuzz::Singleton => self.singleton_fired(e, de),

@@ -7,6 +7,21 @@ use crate::membership::Label::{self, *};
 pub struct RuleBase {
     /// `by_de[de][e]`, both indexed NL (0) .. PL (6).
     by_de: [[Label; 7]; 7],
+    /// `sharing[de][e]`: which of the four rules of the cell with lower labels (e, de) share a
+    /// consequent, as [`sharing_index`] packs it (derived from `by_de` when built).
+    sharing: [[u8; 6]; 6],
+}
+
+/// Which of four consequents are equal, as a 6-bit index: bit b set when pair b of (0,1), (0,2),
+/// (0,3), (1,2), (1,3), (2,3) has the same label.
+pub const fn sharing_index(o: [Label; 4]) -> u8 {
+    let o = [o[0] as u8, o[1] as u8, o[2] as u8, o[3] as u8];
+    (o[0] == o[1]) as u8
+        | ((o[0] == o[2]) as u8) << 1
+        | ((o[0] == o[3]) as u8) << 2
+        | ((o[1] == o[2]) as u8) << 3
+        | ((o[1] == o[3]) as u8) << 4
+        | ((o[2] == o[3]) as u8) << 5
 }
 
 impl RuleBase {
@@ -19,7 +34,7 @@ impl RuleBase {
             by_de[6 - r] = rows_pl_first[r];
             r += 1;
         }
-        RuleBase { by_de }
+        RuleBase::from_table(by_de)
     }
 
     /// Builds the diagonal rule base `Δu = clamp(i_e + i_de)` with indices −3..3.
@@ -34,7 +49,26 @@ impl RuleBase {
             }
             d += 1;
         }
-        RuleBase { by_de }
+        RuleBase::from_table(by_de)
+    }
+
+    const fn from_table(by_de: [[Label; 7]; 7]) -> RuleBase {
+        let mut sharing = [[0u8; 6]; 6];
+        let mut d = 0;
+        while d < 6 {
+            let mut e = 0;
+            while e < 6 {
+                sharing[d][e] = sharing_index([
+                    by_de[d][e],
+                    by_de[d][e + 1],
+                    by_de[d + 1][e],
+                    by_de[d + 1][e + 1],
+                ]);
+                e += 1;
+            }
+            d += 1;
+        }
+        RuleBase { by_de, sharing }
     }
 
     /// The consequent label for the antecedents (`e`, `de`).
@@ -49,6 +83,25 @@ impl RuleBase {
         let e = if e > 6 { 6 } else { e };
         let de = if de > 6 { 6 } else { de };
         self.by_de[de][e]
+    }
+
+    /// The consequents of the 2 × 2 cell of rules with lower labels `e`, `de` (each clamped to
+    /// 0..=5): (e, de), (e+1, de), (e, de+1), (e+1, de+1) as label indices — the four rules that
+    /// can fire together — and which of them share a label ([`sharing_index`]).
+    #[inline]
+    pub const fn cell(&self, e: usize, de: usize) -> ([usize; 4], u8) {
+        let e = if e > 5 { 5 } else { e };
+        let de = if de > 5 { 5 } else { de };
+        let (lo, hi) = (&self.by_de[de], &self.by_de[de + 1]);
+        (
+            [
+                lo[e] as usize,
+                lo[e + 1] as usize,
+                hi[e] as usize,
+                hi[e + 1] as usize,
+            ],
+            self.sharing[de][e],
+        )
     }
 
     /// True if `rule(−e, −de) = −rule(e, de)` for every cell (odd symmetry of the control surface).

@@ -139,7 +139,11 @@ fn special_inputs() -> Vec<f64> {
             v.extend([x, x.next_up(), x.next_down()]);
         }
     }
-    v.extend([-0.5f64, -0.2, 0.05, 0.3, 0.8].iter().flat_map(|&x| [x, x.next_up(), x.next_down()]));
+    v.extend(
+        [-0.5f64, -0.2, 0.05, 0.3, 0.8]
+            .iter()
+            .flat_map(|&x| [x, x.next_up(), x.next_down()]),
+    );
     v
 }
 
@@ -150,7 +154,11 @@ fn inference_equals_the_reference_on_every_special_input_pair() {
         for &e in &xs {
             for &de in &xs {
                 let (got, want) = (m.infer(e, de), reference_infer(&m, e, de));
-                assert_eq!(got.to_bits(), want.to_bits(), "e {e} de {de}: {got} vs {want}");
+                assert_eq!(
+                    got.to_bits(),
+                    want.to_bits(),
+                    "e {e} de {de}: {got} vs {want}"
+                );
             }
         }
     }
