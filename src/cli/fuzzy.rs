@@ -1,19 +1,17 @@
 //! `cellctl fuzzy …`: control surfaces and the step benchmark.
 
-use std::hint::black_box;
 use std::path::PathBuf;
-use std::time::Instant;
 
 use anyhow::Context;
 use cellctl_lab::surface::{surface, DefuzzName, RulesName};
 use clap::{Args, Subcommand};
-use fuzzy_pi::{Controller, Defuzz, FuzzyPi, Gains, Limits, Mamdani, TABLE_1};
 
 #[derive(Debug, Subcommand)]
 pub enum FuzzyCmd {
     /// Print the control surface Δu(e, de) as CSV (header e,de,du); optionally draw it.
     Surface(SurfaceArgs),
-    /// Time the single-axis fuzzy-PI step (Table I, singleton); median of 5 repeats.
+    /// Time the fuzzy-PI step and its parts (the workloads of `cargo bench -p cellctl-lab --bench
+    /// fuzzy`, same names), one after the other in this process; ratio to the singleton step.
     Bench(BenchArgs),
 }
 
@@ -35,9 +33,12 @@ pub struct SurfaceArgs {
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Steps per repeat.
-    #[arg(long, default_value_t = 10_000_000, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Operations per repeat.
+    #[arg(long, default_value_t = 5_000_000, value_parser = clap::value_parser!(u64).range(1..))]
     iters: u64,
+    /// Repeats per workload (the median and the fastest are printed).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    repeats: u32,
     /// Print JSON instead of key=value.
     #[arg(long)]
     json: bool,
@@ -56,39 +57,29 @@ pub fn run(cmd: FuzzyCmd) -> anyhow::Result<i32> {
             }
         }
         FuzzyCmd::Bench(a) => {
-            let ns = bench_step(a.iters)?;
+            let t = cellctl_lab::fuzzybench::run(a.iters, a.repeats as usize);
             if a.json {
                 println!(
                     "{}",
-                    serde_json::json!({ "fuzzy_pi_step_ns": ns, "iters": a.iters, "repeats": 5 })
+                    serde_json::json!({ "iters": a.iters, "repeats": a.repeats, "timings": t })
                 );
             } else {
-                println!("fuzzy_pi_step_ns={ns:.2}");
+                let base = t.first().map_or(1.0, |t| t.median_ns);
+                println!(
+                    "{:<26} {:>10} {:>10} {:>8}",
+                    "workload", "median ns", "min ns", "ratio"
+                );
+                for w in &t {
+                    println!(
+                        "{:<26} {:>10.2} {:>10.2} {:>8.2}",
+                        w.name,
+                        w.median_ns,
+                        w.min_ns,
+                        w.median_ns / base
+                    );
+                }
             }
         }
     }
     Ok(cellctl_runtime::exit::OK)
-}
-
-/// Median ns per step over 5 repeats of `iters` steps on a varying error signal.
-fn bench_step(iters: u64) -> anyhow::Result<f64> {
-    let mut ctl = FuzzyPi::new(
-        Mamdani::new(TABLE_1, Defuzz::Singleton),
-        Gains::new(0.1, 0.1, 0.5)?,
-        Limits::symmetric(0.5, 20.0)?,
-    );
-    let signal: Vec<f64> = (0..1024)
-        .map(|k| 12.0 * ((k as f64) * 0.377).sin() + 3.0 * ((k as f64) * 2.1).cos())
-        .collect();
-    let mut per_step = Vec::with_capacity(5);
-    for _ in 0..5 {
-        let start = Instant::now();
-        for k in 0..iters {
-            let e = signal[(k & 1023) as usize];
-            black_box(ctl.step(black_box(e))?);
-        }
-        per_step.push(start.elapsed().as_nanos() as f64 / iters as f64);
-    }
-    per_step.sort_by(f64::total_cmp);
-    Ok(per_step[2])
 }

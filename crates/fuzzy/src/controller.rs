@@ -246,7 +246,8 @@ impl<F: Flc> FuzzyPi<F> {
 }
 
 impl<F: Flc> Controller for FuzzyPi<F> {
-    #[inline]
+    // Always inlined: the 6-axis step called it out of line, its state spilled around the call.
+    #[inline(always)]
     fn step(&mut self, e: f64) -> Result<Step, FuzzyError> {
         check_finite(e)?;
         let de = self.history.error_change(e);
@@ -353,7 +354,7 @@ impl AxisController {
 }
 
 impl Controller for AxisController {
-    #[inline]
+    #[inline(always)]
     fn step(&mut self, e: f64) -> Result<Step, FuzzyError> {
         match self {
             AxisController::FuzzyPi(c) => c.step(e),

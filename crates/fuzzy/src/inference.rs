@@ -182,6 +182,15 @@ fn max(a: f64, b: f64) -> f64 {
     }
 }
 
+impl Mamdani {
+    /// The centroid path out of line: inlined, its registers crowded the singleton step it sits
+    /// beside in every controller.
+    #[inline(never)]
+    fn centroid_fired(&self, e: f64, de: f64) -> f64 {
+        centroid(&self.strengths(e, de), &self.out)
+    }
+}
+
 impl Default for Mamdani {
     /// Table I with singleton defuzzification: the paper's controller.
     fn default() -> Self {
@@ -195,7 +204,7 @@ impl Flc for Mamdani {
     fn infer(&self, e: f64, de: f64) -> f64 {
         match self.defuzz {
             Defuzz::Singleton => self.singleton_fired(e, de),
-            Defuzz::Centroid => centroid(&self.strengths(e, de), &self.out),
+            Defuzz::Centroid => self.centroid_fired(e, de),
         }
     }
 }

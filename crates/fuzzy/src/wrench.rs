@@ -108,6 +108,20 @@ impl<C: Controller> WrenchController<C> {
     /// [`FuzzyError::NonFinite`] with that axis and leaves every controller untouched.
     #[inline]
     pub fn step(&mut self, measured: &[f64; AXES]) -> Result<WrenchStep, FuzzyError> {
+        let mut out = WrenchStep::default();
+        self.step_into(measured, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`step`](Self::step) writing into `out` (every field is written: unselected axes get
+    /// zeros), for a loop that keeps one `WrenchStep` and would otherwise copy ~300 bytes out
+    /// of every call. On an error `out` is left unchanged, as is the controller.
+    #[inline]
+    pub fn step_into(
+        &mut self,
+        measured: &[f64; AXES],
+        out: &mut WrenchStep,
+    ) -> Result<(), FuzzyError> {
         for (i, &v) in measured.iter().enumerate() {
             if !v.is_finite() {
                 return Err(FuzzyError::NonFinite {
@@ -116,9 +130,15 @@ impl<C: Controller> WrenchController<C> {
                 });
             }
         }
-        let mut out = WrenchStep::default();
-        for (i, (&cfg, &f_a)) in self.config.iter().zip(measured).enumerate() {
+        // Zipped iterators: no index, so no bounds checks in the loop.
+        let slots = out.axes.iter_mut().zip(out.correction.iter_mut());
+        let inputs = self.config.iter().zip(measured);
+        for ((axis, (&cfg, &f_a)), (step, correction)) in
+            self.axes.iter_mut().zip(inputs).zip(slots)
+        {
             if !cfg.selected {
+                *step = Step::default();
+                *correction = 0.0;
                 continue;
             }
             let raw = cfg.setpoint - f_a;
@@ -129,10 +149,10 @@ impl<C: Controller> WrenchController<C> {
             };
             // Finite setpoint minus finite measurement may overflow to ±∞; saturate it.
             let e = e.clamp(f64::MIN, f64::MAX);
-            let s = self.axes[i].step(e)?;
-            out.axes[i] = s;
-            out.correction[i] = s.u;
+            let s = axis.step(e)?;
+            *step = s;
+            *correction = s.u;
         }
-        Ok(out)
+        Ok(())
     }
 }
