@@ -143,6 +143,10 @@ pub struct EmulateArgs {
     /// Stop after this many seconds (default: run until killed).
     #[arg(long)]
     duration_s: Option<f64>,
+    /// Serve the HSES robot port by polling instead of sleeping in `recv` (lower latency; the
+    /// receiving thread spins a core).
+    #[arg(long)]
+    busy_poll: bool,
 }
 
 fn parse_tool(s: &str) -> Result<(u8, [f64; 6]), String> {
@@ -232,6 +236,7 @@ fn server_config(a: &EmulateArgs) -> ServerConfig {
         es_delay: Duration::from_millis(a.es_delay_ms),
         es_chunk: a.es_chunk,
         es_close_pct: a.es_close_pct,
+        busy_poll: a.busy_poll,
     }
 }
 

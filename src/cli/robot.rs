@@ -37,6 +37,10 @@ pub struct RobotArgs {
     /// Reply timeout (ms).
     #[arg(long, default_value_t = 500)]
     timeout_ms: u64,
+    /// HSES: wait for replies by polling instead of sleeping in `recv` (lower latency, spins a
+    /// core while a request is outstanding).
+    #[arg(long)]
+    busy_poll: bool,
     /// Print JSON.
     #[arg(long, global = true)]
     json: bool,
@@ -372,6 +376,7 @@ fn connect(a: &RobotArgs, timeout: Duration) -> anyhow::Result<Link> {
     } else {
         let cfg = ClientConfig {
             timeout,
+            busy_poll: a.busy_poll,
             ..ClientConfig::default()
         };
         Link::Hses(Client::connect_ports(

@@ -501,3 +501,49 @@ fn a_planned_job_uploads_and_runs_on_the_hp6_model() {
         assert!((xyz[i] - last[i]).abs() < 0.01, "{xyz:?} vs {last:?}");
     }
 }
+
+/// Busy-polling on both sides (`ClientConfig::busy_poll`, `ServerConfig::busy_poll`) answers the
+/// same, and a lost reply still times out at the deadline rather than spinning on.
+#[test]
+fn busy_polling_client_and_emulator_answer_the_same_and_keep_deadlines() {
+    let ctl = Controller::new(EmulatorConfig::default(), Box::new(PointRobot::new(HOME)));
+    let mut sc = ServerConfig::loopback(0, 0);
+    sc.busy_poll = true;
+    let e = Emulator::spawn(ctl, sc).unwrap();
+    let busy = ClientConfig {
+        busy_poll: true,
+        ..fast()
+    };
+    let mut c = Client::with_addrs(e.robot_addr, e.file_addr, busy.clone()).unwrap();
+    for i in 0..200u16 {
+        c.write_var(i % 100, Value::D(i as i32 * 7)).unwrap();
+        assert_eq!(c.read_var(Var::D, i % 100).unwrap(), Value::D(i as i32 * 7));
+    }
+    assert_eq!(c.position(true).unwrap().mm_deg().0, [400.0, 0.0, 300.0]);
+    // The file port is served as before (blocking), and the busy client talks to it.
+    assert!(c.files("").unwrap().is_empty());
+    drop(e);
+
+    // Every reply lost: the busy client gives up at its deadline, attempts counted.
+    let silent = emulator(
+        EmulatorConfig::default(),
+        Faults {
+            drop_pct: 100.0,
+            ..Faults::default()
+        },
+        1.0,
+    );
+    let mut c = Client::with_addrs(silent.robot_addr, silent.file_addr, busy).unwrap();
+    let t = std::time::Instant::now();
+    let err = c.write_var(3, Value::D(42)).unwrap_err();
+    assert!(
+        matches!(err, ClientError::Timeout { attempts: 1, .. }),
+        "{err}"
+    );
+    // 150 ms timeout; the upper bound allows for this machine's scheduling stalls.
+    let waited = t.elapsed();
+    assert!(
+        waited >= Duration::from_millis(150) && waited < Duration::from_millis(1500),
+        "{waited:?}"
+    );
+}

@@ -101,6 +101,10 @@ pub struct ClientConfig {
     pub busy_backoff: Duration,
     /// File chunk size (≤ 479).
     pub chunk: usize,
+    /// Wait for replies by polling a non-blocking socket instead of sleeping in `recv`: the
+    /// reply is seen as soon as it arrives instead of after the kernel wakes the thread (tens of
+    /// µs on a busy host), at the price of a core spinning while a request is outstanding.
+    pub busy_poll: bool,
 }
 
 impl Default for ClientConfig {
@@ -112,6 +116,7 @@ impl Default for ClientConfig {
             busy_retries: 5,
             busy_backoff: Duration::from_millis(10),
             chunk: MAX_DATA,
+            busy_poll: false,
         }
     }
 }
@@ -194,6 +199,10 @@ impl Client {
             "[::]:0".parse().expect("literal")
         };
         let sock = UdpSocket::bind(local).map_err(io_err("binding the client socket"))?;
+        if cfg.busy_poll {
+            sock.set_nonblocking(true)
+                .map_err(io_err("making the client socket non-blocking"))?;
+        }
         Ok(Client {
             sock,
             robot,
@@ -255,11 +264,18 @@ impl Client {
             if left.is_zero() {
                 return Ok(None);
             }
-            self.sock
-                .set_read_timeout(Some(left.max(Duration::from_micros(100))))
-                .map_err(|e| io_err("setting the read timeout")(e))?;
+            if !self.cfg.busy_poll {
+                self.sock
+                    .set_read_timeout(Some(left.max(Duration::from_micros(100))))
+                    .map_err(|e| io_err("setting the read timeout")(e))?;
+            }
             let (n, peer) = match self.sock.recv_from(&mut self.rx[..]) {
                 Ok(x) => x,
+                // Busy-polling: nothing yet, look again (the deadline is checked above).
+                Err(e) if self.cfg.busy_poll && e.kind() == io::ErrorKind::WouldBlock => {
+                    std::hint::spin_loop();
+                    continue;
+                }
                 Err(e)
                     if matches!(
                         e.kind(),
@@ -380,10 +396,16 @@ impl Client {
             if left.is_zero() {
                 return Ok(None);
             }
-            self.sock
-                .set_read_timeout(Some(left.max(Duration::from_micros(100))))?;
+            if !self.cfg.busy_poll {
+                self.sock
+                    .set_read_timeout(Some(left.max(Duration::from_micros(100))))?;
+            }
             match self.sock.recv_from(&mut self.rx[..]) {
                 Ok(x) => return Ok(Some(x)),
+                Err(e) if self.cfg.busy_poll && e.kind() == io::ErrorKind::WouldBlock => {
+                    std::hint::spin_loop();
+                    continue;
+                }
                 Err(e)
                     if matches!(
                         e.kind(),

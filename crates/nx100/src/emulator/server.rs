@@ -63,6 +63,9 @@ pub struct ServerConfig {
     /// answered — the command has run (banner and `OK:` lines are never dropped), its answer is
     /// lost (seeded by `faults.seed`): what a client must survive without repeating a move.
     pub es_close_pct: f64,
+    /// Serve the robot port by polling a non-blocking socket instead of sleeping in `recv`:
+    /// requests are answered without the thread's wake-up latency, and the thread spins a core.
+    pub busy_poll: bool,
 }
 
 impl ServerConfig {
@@ -80,6 +83,7 @@ impl ServerConfig {
             es_delay: Duration::ZERO,
             es_chunk: 0,
             es_close_pct: 0.0,
+            busy_poll: false,
         }
     }
 }
@@ -190,7 +194,11 @@ impl Emulator {
         let robot = UdpSocket::bind(cfg.robot)?;
         let file = UdpSocket::bind(cfg.file)?;
         let poll = Some(Duration::from_millis(20));
-        robot.set_read_timeout(poll)?;
+        if cfg.busy_poll {
+            robot.set_nonblocking(true)?;
+        } else {
+            robot.set_read_timeout(poll)?;
+        }
         file.set_read_timeout(poll)?;
         let shared = Arc::new(Mutex::new(Shared {
             ctl,
@@ -210,6 +218,7 @@ impl Emulator {
             (robot, false, cfg.faults.seed),
             (file, true, cfg.faults.seed ^ 0xF11E),
         ] {
+            let spin = cfg.busy_poll && !is_file;
             let shared = shared.clone();
             let stop = stop.clone();
             let mut faults = FaultState {
@@ -222,6 +231,10 @@ impl Emulator {
                 while !stop.load(Ordering::Relaxed) {
                     let (n, peer) = match sock.recv_from(&mut buf) {
                         Ok(x) => x,
+                        Err(e) if spin && e.kind() == io::ErrorKind::WouldBlock => {
+                            std::hint::spin_loop();
+                            continue;
+                        }
                         Err(e)
                             if matches!(
                                 e.kind(),
