@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-import cellctl
+from cellctl.fuzzy import FuzzyPI
 
 KP, KI, KX, DU, UMAX = 0.1, 0.1, 0.5, 0.5, 20.0
 LABELS = ["NL", "NM", "NS", "ZR", "PS", "PM", "PL"]
@@ -46,10 +46,10 @@ def median_ns(fn, n, repeats=5):
 def wheel(out_prefix):
     n = 1_000_000
     errors = signal(n)
-    ns = median_ns(lambda: cellctl.FuzzyPI(KP, KI, KX, du_limit=DU, u_limit=UMAX).run(errors), n)
+    ns = median_ns(lambda: FuzzyPI(KP, KI, KX, du_limit=DU, u_limit=UMAX).run(errors), n)
     print(json.dumps({"name": "wheel_FuzzyPI_run", "ns_per_step": round(ns, 2)}))
     for defuzz in ("singleton", "centroid"):
-        u = cellctl.FuzzyPI(KP, KI, KX, defuzz=defuzz, du_limit=DU, u_limit=UMAX).run(signal(5000))
+        u = FuzzyPI(KP, KI, KX, defuzz=defuzz, du_limit=DU, u_limit=UMAX).run(signal(5000))
         np.savetxt(f"{out_prefix}-{defuzz}.txt", u, fmt="%.17g")
 
 

@@ -91,6 +91,10 @@ pub struct StreamBenchArgs {
     /// Duration (s).
     #[arg(long, default_value_t = 10.0)]
     duration_s: f64,
+    /// Receive by polling instead of blocking on the stream's event (a spinning core; the
+    /// latency without the thread's wake-up).
+    #[arg(long)]
+    busy_poll: bool,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -98,7 +102,12 @@ pub struct StreamBenchArgs {
 
 /// `cellctl stream-bench`: [`cellctl_live::stream::bench`], printed.
 pub fn bench(a: StreamBenchArgs) -> anyhow::Result<i32> {
-    let r = cellctl_live::stream::bench(a.rate, a.duration_s)?;
+    let receive = if a.busy_poll {
+        cellctl_live::stream::Receive::BusyPoll
+    } else {
+        cellctl_live::stream::Receive::Blocking
+    };
+    let r = cellctl_live::stream::bench(a.rate, a.duration_s, receive)?;
     if a.json {
         println!("{}", serde_json::to_value(r)?);
     } else {

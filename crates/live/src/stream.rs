@@ -368,10 +368,22 @@ pub struct BenchReport {
     pub max_us: f64,
 }
 
-/// Publishes at `rate_hz` for `duration_s` from one thread and receives in this one (blocking on the
-/// event, no spinning); reports samples lost and publish → receive latency percentiles. The
-/// receiver gives up 5 s after the publisher's last due time.
-pub fn bench(rate_hz: f64, duration_s: f64) -> Result<BenchReport> {
+/// How the bench's receiver waits for samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Receive {
+    /// Block on the stream's event until a sample is announced (what `cellctl sensor` users and
+    /// the job supervisor do): no CPU while idle, the thread's wake-up latency on every sample.
+    #[default]
+    Blocking,
+    /// Poll the subscriber in a loop (a real-time controller's dedicated core): a sample is seen
+    /// as soon as it is in shared memory, at the price of a spinning core.
+    BusyPoll,
+}
+
+/// Publishes at `rate_hz` for `duration_s` from one thread and receives in this one (blocking on
+/// the event or busy-polling, as `receive` says); reports samples lost and publish → receive
+/// latency percentiles. The receiver gives up 5 s after the publisher's last due time.
+pub fn bench(rate_hz: f64, duration_s: f64, receive: Receive) -> Result<BenchReport> {
     if !(rate_hz > 0.0 && rate_hz <= 100_000.0 && duration_s > 0.0 && duration_s.is_finite()) {
         return Err(Error::Invalid {
             what: format!("stream bench at {rate_hz} Hz for {duration_s} s"),
@@ -401,14 +413,17 @@ pub fn bench(rate_hz: f64, duration_s: f64) -> Result<BenchReport> {
     let mut batch = Vec::new();
     let deadline = std::time::Instant::now() + Duration::from_secs_f64(duration_s + 5.0);
     while sub.stats.received < n && std::time::Instant::now() < deadline {
-        sub.wait(Duration::from_millis(10))?;
+        match receive {
+            Receive::Blocking => sub.wait(Duration::from_millis(10))?,
+            Receive::BusyPoll => std::hint::spin_loop(),
+        }
         batch.clear();
         sub.drain_into(&mut batch)?;
         let now = monotonic_ns();
         for s in &batch {
             lat_us.push(now.saturating_sub(s.t_ns) as f64 / 1000.0);
         }
-        if publisher.is_finished() && batch.is_empty() {
+        if batch.is_empty() && publisher.is_finished() {
             sub.drain_into(&mut batch)?;
             if batch.is_empty() {
                 break;
