@@ -514,7 +514,7 @@ fn busy_polling_client_and_emulator_answer_the_same_and_keep_deadlines() {
         busy_poll: true,
         ..fast()
     };
-    let mut c = Client::with_addrs(e.robot_addr, e.file_addr, busy.clone()).unwrap();
+    let mut c = Client::with_addrs(e.robot_addr, e.file_addr, busy).unwrap();
     for i in 0..200u16 {
         c.write_var(i % 100, Value::D(i as i32 * 7)).unwrap();
         assert_eq!(c.read_var(Var::D, i % 100).unwrap(), Value::D(i as i32 * 7));

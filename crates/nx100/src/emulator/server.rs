@@ -188,6 +188,54 @@ impl FaultState {
     }
 }
 
+/// One UDP port's serving loop: receive, let the controller answer, send (through the fault
+/// injector), until `stop`. `spin`: the socket is non-blocking and an empty receive is retried
+/// at once (busy-poll); otherwise the receive blocks up to its read timeout.
+fn serve_udp(
+    sock: &UdpSocket,
+    is_file: bool,
+    spin: bool,
+    shared: &Mutex<Shared>,
+    stop: &AtomicBool,
+    faults: &mut FaultState,
+) {
+    let mut buf = [0u8; 2048];
+    while !stop.load(Ordering::Relaxed) {
+        let (n, peer) = match sock.recv_from(&mut buf) {
+            Ok(x) => x,
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                ) =>
+            {
+                if spin {
+                    std::hint::spin_loop();
+                }
+                continue;
+            }
+            // ICMP port-unreachable from an earlier reply surfaces here on some systems: not
+            // our problem, keep serving.
+            Err(_) => continue,
+        };
+        // A datagram longer than 511 bytes is passed on truncated to 512 so that the length
+        // check answers E49E.
+        let b = &buf[..n.min(HEADER_LEN + MAX_DATA + 1)];
+        let reply = {
+            let mut g = lock(shared);
+            g.catch_up();
+            if is_file {
+                g.ctl.handle_file(peer, b)
+            } else {
+                g.ctl.handle_robot(b)
+            }
+        };
+        if let Some(r) = reply {
+            faults.send(sock, r, peer);
+        }
+    }
+}
+
 impl Emulator {
     /// Binds both sockets and starts serving `ctl`.
     pub fn spawn(ctl: Controller, cfg: ServerConfig) -> io::Result<Emulator> {
@@ -227,42 +275,7 @@ impl Emulator {
                 held: None,
             };
             threads.push(std::thread::spawn(move || {
-                let mut buf = [0u8; 2048];
-                while !stop.load(Ordering::Relaxed) {
-                    let (n, peer) = match sock.recv_from(&mut buf) {
-                        Ok(x) => x,
-                        Err(e) if spin && e.kind() == io::ErrorKind::WouldBlock => {
-                            std::hint::spin_loop();
-                            continue;
-                        }
-                        Err(e)
-                            if matches!(
-                                e.kind(),
-                                io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
-                            ) =>
-                        {
-                            continue
-                        }
-                        // ICMP port-unreachable from an earlier reply surfaces here on some
-                        // systems: not our problem, keep serving.
-                        Err(_) => continue,
-                    };
-                    // A datagram longer than 511 bytes is passed on truncated to 512 so that the
-                    // length check answers E49E.
-                    let b = &buf[..n.min(HEADER_LEN + MAX_DATA + 1)];
-                    let reply = {
-                        let mut g = lock(&shared);
-                        g.catch_up();
-                        if is_file {
-                            g.ctl.handle_file(peer, b)
-                        } else {
-                            g.ctl.handle_robot(b)
-                        }
-                    };
-                    if let Some(r) = reply {
-                        faults.send(&sock, r, peer);
-                    }
-                }
+                serve_udp(&sock, is_file, spin, &shared, &stop, &mut faults)
             }));
         }
         {
