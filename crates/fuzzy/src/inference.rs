@@ -86,9 +86,9 @@ impl Mamdani {
     /// Equation (5) from the four rules that can fire, without the per-label array: each rule
     /// contributes its label's aggregated (max) strength at the label's first rule in the cell
     /// and nothing at its repeats, so a label shared by several rules counts once at its
-    /// strongest. Which rules share a label is four byte compares, so the whole sum stays in
-    /// registers, and it is summed in the order the rules come in: the same value, bit for bit,
-    /// as max-aggregating into seven slots and summing them in that order.
+    /// strongest. Which rules share a label is looked up per cell in the rule base, so the whole
+    /// sum stays in registers, and it is summed in the order the rules come in: the same value,
+    /// bit for bit, as max-aggregating into seven slots and summing them in that order.
     #[inline(always)]
     fn singleton_fired(&self, e: f64, de: f64) -> f64 {
         let fe = self.e.fuzzify(e);
@@ -144,8 +144,8 @@ const FIRST1: usize = 6;
 const FIRST2: usize = 7;
 const FIRST3: usize = 8;
 
-/// [`crate::rules::sharing_index`] → the nine 0/1 factors. Indices no four labels can produce (equality not
-/// transitive) are filled the same way and never read.
+/// [`crate::rules::sharing_index`] → the nine 0/1 factors. Indices that no four labels can
+/// produce (an equality that is not transitive) are filled the same way and never read.
 static SHARING: [[f64; 9]; 64] = {
     let mut t = [[0.0f64; 9]; 64];
     let mut m = 0;
