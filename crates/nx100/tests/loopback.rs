@@ -19,6 +19,18 @@ fn emulator(cfg: EmulatorConfig, faults: Faults, time_scale: f64) -> Emulator {
     Emulator::spawn(ctl, sc).expect("bind loopback")
 }
 
+/// An emulator that answers nothing (every reply dropped).
+fn silent_emulator() -> Emulator {
+    emulator(
+        EmulatorConfig::default(),
+        Faults {
+            drop_pct: 100.0,
+            ..Faults::default()
+        },
+        1.0,
+    )
+}
+
 fn client(e: &Emulator) -> Client {
     Client::with_addrs(e.robot_addr, e.file_addr, fast()).unwrap()
 }
@@ -383,14 +395,7 @@ fn reads_survive_loss_and_duplication_and_writes_are_not_repeated() {
     }
 
     // every reply lost: a write times out after exactly one attempt and reached the controller once
-    let silent = emulator(
-        EmulatorConfig::default(),
-        Faults {
-            drop_pct: 100.0,
-            ..Faults::default()
-        },
-        1.0,
-    );
+    let silent = silent_emulator();
     let mut c = client(&silent);
     let err = c.write_var(3, Value::D(42)).unwrap_err();
     assert!(
@@ -525,14 +530,7 @@ fn busy_polling_client_and_emulator_answer_the_same_and_keep_deadlines() {
     drop(e);
 
     // Every reply lost: the busy client gives up at its deadline, attempts counted.
-    let silent = emulator(
-        EmulatorConfig::default(),
-        Faults {
-            drop_pct: 100.0,
-            ..Faults::default()
-        },
-        1.0,
-    );
+    let silent = silent_emulator();
     let mut c = Client::with_addrs(silent.robot_addr, silent.file_addr, busy).unwrap();
     let t = std::time::Instant::now();
     let err = c.write_var(3, Value::D(42)).unwrap_err();
