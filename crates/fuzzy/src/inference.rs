@@ -99,10 +99,10 @@ impl Mamdani {
         let w2 = min(fe.mu_lower, fd.mu_upper);
         let w3 = min(fe.mu_upper, fd.mu_upper);
         // Strengths are ≥ +0, so 0 is neutral for max and a repeat contributes 0. Which rules share
-        // a label changes from cell to cell as the error moves, and as branches (what the
-        // compiler makes of selects here) they were mispredicted: the rule base keeps each cell's
-        // sharing pattern as an index, and the selects are products with its 0/1 factors
-        // (w·1 = w and w·0 = +0 exactly).
+        // a label changes from cell to cell as the error moves; written as selects, the compiler
+        // made data-dependent branches of them. So the rule base keeps each cell's sharing
+        // pattern as an index, and the selects are products with its 0/1 factors (w·1 = w and
+        // w·0 = +0 exactly).
         let f = &SHARING[shared as usize & 63];
         let s0 = max(max(w0, f[S01] * w1), max(f[S02] * w2, f[S03] * w3));
         let s1 = f[FIRST1] * max(w1, max(f[S12] * w2, f[S13] * w3));

@@ -14,7 +14,7 @@ pub struct RuleBase {
 
 /// Which of four consequents are equal, as a 6-bit index: bit b set when pair b of (0,1), (0,2),
 /// (0,3), (1,2), (1,3), (2,3) has the same label.
-pub const fn sharing_index(o: [Label; 4]) -> u8 {
+pub(crate) const fn sharing_index(o: [Label; 4]) -> u8 {
     let o = [o[0] as u8, o[1] as u8, o[2] as u8, o[3] as u8];
     (o[0] == o[1]) as u8
         | ((o[0] == o[2]) as u8) << 1
@@ -89,7 +89,7 @@ impl RuleBase {
     /// 0..=5): (e, de), (e+1, de), (e, de+1), (e+1, de+1) as label indices — the four rules that
     /// can fire together — and which of them share a label ([`sharing_index`]).
     #[inline]
-    pub const fn cell(&self, e: usize, de: usize) -> ([usize; 4], u8) {
+    pub(crate) const fn cell(&self, e: usize, de: usize) -> ([usize; 4], u8) {
         let e = if e > 5 { 5 } else { e };
         let de = if de > 5 { 5 } else { de };
         let (lo, hi) = (&self.by_de[de], &self.by_de[de + 1]);

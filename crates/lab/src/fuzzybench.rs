@@ -33,17 +33,11 @@ pub fn signal() -> Vec<f64> {
         .collect()
 }
 
-fn gains() -> Gains {
-    Gains {
-        kp: 0.1,
-        ki: 0.1,
-        kx: 0.5,
-    }
-}
-
-fn limits() -> Limits {
-    LIMITS
-}
+/// K_P = K_I = 0.1 /N, K_X = 0.5 (checked when this compiles).
+const GAINS: Gains = match Gains::new(0.1, 0.1, 0.5) {
+    Ok(g) => g,
+    Err(_) => panic!("the benchmark's gains are valid"),
+};
 
 /// |Δu| ≤ 0.5, |u| ≤ 20 (checked when this compiles).
 const LIMITS: Limits = match Limits::symmetric(0.5, 20.0) {
@@ -69,19 +63,19 @@ pub trait Visit {
 /// Hands every workload to `v`, in the order reports list them.
 pub fn visit_all(v: &mut impl Visit) {
     let sig = signal();
-    v.visit(FuzzyStep::<false>::new(Defuzz::Singleton, &sig));
-    v.visit(FuzzyStep::<true>::new(Defuzz::Centroid, &sig));
+    v.visit(FuzzyStep::<false>::new(&sig));
+    v.visit(FuzzyStep::<true>::new(&sig));
     v.visit(Infer::new(&sig));
     v.visit(ReferenceScatter::new(&sig));
     v.visit(PiStep {
-        ctl: Pi::new(gains(), limits()),
+        ctl: Pi::new(GAINS, LIMITS),
         sig: sig.clone(),
     });
     v.visit(Wrench::<6>::new(&sig));
     v.visit(Wrench::<1>::new(&sig));
 }
 
-/// `FuzzyPi::step`; `CENTROID` only picks the name.
+/// `FuzzyPi::step` with singleton (`CENTROID = false`) or centroid defuzzification.
 #[derive(Debug)]
 pub struct FuzzyStep<const CENTROID: bool = false> {
     ctl: FuzzyPi<Mamdani>,
@@ -89,24 +83,25 @@ pub struct FuzzyStep<const CENTROID: bool = false> {
 }
 
 impl<const CENTROID: bool> FuzzyStep<CENTROID> {
-    fn new(defuzz: Defuzz, sig: &[f64]) -> Self {
+    fn new(sig: &[f64]) -> Self {
+        let defuzz = if CENTROID {
+            Defuzz::Centroid
+        } else {
+            Defuzz::Singleton
+        };
         FuzzyStep {
-            ctl: FuzzyPi::new(Mamdani::new(TABLE_1, defuzz), gains(), limits()),
+            ctl: FuzzyPi::new(Mamdani::new(TABLE_1, defuzz), GAINS, LIMITS),
             sig: sig.to_vec(),
         }
     }
 }
 
-impl Workload for FuzzyStep<false> {
-    const NAME: &'static str = "fuzzy_pi_step_singleton";
-    #[inline]
-    fn step(&mut self, k: usize) -> f64 {
-        step_u(self.ctl.step(black_box(self.sig[k & (SIGNAL_LEN - 1)])))
-    }
-}
-
-impl Workload for FuzzyStep<true> {
-    const NAME: &'static str = "fuzzy_pi_step_centroid";
+impl<const CENTROID: bool> Workload for FuzzyStep<CENTROID> {
+    const NAME: &'static str = if CENTROID {
+        "fuzzy_pi_step_centroid"
+    } else {
+        "fuzzy_pi_step_singleton"
+    };
     #[inline]
     fn step(&mut self, k: usize) -> f64 {
         step_u(self.ctl.step(black_box(self.sig[k & (SIGNAL_LEN - 1)])))
@@ -163,8 +158,8 @@ impl ReferenceScatter {
     fn new(sig: &[f64]) -> Self {
         ReferenceScatter {
             m: Mamdani::default(),
-            g: gains(),
-            l: limits(),
+            g: GAINS,
+            l: LIMITS,
             e_prev: None,
             u: 0.0,
             sig: sig.to_vec(),
@@ -224,7 +219,7 @@ impl Workload for PiStep {
     }
 }
 
-/// The 6-axis controller with `N` axes selected (6: all; 1: Fz only).
+/// The 6-axis controller with all axes selected (`N = 6`) or Fz only (any other `N`).
 #[derive(Debug)]
 pub struct Wrench<const N: usize> {
     ctl: WrenchController,
@@ -233,7 +228,7 @@ pub struct Wrench<const N: usize> {
 
 impl<const N: usize> Wrench<N> {
     fn new(sig: &[f64]) -> Self {
-        let axis = |_| AxisController::FuzzyPi(FuzzyPi::new(Mamdani::default(), gains(), limits()));
+        let axis = |_| AxisController::FuzzyPi(FuzzyPi::new(Mamdani::default(), GAINS, LIMITS));
         let config = core::array::from_fn(|i| {
             if N == AXES || i == 2 {
                 AxisConfig::hold(5.0, 0.1)
@@ -248,16 +243,12 @@ impl<const N: usize> Wrench<N> {
     }
 }
 
-impl Workload for Wrench<6> {
-    const NAME: &'static str = "wrench6_step_all_axes";
-    #[inline]
-    fn step(&mut self, k: usize) -> f64 {
-        wrench_step(&mut self.ctl, self.sig[k & (SIGNAL_LEN - 1)])
-    }
-}
-
-impl Workload for Wrench<1> {
-    const NAME: &'static str = "wrench6_step_one_axis";
+impl<const N: usize> Workload for Wrench<N> {
+    const NAME: &'static str = if N == AXES {
+        "wrench6_step_all_axes"
+    } else {
+        "wrench6_step_one_axis"
+    };
     #[inline]
     fn step(&mut self, k: usize) -> f64 {
         wrench_step(&mut self.ctl, self.sig[k & (SIGNAL_LEN - 1)])
@@ -349,7 +340,7 @@ mod tests {
     #[test]
     fn the_reference_step_is_the_crates_step() {
         let sig = signal();
-        let mut fast = FuzzyStep::<false>::new(Defuzz::Singleton, &sig);
+        let mut fast = FuzzyStep::<false>::new(&sig);
         let mut reference = ReferenceScatter::new(&sig);
         for k in 0..3000 {
             assert_eq!(

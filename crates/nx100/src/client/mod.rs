@@ -260,33 +260,11 @@ impl Client {
     ) -> Result<Option<(ReplyHeader, usize)>, ClientError> {
         let deadline = Instant::now() + timeout;
         loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            if left.is_zero() {
+            let Some((n, peer)) = self
+                .receive_until(deadline)
+                .map_err(|e| io_err(format!("{}: receiving", what()))(e))?
+            else {
                 return Ok(None);
-            }
-            if !self.cfg.busy_poll {
-                self.sock
-                    .set_read_timeout(Some(left.max(Duration::from_micros(100))))
-                    .map_err(|e| io_err("setting the read timeout")(e))?;
-            }
-            let (n, peer) = match self.sock.recv_from(&mut self.rx[..]) {
-                Ok(x) => x,
-                // Busy-polling: nothing yet, look again (the deadline is checked above).
-                Err(e) if self.cfg.busy_poll && e.kind() == io::ErrorKind::WouldBlock => {
-                    std::hint::spin_loop();
-                    continue;
-                }
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
-                    ) =>
-                {
-                    return Ok(None)
-                }
-                // ICMP "port unreachable" from an earlier send: keep waiting until the deadline.
-                Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => continue,
-                Err(e) => return Err(io_err(format!("{}: receiving", what()))(e)),
             };
             if peer != from {
                 self.stats.foreign += 1;
@@ -402,6 +380,7 @@ impl Client {
             }
             match self.sock.recv_from(&mut self.rx[..]) {
                 Ok(x) => return Ok(Some(x)),
+                // Busy-polling: nothing yet, look again (the deadline is checked above).
                 Err(e) if self.cfg.busy_poll && e.kind() == io::ErrorKind::WouldBlock => {
                     std::hint::spin_loop();
                     continue;

@@ -189,12 +189,11 @@ impl FaultState {
 }
 
 /// One UDP port's serving loop: receive, let the controller answer, send (through the fault
-/// injector), until `stop`. `spin`: the socket is non-blocking and an empty receive is retried
-/// at once (busy-poll); otherwise the receive blocks up to its read timeout.
+/// injector), until `stop`. A non-blocking socket (busy-poll) is asked again at once when empty;
+/// a blocking one waits up to its read timeout in `recv`.
 fn serve_udp(
     sock: &UdpSocket,
     is_file: bool,
-    spin: bool,
     shared: &Mutex<Shared>,
     stop: &AtomicBool,
     faults: &mut FaultState,
@@ -209,9 +208,7 @@ fn serve_udp(
                     io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
                 ) =>
             {
-                if spin {
-                    std::hint::spin_loop();
-                }
+                std::hint::spin_loop();
                 continue;
             }
             // ICMP port-unreachable from an earlier reply surfaces here on some systems: not
@@ -266,7 +263,6 @@ impl Emulator {
             (robot, false, cfg.faults.seed),
             (file, true, cfg.faults.seed ^ 0xF11E),
         ] {
-            let spin = cfg.busy_poll && !is_file;
             let shared = shared.clone();
             let stop = stop.clone();
             let mut faults = FaultState {
@@ -275,7 +271,7 @@ impl Emulator {
                 held: None,
             };
             threads.push(std::thread::spawn(move || {
-                serve_udp(&sock, is_file, spin, &shared, &stop, &mut faults)
+                serve_udp(&sock, is_file, &shared, &stop, &mut faults)
             }));
         }
         {
