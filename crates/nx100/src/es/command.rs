@@ -274,31 +274,41 @@ pub(super) fn push_fixed(out: &mut String, v: f64, decimals: usize) {
     let m = (v * SCALE[decimals.min(4)]).abs();
     // Below 10^12 the product's error (half an ulp) is under 1e-4 of a unit of the last digit.
     if decimals <= 4 && v.is_finite() && m < 1.0e12 && ((m - m.trunc()) - 0.5).abs() > 1e-3 {
-        let n = m.round() as u64;
-        if v.is_sign_negative() {
-            out.push('-');
-        }
-        let p = 10u64.pow(decimals as u32);
-        push_u64(out, n / p);
-        if decimals > 0 {
-            out.push('.');
-            let mut digits = [b'0'; 4];
-            let mut f = n % p;
-            for i in (0..decimals).rev() {
-                digits[i] = b'0' + (f % 10) as u8;
-                f /= 10;
+        // Digits from the right, the point after `decimals` of them; only divisions by the
+        // constant 10 (a multiply), since a division by a variable power of ten costs more
+        // than the rest of the field.
+        let mut n = m.round() as u64;
+        let mut buf = [0u8; 24];
+        let mut i = buf.len();
+        let mut written = 0;
+        while n > 0 || written <= decimals {
+            if written == decimals && decimals > 0 {
+                i -= 1;
+                buf[i] = b'.';
             }
-            // Only ASCII digits were written.
-            out.push_str(std::str::from_utf8(&digits[..decimals]).unwrap_or("0000"));
+            i -= 1;
+            buf[i] = b'0' + (n % 10) as u8;
+            n /= 10;
+            written += 1;
         }
+        if v.is_sign_negative() {
+            i -= 1;
+            buf[i] = b'-';
+        }
+        out.extend(buf[i..].iter().map(|&b| char::from(b)));
     } else {
         use std::fmt::Write;
         let _ = write!(out, "{v:.decimals$}");
     }
 }
 
-fn push_u64(out: &mut String, mut n: u64) {
+fn push_u64(out: &mut String, n: u64) {
     let mut buf = [0u8; 20];
+    out.push_str(decimal_digits(n, &mut buf));
+}
+
+/// `n` in decimal, written at the end of `buf`.
+fn decimal_digits(mut n: u64, buf: &mut [u8]) -> &str {
     let mut i = buf.len();
     loop {
         i -= 1;
@@ -308,7 +318,8 @@ fn push_u64(out: &mut String, mut n: u64) {
             break;
         }
     }
-    out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or("0"));
+    // Only ASCII digits were written.
+    std::str::from_utf8(&buf[i..]).unwrap_or("0")
 }
 
 impl Command {
@@ -478,23 +489,28 @@ impl Command {
     /// The header and data line as a client sends them (§4): the header with CR LF, the data
     /// with one CR, counted in the size.
     pub fn encode(&self) -> String {
+        // One buffer: the header's prefix, then the data; the size (known only once the data is
+        // written) goes in between.
+        let name = self.name();
         let mut d = DataLine {
-            s: String::with_capacity(96),
+            s: String::with_capacity(160),
             n: 0,
             starts: None,
         };
+        d.s.push_str("HOSTCTRL_REQUEST ");
+        d.s.push_str(name);
+        d.s.push(' ');
+        let head = d.s.len();
         self.write_data(&mut d);
-        let mut out = String::with_capacity(d.s.len() + 40);
-        out.push_str("HOSTCTRL_REQUEST ");
-        out.push_str(self.name());
-        out.push(' ');
+        let mut out = d.s;
         if d.n == 0 {
             out.push_str("0\r\n");
         } else {
             // The size counts the data line's CR (§4).
-            push_u64(&mut out, d.s.len() as u64 + 1);
-            out.push_str("\r\n");
-            out.push_str(&d.s);
+            let mut digits = [0u8; 24];
+            let size = decimal_digits((out.len() - head) as u64 + 1, &mut digits);
+            out.insert_str(head, size);
+            out.insert_str(head + size.len(), "\r\n");
             out.push('\r');
         }
         out
@@ -503,15 +519,36 @@ impl Command {
     /// The command `name` with the data line `data` (without its terminator; empty when the
     /// header's size was 0), as a controller parses it.
     pub fn parse(name: &str, data: &str) -> Result<Command, EsError> {
-        let Some(&command) = NAMES.iter().find(|n| n.eq_ignore_ascii_case(name)) else {
+        // Exact first: the header parser has already upper-cased the name.
+        let found = NAMES.iter().find(|n| **n == name);
+        let Some(&command) = found.or_else(|| NAMES.iter().find(|n| n.eq_ignore_ascii_case(name)))
+        else {
             return Err(EsError::UnknownCommand { name: clip(name) });
         };
-        let f: Vec<&str> = if data.trim().is_empty() {
-            Vec::new()
+        // The fields on the stack; only a long IOWRITE (up to 258 fields) needs the heap.
+        let mut stack = [""; 32];
+        let heap: Vec<&str>;
+        let f: &[&str] = if data.trim_ascii().is_empty() {
+            &[]
         } else {
-            data.split(',').map(str::trim).collect()
+            let mut n = 0;
+            let mut fits = true;
+            for field in data.split(',') {
+                if n == stack.len() {
+                    fits = false;
+                    break;
+                }
+                stack[n] = field.trim_ascii();
+                n += 1;
+            }
+            if fits {
+                &stack[..n]
+            } else {
+                heap = data.split(',').map(str::trim_ascii).collect();
+                &heap
+            }
         };
-        let p = Fields { command, f: &f };
+        let p = Fields { command, f };
         Ok(match command {
             "RALARM" => p.none(Command::Ralarm)?,
             "RPOSJ" => p.none(Command::Rposj)?,
@@ -601,6 +638,47 @@ impl Command {
     }
 }
 
+/// `s` as a number, the same `f64` as `str::parse` gives. The controller's plain decimals
+/// (`-353.769`: at most 15 digits) take the exact fast path — the digits as an integer and one
+/// division by a power of ten, both exact in `f64`, so the one rounding is the correct one
+/// (Clinger 1990); anything else (exponents, long mantissas, `inf`) goes to `str::parse`.
+pub(super) fn parse_real(s: &str) -> Option<f64> {
+    const POW10: [f64; 16] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+    ];
+    let b = s.as_bytes();
+    let (negative, digits) = match b.first() {
+        Some(b'-') => (true, &b[1..]),
+        Some(b'+') => (false, &b[1..]),
+        _ => (false, b),
+    };
+    let mut mantissa: u64 = 0;
+    let mut count = 0usize;
+    let mut point: Option<usize> = None;
+    let mut plain = !digits.is_empty() && digits.len() <= 16;
+    if plain {
+        for (i, &c) in digits.iter().enumerate() {
+            match c {
+                b'0'..=b'9' => {
+                    mantissa = mantissa * 10 + u64::from(c - b'0');
+                    count += 1;
+                }
+                b'.' if point.is_none() => point = Some(i),
+                _ => {
+                    plain = false;
+                    break;
+                }
+            }
+        }
+    }
+    if plain && count > 0 && count <= 15 {
+        let decimals = point.map_or(0, |i| digits.len() - i - 1);
+        let v = mantissa as f64 / POW10[decimals];
+        return Some(if negative { -v } else { v });
+    }
+    s.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
 /// The data fields of one command, with its checks.
 struct Fields<'a> {
     command: &'static str,
@@ -642,9 +720,7 @@ impl Fields<'_> {
             .ok_or_else(|| self.range(k, "an integer in range"))
     }
     fn real(&self, k: usize) -> Result<f64, EsError> {
-        self.get(k)
-            .parse::<f64>()
-            .ok()
+        parse_real(self.get(k))
             .filter(|v| v.is_finite())
             .ok_or_else(|| self.range(k, "a number"))
     }

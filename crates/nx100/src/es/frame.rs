@@ -6,26 +6,29 @@ use super::{clip, EsError, MAX_LINE};
 /// `buf` ends a line only when `at_end` (no more bytes can come to pair it with an LF). Returns
 /// the line without its terminator and the bytes consumed, or `None` when no line is complete.
 pub fn take_line(buf: &[u8], at_end: bool) -> Result<Option<(&str, usize)>, EsError> {
-    for (i, &b) in buf.iter().enumerate() {
-        let end = match b {
-            b'\n' => Some((i, i + 1)),
-            b'\r' if i + 1 < buf.len() => {
-                Some((i, if buf[i + 1] == b'\n' { i + 2 } else { i + 1 }))
+    if let Some(i) = buf.iter().position(|&b| b == b'\n' || b == b'\r') {
+        let used = match buf[i] {
+            b'\n' => i + 1,
+            _ if i + 1 < buf.len() => {
+                if buf[i + 1] == b'\n' {
+                    i + 2
+                } else {
+                    i + 1
+                }
             }
-            b'\r' if at_end => Some((i, i + 1)),
-            b'\r' => return Ok(None),
-            _ => None,
+            _ if at_end => i + 1,
+            // A CR at the end: an LF may still come to pair with it.
+            _ => return Ok(None),
         };
-        if let Some((stop, used)) = end {
-            if stop > MAX_LINE {
-                return Err(EsError::LineTooLong { len: stop });
-            }
-            let line = std::str::from_utf8(&buf[..stop]).map_err(|_| EsError::NotText)?;
-            if !line.is_ascii() {
-                return Err(EsError::NotText);
-            }
-            return Ok(Some((line, used)));
+        if i > MAX_LINE {
+            return Err(EsError::LineTooLong { len: i });
         }
+        let line = &buf[..i];
+        if !line.is_ascii() {
+            return Err(EsError::NotText);
+        }
+        let line = std::str::from_utf8(line).map_err(|_| EsError::NotText)?;
+        return Ok(Some((line, used)));
     }
     if buf.len() > MAX_LINE {
         return Err(EsError::LineTooLong { len: buf.len() });
@@ -135,11 +138,13 @@ pub struct Header {
 /// Parses `HOSTCTRL_REQUEST <CMD> <size>`.
 pub fn parse_header(line: &str) -> Result<Header, EsError> {
     let bad = || EsError::BadHeader { line: clip(line) };
-    let words: Vec<&str> = line.split_whitespace().collect();
-    let [h, name, size] = words.as_slice() else {
+    let mut words = line.split_ascii_whitespace();
+    let (Some(h), Some(name), Some(size), None) =
+        (words.next(), words.next(), words.next(), words.next())
+    else {
         return Err(bad());
     };
-    if *h != "HOSTCTRL_REQUEST"
+    if h != "HOSTCTRL_REQUEST"
         || name.is_empty()
         || name.len() > 16
         || !name.bytes().all(|b| b.is_ascii_alphanumeric())

@@ -311,3 +311,65 @@ proptest::proptest! {
         );
     }
 }
+
+/// Numbers as `str::parse` reads them, bit for bit (the fast path's exactness rests on it).
+fn same_as_std(s: &str) {
+    let std = s.parse::<f64>().ok().filter(|v| v.is_finite());
+    let fast = super::command::parse_real(s);
+    assert_eq!(fast.map(f64::to_bits), std.map(f64::to_bits), "`{s}`");
+}
+
+#[test]
+fn reals_parse_as_std_parses_them_at_the_edges() {
+    for s in [
+        "0",
+        "-0",
+        "-0.000",
+        "+1",
+        "1.",
+        ".5",
+        "-.5",
+        ".",
+        "-",
+        "+",
+        "",
+        "1..2",
+        "1.2.3",
+        "1e3",
+        "1E-3",
+        "inf",
+        "-inf",
+        "NaN",
+        "0x10",
+        " 1",
+        "1 ",
+        "--1",
+        "999999999999999",
+        "9999999999999999",
+        "0.000000000000001",
+        "123456789012.345",
+        "1234567890123456.7",
+        "0.1",
+        "0.2",
+        "0.3",
+        "353.769",
+        "-1.3400",
+        "1e400",
+        "00000000000000001",
+    ] {
+        same_as_std(s);
+    }
+}
+
+proptest::proptest! {
+    #[test]
+    fn reals_parse_as_std_parses_them(v in proptest::prelude::any::<f64>(), d in 0usize..=16) {
+        same_as_std(&format!("{v:.d$}"));
+        same_as_std(&format!("{v}"));
+    }
+
+    #[test]
+    fn decimal_strings_parse_as_std_parses_them(s in "[-+]?[0-9]{0,17}(\\.[0-9]{0,17})?") {
+        same_as_std(&s);
+    }
+}
