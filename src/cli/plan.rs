@@ -31,14 +31,21 @@ pub struct PlanArgs {
 }
 
 pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
+    if a.trajectory.is_some() && !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 10_000.0) {
+        anyhow::bail!("--rate {}: expected 0 < rate <= 10000 Hz", a.rate);
+    }
+    let started = std::time::Instant::now();
     let plan = cadpath::plan::plan_file_with_robot(&a.cell, a.robot.as_deref())?;
+    // Reading the cell and its files, planning and the collision check; not the outputs.
+    let plan_time_s = started.elapsed().as_secs_f64();
     if let Some(csv) = &a.trajectory {
-        if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 10_000.0) {
-            anyhow::bail!("--rate {}: expected 0 < rate <= 10000 Hz", a.rate);
-        }
         let kin = cadpath::plan::kinematics_for(&a.cell, a.robot.as_deref())?;
-        let out = plan.trajectory_csv(&kin, a.rate)?;
-        std::fs::write(csv, out).with_context(|| format!("writing {}", csv.display()))?;
+        let file =
+            std::fs::File::create(csv).with_context(|| format!("creating {}", csv.display()))?;
+        let mut w = std::io::BufWriter::new(file);
+        plan.write_trajectory_csv(&kin, a.rate, &mut w)
+            .and_then(|()| std::io::Write::flush(&mut w).map_err(Into::into))
+            .with_context(|| format!("writing {}", csv.display()))?;
     }
     let target = if a.nx100 {
         Target::Nx100
@@ -88,6 +95,9 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
                 "tool": plan.tool,
                 "tool_file": plan.tool_file,
                 "unmatched": plan.unmatched,
+                "plan_time_s": plan_time_s,
+                // The process's peak resident memory so far (Linux; null elsewhere).
+                "peak_memory_mb": peak_memory_mb(),
             })
         );
     } else {
@@ -127,4 +137,12 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
         }
     }
     Ok(cellctl_runtime::exit::OK)
+}
+
+/// `VmHWM` of `/proc/self/status` in MB: the peak resident set of this process.
+fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
 }

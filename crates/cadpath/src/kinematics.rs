@@ -65,25 +65,45 @@ impl Kinematics {
     /// Every solution for flange pose `p` within the joint limits (each joint wrapped by ±2π into its
     /// range where possible), excluding configurations inside the singularity margins.
     pub fn ik_all(&self, p: &Pose, hint: &Joints) -> Vec<Joints> {
+        let (solutions, n) = self.ik_valid(p, hint);
+        solutions[..n].to_vec()
+    }
+
+    /// [`ik_all`](Self::ik_all) without the heap: the first `n` of the array.
+    fn ik_valid(&self, p: &Pose, hint: &Joints) -> ([Joints; 8], usize) {
         let target = p * self.opw.tool.inverse();
         let hint_opw = self.opw.to_opw(hint);
-        let mut out = Vec::new();
-        for sol in self
+        let mut out = [[0.0; 6]; 8];
+        let mut n = 0;
+        // The solver gives the two wrists of an arm side by side, θ5 and −θ5 (or the same
+        // singular θ5 twice): one sine decides both.
+        let mut pair_sin5: Option<f64> = None;
+        for (i, sol) in self
             .opw
             .params
             .ik(&target, hint_opw[3])
             .into_iter()
-            .flatten()
+            .enumerate()
         {
-            if sol[4].sin().abs() < self.wrist_margin {
+            let Some(sol) = sol else {
+                pair_sin5 = None;
+                continue;
+            };
+            let sin5 = match (i % 2, pair_sin5) {
+                (1, Some(s)) => s,
+                _ => sol[4].sin().abs(),
+            };
+            pair_sin5 = Some(sin5);
+            if sin5 < self.wrist_margin {
                 continue;
             }
             let q = self.opw.from_opw(&sol);
             if let Some(q) = self.fit_limits(&q, hint) {
-                out.push(q);
+                out[n] = q;
+                n += 1;
             }
         }
-        out
+        (out, n)
     }
 
     /// Each joint moved by a multiple of 2π into its limits, nearest to `hint`; `None` if impossible.
@@ -128,8 +148,10 @@ impl Kinematics {
                 ),
             });
         }
-        let all = self.ik_all(p, previous);
-        all.into_iter()
+        let (all, n) = self.ik_valid(p, previous);
+        all[..n]
+            .iter()
+            .copied()
             .min_by(|a, b| {
                 let d = |q: &Joints| {
                     q.iter()

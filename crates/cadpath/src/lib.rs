@@ -8,6 +8,7 @@
 pub mod assembly;
 pub mod collision;
 mod error;
+pub mod generate;
 pub mod jbi;
 pub mod kinematics;
 pub mod mesh;

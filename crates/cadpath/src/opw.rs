@@ -94,8 +94,9 @@ impl OpwParams {
         let k2 = a2 * a2 + c3 * c3;
         let (s1, s2, k) = (s1_2.sqrt(), s2_2.sqrt(), k2.sqrt());
         let base = c.y.atan2(c.x);
-        let t1_front = base - b.atan2(nx1 + a1);
-        let t1_back = base + b.atan2(nx1 + a1) - PI;
+        let offset1 = b.atan2(nx1 + a1);
+        let t1_front = base - offset1;
+        let t1_back = base + offset1 - PI;
         let psi3 = a2.atan2(c3);
         let acos = |x: f64| {
             if (-1.0..=1.0).contains(&x) {
@@ -123,6 +124,7 @@ impl OpwParams {
         ];
         let mut idx = 0;
         for (t1, beta, gamma, phi, front) in arms {
+            let (s1t, c1t) = t1.sin_cos();
             for elbow in [1.0, -1.0] {
                 let (Some(beta), Some(gamma)) = (beta, gamma) else {
                     idx += 2;
@@ -134,7 +136,6 @@ impl OpwParams {
                     -elbow * beta - phi
                 };
                 let t3 = elbow * gamma - psi3;
-                let (s1t, c1t) = t1.sin_cos();
                 let (s23, c23) = (t2 + t3).sin_cos();
                 let e = |i: usize, j: usize| m[(i, j)];
                 let m33 = e(0, 2) * s23 * c1t + e(1, 2) * s23 * s1t + e(2, 2) * c23;
@@ -145,25 +146,26 @@ impl OpwParams {
                 let m11 = e(0, 0) * c23 * c1t + e(1, 0) * c23 * s1t - e(2, 0) * s23;
                 let m21 = e(1, 0) * c1t - e(0, 0) * s1t;
                 let s5 = (m13 * m13 + m23 * m23).sqrt();
-                for flip in [false, true] {
-                    let sol = if s5 < 1e-10 {
-                        // Wrist singular: only θ4 ± θ6 is defined.
-                        let t4 = wrist_hint;
-                        if m33 > 0.0 {
-                            [t1, t2, t3, t4, 0.0, m21.atan2(m11) - t4]
-                        } else {
-                            [t1, t2, t3, t4, PI, t4 - (-m21).atan2(-m11)]
-                        }
+                // Both wrists of this arm from the same three angles.
+                let wrists = if s5 < 1e-10 {
+                    // Wrist singular: only θ4 ± θ6 is defined.
+                    let t4 = wrist_hint;
+                    let w = if m33 > 0.0 {
+                        [t1, t2, t3, t4, 0.0, m21.atan2(m11) - t4]
                     } else {
-                        let t5 = s5.atan2(m33);
-                        let t4 = m23.atan2(m13);
-                        let t6 = m32.atan2(-m31);
-                        if flip {
-                            [t1, t2, t3, t4 + PI, -t5, t6 - PI]
-                        } else {
-                            [t1, t2, t3, t4, t5, t6]
-                        }
+                        [t1, t2, t3, t4, PI, t4 - (-m21).atan2(-m11)]
                     };
+                    [w, w]
+                } else {
+                    let t5 = s5.atan2(m33);
+                    let t4 = m23.atan2(m13);
+                    let t6 = m32.atan2(-m31);
+                    [
+                        [t1, t2, t3, t4, t5, t6],
+                        [t1, t2, t3, t4 + PI, -t5, t6 - PI],
+                    ]
+                };
+                for sol in wrists {
                     out[idx] = Some(sol);
                     idx += 1;
                 }
@@ -188,7 +190,16 @@ pub struct OpwFit {
 
 /// Wraps an angle into (−π, π].
 pub fn wrap(a: f64) -> f64 {
-    let r = a.rem_euclid(TAU);
+    // `rem_euclid` is a libm `fmod`; within one turn either side of zero its result is known
+    // (`a`, or `a + TAU` for negative `a`, exactly as `rem_euclid` rounds it), and that is where
+    // the solver's angles lie.
+    let r = if (0.0..TAU).contains(&a) {
+        a
+    } else if a < 0.0 && a > -TAU {
+        a + TAU
+    } else {
+        a.rem_euclid(TAU)
+    };
     if r > PI {
         r - TAU
     } else {

@@ -12,7 +12,7 @@ use std::path::Path;
 use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use serde::Serialize;
 
-use crate::collision::{self, Solid, Tool};
+use crate::collision::{self, CellSolids, Placement, Solid, Tool};
 use crate::jbi::{Inst, Job, Rectan, Target};
 use crate::robot::{Joints, Pose};
 pub use crate::spec::{
@@ -83,6 +83,12 @@ pub struct Plan {
     pub tool_file: [f64; 6],
     /// Parts that matched no role, and what `roles.unmatched` made of them.
     pub unmatched: Vec<Unmatch>,
+    /// The solids the trajectory was checked against, and where each part stood when.
+    #[serde(skip)]
+    pub solids: CellSolids,
+    /// Per trajectory segment, the part carried (index into `solids.parts`).
+    #[serde(skip)]
+    pub carried: Vec<Option<usize>>,
 }
 
 impl Plan {
@@ -94,16 +100,37 @@ impl Plan {
     /// The trajectory sampled at `rate_hz` as CSV: `t_s`, the TCP (mm, degrees) in the
     /// controller's robot frame, the joints (degrees) and the vacuum (0/1).
     pub fn trajectory_csv(&self, kin: &Kinematics, rate_hz: f64) -> Result<String, CadError> {
-        let mut out = String::from(
-            "t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,q1_deg,q2_deg,q3_deg,q4_deg,q5_deg,q6_deg,vacuum\n",
-        );
-        for s in &self.trajectory.sample(kin, rate_hz)? {
+        let mut out = Vec::new();
+        self.write_trajectory_csv(kin, rate_hz, &mut out)
+            .map_err(|e| match e {
+                CsvError::Plan(e) => e,
+                CsvError::Write(e) => CadError::Cell {
+                    message: format!("trajectory CSV: {e}"),
+                },
+            })?;
+        Ok(String::from_utf8_lossy(&out).into_owned())
+    }
+
+    /// [`trajectory_csv`](Self::trajectory_csv) written to `out` one sample at a time, without
+    /// holding the sampled trajectory.
+    pub fn write_trajectory_csv(
+        &self,
+        kin: &Kinematics,
+        rate_hz: f64,
+        out: &mut impl std::io::Write,
+    ) -> Result<(), CsvError> {
+        out.write_all(
+            b"t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,q1_deg,q2_deg,q3_deg,q4_deg,q5_deg,q6_deg,vacuum\n",
+        )?;
+        for s in self.trajectory.samples(kin, rate_hz) {
+            let s = s?;
             let tcp = self.in_robot_frame(&s.tcp);
             let t = tcp.translation.vector * 1000.0;
             let (r, p, y) = tcp.rotation.euler_angles();
             let q = s.joints.map(f64::to_degrees);
-            out.push_str(&format!(
-                "{:.4},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{}\n",
+            writeln!(
+                out,
+                "{:.4},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{}",
                 s.t_s,
                 t.x,
                 t.y,
@@ -118,10 +145,22 @@ impl Plan {
                 q[4],
                 q[5],
                 u8::from(s.vacuum)
-            ));
+            )?;
         }
-        Ok(out)
+        Ok(())
     }
+}
+
+/// Why the trajectory CSV could not be written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CsvError {
+    /// A sample could not be computed (IK failed on a linear segment).
+    #[error(transparent)]
+    Plan(#[from] CadError),
+    /// The output failed.
+    #[error("writing the trajectory CSV: {0}")]
+    Write(#[from] std::io::Error),
 }
 
 fn mm_deg(p: &Pose) -> [f64; 6] {
@@ -287,8 +326,9 @@ impl MoveKind {
 
 /// Builds the plan move by move: solves each TCP target from the current joints, times the
 /// segment, and writes the job's position and instruction beside it, so the trajectory and the job
-/// cannot disagree. Remembers, per segment, which part is carried and where every part stands
-/// (for the collision check).
+/// cannot disagree. Remembers, per segment, which part is carried, and where each part stood over
+/// which segments (for the collision check): a placement ends when its part is picked and a new
+/// one starts when it is released, so the record grows with the moves, not moves × parts.
 struct Planner<'a> {
     kin: &'a Kinematics,
     tool: u8,
@@ -300,9 +340,14 @@ struct Planner<'a> {
     insts: Vec<Inst>,
     segments: Vec<Timed>,
     seg_held: Vec<Option<usize>>,
-    seg_located: Vec<Vec<Pose>>,
     held: Option<usize>,
+    /// The part carried during the last segment noted.
+    was_held: Option<usize>,
+    /// Where each part stands (or last stood).
     located: Vec<Pose>,
+    /// The segment from which each standing part has stood where it stands.
+    since: Vec<usize>,
+    placements: Vec<Placement>,
 }
 
 impl<'a> Planner<'a> {
@@ -312,10 +357,40 @@ impl<'a> Planner<'a> {
             .map_or(0.0, |s: &Timed| s.t0_s + s.duration_s)
     }
 
-    /// Records the carried part and the part locations of the segment just added.
+    /// Records the carried part of the segment just added, and closes or opens placements
+    /// where that changed.
     fn note_segment(&mut self) {
+        let idx = self.segments.len() - 1;
         self.seg_held.push(self.held);
-        self.seg_located.push(self.located.clone());
+        if self.was_held != self.held {
+            if let Some(released) = self.was_held {
+                self.since[released] = idx;
+            }
+            if let Some(picked) = self.held {
+                self.placements.push(Placement {
+                    part: picked,
+                    pose: self.located[picked],
+                    segments: self.since[picked]..idx,
+                });
+            }
+            self.was_held = self.held;
+        }
+    }
+
+    /// The placements, those still standing closed at the end of the plan.
+    fn finish_placements(&mut self) -> Vec<Placement> {
+        let end = self.segments.len();
+        let mut all = std::mem::take(&mut self.placements);
+        for (part, (pose, &since)) in self.located.iter().zip(&self.since).enumerate() {
+            if self.held != Some(part) {
+                all.push(Placement {
+                    part,
+                    pose: *pose,
+                    segments: since..end,
+                });
+            }
+        }
+        all
     }
 
     /// A move of `kind` to `tcp`, labelled `label` in errors and the trajectory.
@@ -468,61 +543,60 @@ impl<'a> Planner<'a> {
     }
 }
 
-/// Checks the swept path at 100 Hz: the tool and the carried part against the obstacles and the
-/// parts standing where they stand at that moment.
-fn check_collisions(
+/// The solids of the collision check: the obstacles, the parts and where they stood.
+fn cell_solids(
     spec: &CellSpec,
-    kin: &Kinematics,
-    trajectory: &Trajectory,
     obstacles: &[&PartSpec],
     picks: &[&PartSpec],
-    seg_held: &[Option<usize>],
-    seg_located: &[Vec<Pose>],
-) -> Result<(), CadError> {
-    let samples = trajectory.sample(kin, 100.0)?;
-    let labels: Vec<String> = trajectory
-        .segments
-        .iter()
-        .map(|s| s.label.clone())
-        .collect();
-    let solid = |p: &PartSpec| {
+    placements: Vec<Placement>,
+) -> Result<CellSolids, CadError> {
+    let solid = |p: &&PartSpec| {
         Ok(Solid {
             name: p.name.clone(),
             shape: p.shape,
             pose: part_pose(p)?,
         })
     };
-    let obstacles: Vec<Solid> = obstacles
-        .iter()
-        .map(|p| solid(p))
-        .collect::<Result<_, CadError>>()?;
-    let solids: Vec<Solid> = picks
-        .iter()
-        .map(|p| solid(p))
-        .collect::<Result<_, CadError>>()?;
-    let held_at: Vec<Option<usize>> = samples.iter().map(|s| seg_held[s.segment]).collect();
-    let located_at: Vec<Vec<Pose>> = samples
-        .iter()
-        .map(|s| seg_located[s.segment].clone())
-        .collect();
-    let tool = Tool {
-        length_m: spec.robot.tcp_z_m,
-        radius_m: spec.robot.tool_radius_m,
-    };
-    collision::check(
-        &samples,
-        &labels,
-        &tool,
-        &obstacles,
-        &solids,
-        &held_at,
-        &located_at,
-    )
+    Ok(CellSolids {
+        tool: Tool {
+            length_m: spec.robot.tcp_z_m,
+            radius_m: spec.robot.tool_radius_m,
+        },
+        obstacles: obstacles
+            .iter()
+            .map(solid)
+            .collect::<Result<_, CadError>>()?,
+        parts: picks.iter().map(solid).collect::<Result<_, CadError>>()?,
+        placements,
+    })
 }
+
+/// The rate at which the swept path is checked (Hz).
+pub const CHECK_RATE_HZ: f64 = 100.0;
 
 /// Plans `spec` for `kin`: home, then each part picked and placed, then home; the swept path
 /// checked for collisions; the INFORM job validated.
 pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
+    let plan = plan_unchecked(spec, kin)?;
+    let labels: Vec<String> = plan
+        .trajectory
+        .segments
+        .iter()
+        .map(|s| s.label.clone())
+        .collect();
+    collision::check(
+        plan.trajectory.samples(kin, CHECK_RATE_HZ),
+        &labels,
+        &plan.carried,
+        &plan.solids,
+    )?;
+    Ok(plan)
+}
+
+/// [`plan`] without the collision check of the swept path (every pose still solved within the
+/// limits, the job still validated): for comparing collision checkers on the same plan. Such a
+/// plan may run the robot into the cell.
+pub fn plan_unchecked(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
     let roled = assign_roles(spec)?;
     let (picks, places) = (&roled.picks, &roled.places);
     let m = &spec.motion;
@@ -540,12 +614,14 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         insts: vec![Inst::Comment("GENERATED BY CELLCTL".into())],
         segments: Vec::new(),
         seg_held: Vec::new(),
-        seg_located: Vec::new(),
         held: None,
+        was_held: None,
         located: picks
             .iter()
             .map(|p| part_pose(p))
             .collect::<Result<_, _>>()?,
+        since: vec![0; picks.len()],
+        placements: Vec::new(),
     };
     let home_tcp = kin.fk(&home) * tcp_offset;
     pl.go(MoveKind::Joint, home_tcp, "home", false)?;
@@ -554,19 +630,12 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         parts.push(pl.pick_and_place(pi, part, target)?);
     }
     pl.go(MoveKind::Joint, home_tcp, "home", false)?;
+    let placements = pl.finish_placements();
     let trajectory = Trajectory {
         segments: pl.segments,
         tcp_offset,
     };
-    check_collisions(
-        spec,
-        kin,
-        &trajectory,
-        &roled.obstacles,
-        picks,
-        &pl.seg_held,
-        &pl.seg_located,
-    )?;
+    let solids = cell_solids(spec, &roled.obstacles, picks, placements)?;
     let (moves, positions, insts) = (pl.moves, pl.positions, pl.insts);
     let job = Job {
         name: spec.job.clone(),
@@ -589,6 +658,8 @@ pub fn plan(spec: &CellSpec, kin: &Kinematics) -> Result<Plan, CadError> {
         tool: spec.robot.tool,
         tool_file: [0.0, 0.0, spec.robot.tcp_z_m * 1e3, 0.0, 0.0, 0.0],
         unmatched: roled.unmatched,
+        solids,
+        carried: pl.seg_held,
     })
 }
 

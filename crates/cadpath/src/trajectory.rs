@@ -105,55 +105,125 @@ impl Trajectory {
 
     /// Samples every `1/rate_hz` s from 0 to the end (inclusive), solving IK on linear segments.
     pub fn sample(&self, kin: &Kinematics, rate_hz: f64) -> Result<Vec<TrajPoint>, CadError> {
+        self.samples(kin, rate_hz).collect()
+    }
+
+    /// The samples of [`sample`](Self::sample) one at a time, without holding them: a checker
+    /// or a writer goes through a long trajectory in constant memory. After an error it yields
+    /// nothing more.
+    pub fn samples<'a>(&'a self, kin: &'a Kinematics, rate_hz: f64) -> Samples<'a> {
         let dt = 1.0 / rate_hz.max(1e-3);
-        let n = (self.duration_s() / dt).ceil() as usize;
-        let mut out = Vec::with_capacity(n + 1);
-        let mut seg = 0;
-        let mut q_prev = match self.segments.first().map(|s| &s.segment) {
-            Some(Segment::Joint { from, .. }) | Some(Segment::Dwell { at: from }) => *from,
-            Some(Segment::Linear { from, .. }) => {
-                kin.ik(&(from * self.tcp_offset.inverse()), &[0.0; 6])?
-            }
-            None => return Ok(out),
-        };
-        for k in 0..=n {
-            let t = (k as f64 * dt).min(self.duration_s());
-            while seg + 1 < self.segments.len()
-                && t > self.segments[seg].t0_s + self.segments[seg].duration_s
-            {
-                seg += 1;
-            }
-            let s = &self.segments[seg];
-            let u = if s.duration_s > 0.0 {
-                scale((t - s.t0_s) / s.duration_s)
-            } else {
-                1.0
-            };
-            let (tcp, q) = match &s.segment {
-                Segment::Joint { from, to } => {
-                    let q: Joints = std::array::from_fn(|i| from[i] + (to[i] - from[i]) * u);
-                    (kin.fk(&q) * self.tcp_offset, q)
-                }
-                Segment::Dwell { at } => (kin.fk(at) * self.tcp_offset, *at),
-                Segment::Linear { from, to } => {
-                    let tr = from.translation.vector.lerp(&to.translation.vector, u);
-                    let rot = from
-                        .rotation
-                        .try_slerp(&to.rotation, u, 1e-12)
-                        .unwrap_or(to.rotation);
-                    let tcp = Pose::from_parts(Translation3::from(tr), rot);
-                    (tcp, kin.ik(&(tcp * self.tcp_offset.inverse()), &q_prev)?)
-                }
-            };
-            q_prev = q;
-            out.push(TrajPoint {
-                t_s: t,
-                tcp,
-                joints: q,
-                vacuum: s.vacuum,
-                segment: seg,
-            });
+        Samples {
+            traj: self,
+            kin,
+            dt,
+            n: (self.duration_s() / dt).ceil() as usize,
+            k: 0,
+            seg: 0,
+            q_prev: None,
+            done: self.segments.is_empty(),
         }
-        Ok(out)
+    }
+}
+
+/// The iterator of [`Trajectory::samples`].
+pub struct Samples<'a> {
+    traj: &'a Trajectory,
+    kin: &'a Kinematics,
+    dt: f64,
+    n: usize,
+    k: usize,
+    seg: usize,
+    /// The joints of the sample before (the IK's closest-solution reference).
+    q_prev: Option<Joints>,
+    done: bool,
+}
+
+impl std::fmt::Debug for Samples<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Samples")
+            .field("next", &self.k)
+            .field("last", &self.n)
+            .field("segment", &self.seg)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Samples<'_> {
+    fn start_joints(&self) -> Result<Joints, CadError> {
+        match self.traj.segments.first().map(|s| &s.segment) {
+            Some(Segment::Joint { from, .. }) | Some(Segment::Dwell { at: from }) => Ok(*from),
+            Some(Segment::Linear { from, .. }) => self
+                .kin
+                .ik(&(from * self.traj.tcp_offset.inverse()), &[0.0; 6]),
+            None => Ok([0.0; 6]),
+        }
+    }
+
+    fn point(&mut self) -> Result<TrajPoint, CadError> {
+        let (traj, kin) = (self.traj, self.kin);
+        let q_prev = match self.q_prev {
+            Some(q) => q,
+            None => self.start_joints()?,
+        };
+        let t = (self.k as f64 * self.dt).min(traj.duration_s());
+        while self.seg + 1 < traj.segments.len()
+            && t > traj.segments[self.seg].t0_s + traj.segments[self.seg].duration_s
+        {
+            self.seg += 1;
+        }
+        let s = &traj.segments[self.seg];
+        let u = if s.duration_s > 0.0 {
+            scale((t - s.t0_s) / s.duration_s)
+        } else {
+            1.0
+        };
+        let (tcp, q) = match &s.segment {
+            Segment::Joint { from, to } => {
+                let q: Joints = std::array::from_fn(|i| from[i] + (to[i] - from[i]) * u);
+                (kin.fk(&q) * traj.tcp_offset, q)
+            }
+            Segment::Dwell { at } => (kin.fk(at) * traj.tcp_offset, *at),
+            Segment::Linear { from, to } => {
+                let tr = from.translation.vector.lerp(&to.translation.vector, u);
+                let rot = from
+                    .rotation
+                    .try_slerp(&to.rotation, u, 1e-12)
+                    .unwrap_or(to.rotation);
+                let tcp = Pose::from_parts(Translation3::from(tr), rot);
+                (tcp, kin.ik(&(tcp * traj.tcp_offset.inverse()), &q_prev)?)
+            }
+        };
+        self.q_prev = Some(q);
+        Ok(TrajPoint {
+            t_s: t,
+            tcp,
+            joints: q,
+            vacuum: s.vacuum,
+            segment: self.seg,
+        })
+    }
+}
+
+impl Iterator for Samples<'_> {
+    type Item = Result<TrajPoint, CadError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done || self.k > self.n {
+            return None;
+        }
+        let p = self.point();
+        self.k += 1;
+        self.done = p.is_err();
+        Some(p)
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = if self.done {
+            0
+        } else {
+            (self.n + 1).saturating_sub(self.k)
+        };
+        (0, Some(left))
     }
 }
