@@ -525,25 +525,11 @@ impl Command {
         else {
             return Err(EsError::UnknownCommand { name: clip(name) });
         };
-        // The fields on the stack; only a long IOWRITE (up to 258 fields) needs the heap.
         let mut stack = [""; 32];
         let heap: Vec<&str>;
-        let f: &[&str] = if data.trim_ascii().is_empty() {
-            &[]
-        } else {
-            let mut n = 0;
-            let mut fits = true;
-            for field in data.split(',') {
-                if n == stack.len() {
-                    fits = false;
-                    break;
-                }
-                stack[n] = field.trim_ascii();
-                n += 1;
-            }
-            if fits {
-                &stack[..n]
-            } else {
+        let f = match split_fields(data, &mut stack) {
+            Some(f) => f,
+            None => {
                 heap = data.split(',').map(str::trim_ascii).collect();
                 &heap
             }
@@ -636,6 +622,20 @@ impl Command {
             _ => return Err(EsError::UnknownCommand { name: clip(name) }),
         })
     }
+}
+
+/// The comma-separated fields of `data`, trimmed, in `stack` (no heap: a MOVL has 17); `None`
+/// when there are more than fit (only a long IOWRITE, up to 258).
+fn split_fields<'a>(data: &'a str, stack: &'a mut [&'a str; 32]) -> Option<&'a [&'a str]> {
+    if data.trim_ascii().is_empty() {
+        return Some(&[]);
+    }
+    let mut n = 0;
+    for field in data.split(',') {
+        *stack.get_mut(n)? = field.trim_ascii();
+        n += 1;
+    }
+    Some(&stack[..n])
 }
 
 /// `s` as a number, the same `f64` as `str::parse` gives. The controller's plain decimals
