@@ -36,8 +36,12 @@ enum Cmd {
     Plan(cli::plan::PlanArgs),
     /// Sweep the force gains of both controllers on a scenario; write the winners.
     Tune(cli::tune::TuneArgs),
-    /// Plot and summarise a recorded run (MCAP).
+    /// Plot and summarise a recorded run (MCAP; a log cut short is read up to its last complete
+    /// chunk, with a warning).
     Report(cli::report::ReportArgs),
+    /// Recorded runs as files: `log recover`.
+    #[command(subcommand)]
+    Log(cli::log::LogCmd),
     /// Talk to a robot controller over HSES (or to `cellctl emulate`).
     Robot(cli::robot::RobotArgs),
     /// Run an emulated HSES controller that real clients can drive.
@@ -59,6 +63,7 @@ fn main() {
         Cmd::Bench(c) => cli::bench::run(c),
         Cmd::Experiment(a) => cli::experiment::run(a),
         Cmd::Report(a) => cli::report::run(a),
+        Cmd::Log(c) => cli::log::run(c),
         Cmd::Paper(a) => cli::paper::run(a),
         Cmd::Tune(a) => cli::tune::run(a),
         Cmd::Plan(a) => cli::plan::run(a),

@@ -123,6 +123,18 @@ fn tmp(name: &str) -> PathBuf {
     common::tmp("live", name)
 }
 
+/// The messages of a log the run closed properly (the runs here end on their own).
+fn complete(path: &std::path::Path) -> Vec<cellctl_runtime::recorder::LoggedMessage> {
+    let read = read_log(path).unwrap();
+    assert!(
+        read.damage.is_none(),
+        "{}: {:?}",
+        path.display(),
+        read.damage
+    );
+    read.messages
+}
+
 #[test]
 fn the_three_process_cell_holds_the_contact_force() {
     let _serial = serial();
@@ -153,7 +165,7 @@ fn the_three_process_cell_holds_the_contact_force() {
     assert!(lost * 20 < received, "{summary}");
 
     // From the recording alone: contact, then Fz held at the 5 N setpoint.
-    let log = read_log(&record).unwrap();
+    let log = complete(&record);
     let series = LogSeries::from_messages(&log).unwrap();
     assert!(series.contact_time_s.is_some(), "contact detected");
     let m = series.axis_metrics();
@@ -213,7 +225,7 @@ fn killing_the_sensor_stops_the_robot_with_the_sensor_fault_code() {
     // Detection within the 250 ms deadline (+ scheduling slack), then the stop sequence (hold and
     // back off 10 mm) and HOLD ON: well under 3 s in all.
     assert!(stopped_after < Duration::from_secs(3), "{stopped_after:?}");
-    let log = read_log(&record).unwrap();
+    let log = complete(&record);
     let fault = log
         .iter()
         .find(|m| {
@@ -287,10 +299,7 @@ fn a_job_that_drives_into_the_hammer_is_held_at_the_force_limit() {
         "{summary}"
     );
     assert_held(&robot, &file);
-    assert!(read_log(&record)
-        .unwrap()
-        .iter()
-        .any(|m| m.topic == "/wrench/raw"));
+    assert!(complete(&record).iter().any(|m| m.topic == "/wrench/raw"));
 }
 
 /// The same cell with the controller reached over the NX100's Ethernet Server (TCP) instead of
@@ -369,7 +378,7 @@ fn the_cell_holds_the_contact_force_over_the_ethernet_server() {
     // How many moves fit depends on the link the probe measured: on a starved host the
     // emulator's plant falls behind and a status read once took 50 ms (84 moves in 30 s).
     assert!(summary["moves"].as_u64().unwrap() > 100, "{summary}");
-    let log = read_log(&record).unwrap();
+    let log = complete(&record);
     let series = LogSeries::from_messages(&log).unwrap();
     assert!(series.contact_time_s.is_some(), "contact detected");
     let m = series.axis_metrics();

@@ -33,7 +33,9 @@ fn reference_run_digest_is_pinned() {
 fn mcap_log_replays_to_the_same_digest_and_metrics() {
     let path = tmp("replay.mcap");
     let r = run_experiment(&spec(ControllerKind::Pi), Some(&path)).unwrap();
-    let msgs = read_log(&path).unwrap();
+    let read = read_log(&path).unwrap();
+    assert!(read.damage.is_none(), "{:?}", read.damage);
+    let msgs = read.messages;
     let mut d = StreamDigest::default();
     for m in &msgs {
         d.update(&m.topic, m.log_time_ns, &m.data);

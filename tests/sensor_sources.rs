@@ -144,6 +144,7 @@ fn a_recorded_run_is_replayed_onto_the_stream() {
     assert!(st.success());
     let raw: Vec<[f64; 6]> = cellctl_runtime::recorder::read_log(&mcap)
         .unwrap()
+        .messages
         .iter()
         .filter(|m| m.topic == "/wrench/raw")
         .map(|m| {

@@ -609,8 +609,9 @@ fn hp6_ik(position: [f64; 3], quaternion: [f64; 4], seed: [f64; 6]) -> PyResult<
 /// Reads a recorded run: time, filtered wrench (N×6), correction (N×6), setpoint, contact time.
 #[pyfunction]
 fn read_log<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
-    let msgs = cellctl_runtime::recorder::read_log(std::path::Path::new(path))
+    let read = cellctl_runtime::recorder::read_log(std::path::Path::new(path))
         .map_err(|e| LogError::new_err(e.to_string()))?;
+    let msgs = read.messages;
     let s = cellctl_runtime::metrics::LogSeries::from_messages(&msgs)
         .map_err(|e| LogError::new_err(format!("{path}: {e}")))?;
     let d = PyDict::new(py);
@@ -628,6 +629,7 @@ fn read_log<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("contact_time_s", s.contact_time_s)?;
     d.set_item("faults", s.faults.clone())?;
     d.set_item("messages", msgs.len())?;
+    d.set_item("damage", read.damage.map(|dm| format!("{path}: {dm}")))?;
     Ok(d)
 }
 

@@ -139,3 +139,20 @@ def test_log_read_gives_the_runs_arrays(cellctl_bin, tmp_path):
     assert np.array_equal(got["t"], live.t)
     assert np.array_equal(got["wrench"], live.wrench)
     assert got["contact_time_s"] is not None and got["faults"] == []
+
+
+def test_log_read_reads_a_cut_log_up_to_its_last_complete_chunk(cellctl_bin, tmp_path):
+    path = tmp_path / "run.mcap"
+    subprocess.run([cellctl_bin, "experiment", "--scenario", "hammer", "--record", str(path)],
+                   check=True, capture_output=True)
+    whole = log.read(path)
+    assert whole["damage"] is None
+    data = path.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) // 2])
+    got = log.read(cut)
+    assert "cut short" in got["damage"] and "cut.mcap" in got["damage"]
+    n = len(got["t"])
+    assert 0 < n < len(whole["t"])
+    assert np.array_equal(got["t"], whole["t"][:n])
+    assert np.array_equal(got["wrench"], whole["wrench"][:n])

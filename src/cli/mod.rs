@@ -6,6 +6,7 @@ pub mod emulate;
 pub mod experiment;
 pub mod fuzzy;
 pub mod live_demo;
+pub mod log;
 pub mod paper;
 pub mod plan;
 pub mod report;

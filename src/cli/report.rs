@@ -19,6 +19,9 @@ pub struct ReportArgs {
 pub fn run(a: ReportArgs) -> anyhow::Result<i32> {
     let out = a.out.unwrap_or_else(|| a.log.with_extension("report"));
     let (summary, files) = cellctl_lab::report::write_report(&a.log, &out)?;
+    if let Some(d) = &summary.damage {
+        eprintln!("warning: {}: {d}", a.log.display());
+    }
     if a.json {
         println!(
             "{}",
@@ -26,6 +29,12 @@ pub fn run(a: ReportArgs) -> anyhow::Result<i32> {
         );
     } else {
         print!("{}", cellctl_lab::report::metrics_markdown(&summary.axes));
+        println!(
+            "log: {} messages, {:.2} MB, {:.3} MB per second of run",
+            summary.messages,
+            summary.log_bytes as f64 * 1e-6,
+            summary.log_mb_per_s
+        );
         println!(
             "wrote {}, {}, {}, {}",
             files.force_png.display(),

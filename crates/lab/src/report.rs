@@ -39,6 +39,12 @@ pub struct Summary {
     pub faults: Vec<String>,
     /// Per selected axis, after contact.
     pub axes: Vec<AxisMetrics>,
+    /// Size of the log file (bytes).
+    pub log_bytes: u64,
+    /// Log size per second of run (MB/s, 10⁶ bytes).
+    pub log_mb_per_s: f64,
+    /// What could not be read, when the file was cut short (a killed recorder).
+    pub damage: Option<String>,
 }
 
 /// Files a report wrote.
@@ -122,7 +128,8 @@ pub fn metrics_markdown(axes: &[AxisMetrics]) -> String {
 
 /// Reads `log`, writes `force.png`, `correction.png`, `summary.json` and `summary.md` into `out`.
 pub fn write_report(log: &Path, out: &Path) -> Result<(Summary, ReportFiles)> {
-    let messages = read_log(log)?;
+    let read = read_log(log)?;
+    let messages = read.messages;
     let series =
         LogSeries::from_messages(&messages).map_err(|message| cellctl_runtime::Error::Log {
             path: log.to_path_buf(),
@@ -144,6 +151,17 @@ pub fn write_report(log: &Path, out: &Path) -> Result<(Summary, ReportFiles)> {
         peak_force_magnitude_n: series.peak_force_magnitude_n(),
         faults: series.faults.clone(),
         axes: series.axis_metrics(),
+        log_bytes: std::fs::metadata(log).map_or(0, |m| m.len()),
+        log_mb_per_s: 0.0,
+        damage: read.damage.as_ref().map(ToString::to_string),
+    };
+    let summary = Summary {
+        log_mb_per_s: if summary.duration_s > 0.0 {
+            summary.log_bytes as f64 * 1e-6 / summary.duration_s
+        } else {
+            0.0
+        },
+        ..summary
     };
     let files = ReportFiles {
         force_png: out.join("force.png"),

@@ -250,7 +250,8 @@ pub struct Replay {
 impl Replay {
     /// Reads the log.
     pub fn open(path: &Path, speed: f64) -> Result<Replay> {
-        let messages = read_log(path)?;
+        // A log cut short replays what it holds.
+        let messages = read_log(path)?.messages;
         let mut samples = Vec::new();
         for (i, m) in messages.iter().enumerate() {
             if m.topic == "/wrench/raw" {

@@ -9,8 +9,9 @@
 //!
 //! Messages are JSON with JSON-schema channels (Foxglove opens them without plugins; TCP poses use
 //! the well-known `foxglove.PoseInFrame` and `foxglove.FrameTransform` schemas). The file is written
-//! in chunks of at most 256 KiB: if the process is killed, every finished chunk is intact and
-//! `mcap recover RUN.mcap -o fixed.mcap` (the `mcap` CLI) rebuilds the index.
+//! in zstd-compressed chunks of at most [`CHUNK_BYTES`]: if the process is killed, every finished
+//! chunk is intact, [`read_log`] reads up to the last one and says what was lost, and
+//! [`recover_log`] (`cellctl log recover`) rewrites the file with its summary and index.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -57,6 +58,13 @@ pub struct McapRecorder {
 
 const QUEUE: usize = 1 << 16;
 
+/// Chunk size before compression: a recorder killed mid-run loses at most the chunk it was
+/// filling (at the `hammer` run's raw rate, well under a second of run).
+pub const CHUNK_BYTES: u64 = 256 * 1024;
+
+/// Chunk compression: zstd, which the Foxglove app and the `mcap` tools read.
+const COMPRESSION: Option<mcap::Compression> = Some(mcap::Compression::Zstd);
+
 impl McapRecorder {
     /// Creates `path` and starts the writer thread.
     pub fn create(path: &Path, mode: Backpressure) -> Result<McapRecorder> {
@@ -69,8 +77,8 @@ impl McapRecorder {
             message: e.to_string(),
         };
         let mut writer = mcap::WriteOptions::new()
-            .compression(None)
-            .chunk_size(Some(256 * 1024))
+            .compression(COMPRESSION)
+            .chunk_size(Some(CHUNK_BYTES))
             .profile("")
             .library(concat!("cellctl ", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
@@ -222,26 +230,213 @@ pub struct LoggedMessage {
     pub data: Vec<u8>,
 }
 
-/// Reads every message of an MCAP file, in file order.
-pub fn read_log(path: &Path) -> Result<Vec<LoggedMessage>> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let stream = mcap::MessageStream::new(&bytes).map_err(|e| Error::Mcap {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    let mut out = Vec::new();
+/// What could not be read of a log cut short (a killed recorder, a full disk, a copy in progress).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Damage {
+    /// The file's size (bytes).
+    pub file_bytes: u64,
+    /// Bytes at the end that hold no complete record (an unfinished chunk, a missing summary).
+    pub lost_bytes: u64,
+    /// The log time of the last message read (ns), if any was.
+    pub last_time_ns: Option<u64>,
+    /// What the strict reader said.
+    pub reason: String,
+}
+
+impl std::fmt::Display for Damage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the log is cut short ({}): the last {} of {} bytes hold no complete record and are lost",
+            self.reason, self.lost_bytes, self.file_bytes
+        )?;
+        match self.last_time_ns {
+            Some(t) => write!(f, "; the last message read is at {:.3} s", t as f64 * 1e-9),
+            None => write!(f, "; no message could be read"),
+        }
+    }
+}
+
+/// A log as read: every message that could be read, in file order, and what could not.
+#[derive(Debug, Clone)]
+pub struct LogRead {
+    /// The messages.
+    pub messages: Vec<LoggedMessage>,
+    /// `None` for a complete file.
+    pub damage: Option<Damage>,
+}
+
+/// The end of the last complete record of an MCAP file (0 without the leading magic): the
+/// records are framed as opcode, u64 length, body, so a cut file's complete part is found by
+/// walking the lengths.
+fn complete_prefix(bytes: &[u8]) -> usize {
+    let magic = mcap::MAGIC.len();
+    if bytes.len() < magic || &bytes[..magic] != mcap::MAGIC {
+        return 0;
+    }
+    let mut end = magic;
+    while let Some(len) = bytes
+        .get(end + 1..end + 9)
+        .and_then(|b| <[u8; 8]>::try_from(b).ok())
+        .map(u64::from_le_bytes)
+    {
+        match usize::try_from(len)
+            .ok()
+            .and_then(|l| (end + 9).checked_add(l))
+        {
+            Some(next) if next <= bytes.len() => end = next,
+            _ => break,
+        }
+    }
+    end
+}
+
+/// Every message of `bytes`, through `each`, until the stream ends or fails.
+fn stream_messages<'a>(
+    bytes: &'a [u8],
+    options: enumset::EnumSet<mcap::read::Options>,
+    mut each: impl FnMut(mcap::Message<'a>),
+) -> std::result::Result<(), String> {
+    let stream =
+        mcap::MessageStream::new_with_options(bytes, options).map_err(|e| e.to_string())?;
     for m in stream {
-        let m = m.map_err(|e| Error::Mcap {
+        each(m.map_err(|e| e.to_string())?);
+    }
+    Ok(())
+}
+
+/// Reads every message of an MCAP file, in file order. A file cut anywhere (a recorder killed
+/// mid-chunk) still gives every message of its complete chunks and records, with the
+/// [`Damage`] said; only a file that is not MCAP at all is an error.
+pub fn read_log(path: &Path) -> Result<LogRead> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    read_log_bytes(path, &bytes)
+}
+
+fn logged(m: &mcap::Message<'_>) -> LoggedMessage {
+    LoggedMessage {
+        topic: m.channel.topic.clone(),
+        log_time_ns: m.log_time,
+        data: m.data.to_vec(),
+    }
+}
+
+fn read_log_bytes(path: &Path, bytes: &[u8]) -> Result<LogRead> {
+    let mut messages = Vec::new();
+    let Err(reason) = stream_messages(bytes, Default::default(), |m| messages.push(logged(&m)))
+    else {
+        return Ok(LogRead {
+            messages,
+            damage: None,
+        });
+    };
+    let end = complete_prefix(bytes);
+    if end == 0 {
+        return Err(Error::Mcap {
             path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        out.push(LoggedMessage {
-            topic: m.channel.topic.clone(),
-            log_time_ns: m.log_time,
-            data: m.data.into_owned(),
+            message: format!("{reason} (no MCAP magic at the start: not an MCAP file)"),
         });
     }
-    Ok(out)
+    // The complete records again, now without expecting the summary and end magic.
+    messages.clear();
+    let inner = stream_messages(
+        &bytes[..end],
+        mcap::read::Options::IgnoreEndMagic.into(),
+        |m| messages.push(logged(&m)),
+    );
+    let reason = match inner {
+        // The records ran out where the file was cut: the strict reader's complaint stands.
+        Ok(()) => reason,
+        Err(e) if e.contains("end") || e.contains("EOF") || e.contains("truncat") => reason,
+        Err(e) => format!("{reason}; within the complete records: {e}"),
+    };
+    Ok(LogRead {
+        damage: Some(Damage {
+            file_bytes: bytes.len() as u64,
+            lost_bytes: (bytes.len() - end) as u64,
+            last_time_ns: messages.iter().map(|m| m.log_time_ns).max(),
+            reason,
+        }),
+        messages,
+    })
+}
+
+/// Rewrites the log `input` (complete or cut short) as `output`: every message that can be read,
+/// on the same channels and schemas, with a summary and index. Returns what could not be read.
+pub fn recover_log(input: &Path, output: &Path) -> Result<(u64, Option<Damage>)> {
+    let bytes = std::fs::read(input).map_err(|e| Error::io(input, e))?;
+    let read = read_log_bytes(input, &bytes)?;
+    let end = match read.damage {
+        Some(_) => complete_prefix(&bytes),
+        None => bytes.len(),
+    };
+    let mcap_err = |e: mcap::McapError| Error::Mcap {
+        path: output.to_path_buf(),
+        message: e.to_string(),
+    };
+    let file = File::create(output).map_err(|e| Error::io(output, e))?;
+    let mut writer = mcap::WriteOptions::new()
+        .compression(COMPRESSION)
+        .chunk_size(Some(CHUNK_BYTES))
+        .profile("")
+        .library(concat!("cellctl ", env!("CARGO_PKG_VERSION")))
+        .create(BufWriter::new(file))
+        .map_err(mcap_err)?;
+    let options = match read.damage {
+        Some(_) => mcap::read::Options::IgnoreEndMagic.into(),
+        None => Default::default(),
+    };
+    let mut written = 0u64;
+    let mut failed = None;
+    // Channel ids in the input → ids in the output, added on first use.
+    let mut ids: BTreeMap<u16, u16> = BTreeMap::new();
+    let _ = stream_messages(&bytes[..end], options, |m| {
+        if failed.is_some() {
+            return;
+        }
+        let id = match ids.get(&m.channel.id) {
+            Some(&id) => id,
+            None => {
+                let schema = match &m.channel.schema {
+                    Some(s) => writer.add_schema(&s.name, &s.encoding, &s.data),
+                    None => Ok(0),
+                };
+                let added = schema.and_then(|sid| {
+                    writer.add_channel(
+                        sid,
+                        &m.channel.topic,
+                        &m.channel.message_encoding,
+                        &m.channel.metadata,
+                    )
+                });
+                match added {
+                    Ok(id) => {
+                        ids.insert(m.channel.id, id);
+                        id
+                    }
+                    Err(e) => {
+                        failed = Some(mcap_err(e));
+                        return;
+                    }
+                }
+            }
+        };
+        let header = mcap::records::MessageHeader {
+            channel_id: id,
+            sequence: m.sequence,
+            log_time: m.log_time,
+            publish_time: m.publish_time,
+        };
+        match writer.write_to_known_channel(&header, &m.data) {
+            Ok(()) => written += 1,
+            Err(e) => failed = Some(mcap_err(e)),
+        }
+    });
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    writer.finish().map_err(mcap_err)?;
+    Ok((written, read.damage))
 }
 
 impl std::fmt::Debug for McapRecorder {
