@@ -87,7 +87,7 @@ fn to_parry(p: &Pose) -> PPose {
 
 /// The solid of `shape` (shrunk by `shrink_m` on every side) and the pose of its centre when its
 /// bottom centre is at `bottom`; `None` for a frame.
-pub fn solid(shape: &Shape, bottom: &Pose, shrink_m: f64) -> Option<(Box<dyn PShape>, PPose)> {
+fn solid(shape: &Shape, bottom: &Pose, shrink_m: f64) -> Option<(Box<dyn PShape>, PPose)> {
     let (sh, centre) = local_solid(shape, shrink_m)?;
     Some((sh, to_parry(&(bottom * centre))))
 }
@@ -136,7 +136,7 @@ fn tool_capsule(tool: &Tool) -> Capsule {
 
 /// Where a held part's bottom centre is for the TCP at `tcp`: it hangs under the TCP, its top at
 /// the TCP, its axis along −TCP Z.
-pub fn held_bottom(tcp: &Pose, shape: &Shape) -> Pose {
+fn held_bottom(tcp: &Pose, shape: &Shape) -> Pose {
     let flip = tcp
         * Pose::from_parts(
             Translation3::identity(),

@@ -34,6 +34,21 @@ pub enum Backpressure {
     Drop,
 }
 
+/// Creates `path` as an MCAP file with the project's chunking and compression.
+fn create_writer(path: &Path) -> Result<mcap::Writer<BufWriter<File>>> {
+    let file = File::create(path).map_err(|e| Error::io(path, e))?;
+    mcap::WriteOptions::new()
+        .compression(COMPRESSION)
+        .chunk_size(Some(CHUNK_BYTES))
+        .profile("")
+        .library(concat!("cellctl ", env!("CARGO_PKG_VERSION")))
+        .create(BufWriter::new(file))
+        .map_err(|e| Error::Mcap {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+}
+
 /// What the writer thread reports when the log is closed.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RecorderSummary {
@@ -71,18 +86,11 @@ impl McapRecorder {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         }
-        let file = File::create(path).map_err(|e| Error::io(path, e))?;
         let mcap_err = |e: mcap::McapError| Error::Mcap {
             path: path.to_path_buf(),
             message: e.to_string(),
         };
-        let mut writer = mcap::WriteOptions::new()
-            .compression(COMPRESSION)
-            .chunk_size(Some(CHUNK_BYTES))
-            .profile("")
-            .library(concat!("cellctl ", env!("CARGO_PKG_VERSION")))
-            .create(BufWriter::new(file))
-            .map_err(mcap_err)?;
+        let mut writer = create_writer(path)?;
         let mut ids = Vec::with_capacity(CHANNELS.len());
         let meta = BTreeMap::new();
         for (topic, schema, text) in CHANNELS.iter().chain(std::iter::once(&TF_CHANNEL)) {
@@ -345,9 +353,7 @@ fn read_log_bytes(path: &Path, bytes: &[u8]) -> Result<LogRead> {
         |m| messages.push(logged(&m)),
     );
     let reason = match inner {
-        // The records ran out where the file was cut: the strict reader's complaint stands.
         Ok(()) => reason,
-        Err(e) if e.contains("end") || e.contains("EOF") || e.contains("truncat") => reason,
         Err(e) => format!("{reason}; within the complete records: {e}"),
     };
     Ok(LogRead {
@@ -374,14 +380,7 @@ pub fn recover_log(input: &Path, output: &Path) -> Result<(u64, Option<Damage>)>
         path: output.to_path_buf(),
         message: e.to_string(),
     };
-    let file = File::create(output).map_err(|e| Error::io(output, e))?;
-    let mut writer = mcap::WriteOptions::new()
-        .compression(COMPRESSION)
-        .chunk_size(Some(CHUNK_BYTES))
-        .profile("")
-        .library(concat!("cellctl ", env!("CARGO_PKG_VERSION")))
-        .create(BufWriter::new(file))
-        .map_err(mcap_err)?;
+    let mut writer = create_writer(output)?;
     let options = match read.damage {
         Some(_) => mcap::read::Options::IgnoreEndMagic.into(),
         None => Default::default(),
