@@ -74,6 +74,14 @@ def experiment(scenario: str, controller: str = "fuzzy-pi", stiffness: Optional[
 def sweep(specs: Sequence[dict], threads: Optional[int] = None) -> list:
     """Many experiments in parallel in Rust (GIL released); results in input order."""
 
+def contact_trial(controller: str = "fuzzy-pi", link: str = "stream-1khz", stiffness: float = 1e5,
+                  cad_error_mm: float = 0.0, base_error_mm: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+                  delay_scale: Optional[float] = None, payload_mass_kg: Optional[float] = None,
+                  sensor_noise_n: Optional[float] = None,
+                  sensor_bias_n: Optional[Tuple[float, float, float]] = None, seed: int = 1,
+                  config: Optional[str] = None) -> dict:
+    """One cell of the contact benchmark with these uncertain inputs (GIL released): its metrics."""
+
 def plan(cell: str, rate_hz: float = 100.0, robot: Optional[str] = None) -> dict: ...
 def hp6_fk(q: Sequence[float]) -> Tuple[list, list]: ...
 def hp6_ik(position: Sequence[float], quaternion: Sequence[float], seed: Sequence[float] = ...) -> list: ...

@@ -489,6 +489,82 @@ fn sweep(
         .collect()
 }
 
+/// Runs one cell of the contact benchmark with the given uncertain inputs (GIL released): the
+/// unit of work of `cellctl.study`. Returns the cell's metrics as a dict.
+#[pyfunction]
+#[pyo3(signature = (
+    controller="fuzzy-pi", link="stream-1khz", stiffness=1e5, cad_error_mm=0.0,
+    base_error_mm=(0.0, 0.0, 0.0), delay_scale=None, payload_mass_kg=None, sensor_noise_n=None,
+    sensor_bias_n=None, seed=1, config=None,
+))]
+#[allow(clippy::too_many_arguments)]
+fn contact_trial<'py>(
+    py: Python<'py>,
+    controller: &str,
+    link: &str,
+    stiffness: f64,
+    cad_error_mm: f64,
+    base_error_mm: (f64, f64, f64),
+    delay_scale: Option<f64>,
+    payload_mass_kg: Option<f64>,
+    sensor_noise_n: Option<f64>,
+    sensor_bias_n: Option<(f64, f64, f64)>,
+    seed: u64,
+    config: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let base = [base_error_mm.0, base_error_mm.1, base_error_mm.2];
+    if base.iter().any(|v| !v.is_finite()) {
+        return Err(value_err(format!(
+            "base_error_mm={base:?}: expected three finite errors (mm)"
+        )));
+    }
+    let mut spec = make_spec(
+        "contact",
+        controller,
+        Some(stiffness),
+        seed,
+        0.0,
+        None,
+        None,
+        None,
+        config,
+    )?;
+    spec.base_error_mm = base;
+    spec.variant = cellctl_lab::scenarios::Variant {
+        link: named("link", link)?,
+        cad_error_mm,
+        delay_scale,
+        payload_mass_kg,
+        sensor_noise_n,
+        sensor_bias_n: sensor_bias_n.map(|b| [b.0, b.1, b.2]),
+        ..Default::default()
+    };
+    spec.variant.validate().map_err(value_err)?;
+    let started = std::time::Instant::now();
+    let c = py
+        .detach(|| cellctl_lab::bench::contact_trial(&spec))
+        .map_err(|e| SimError::new_err(e.to_string()))?;
+    let d = PyDict::new(py);
+    d.set_item("controller", c.controller)?;
+    d.set_item("link", c.link.name())?;
+    d.set_item("stiffness_n_per_m", c.stiffness_n_per_m)?;
+    d.set_item("cad_error_mm", c.cad_error_mm)?;
+    d.set_item("contact", c.first_touch_s.is_some())?;
+    d.set_item("first_touch_s", c.first_touch_s)?;
+    d.set_item("peak_force_n", c.peak_force_n)?;
+    d.set_item("bound_n", c.bound_n)?;
+    d.set_item("peak_ratio", c.peak_ratio)?;
+    d.set_item("settled", c.settled)?;
+    d.set_item("settling_s", c.settling_s)?;
+    d.set_item("time_to_settled_s", c.time_to_settled_s)?;
+    d.set_item("rms_error_n", c.rms_error_n)?;
+    d.set_item("faults", c.faults.clone())?;
+    d.set_item("lost_contact", c.lost_contact)?;
+    d.set_item("digest", c.digest)?;
+    d.set_item("wall_time_s", started.elapsed().as_secs_f64())?;
+    Ok(d)
+}
+
 /// Plans a cell file (`cell.toml`, `.gltf`, `.glb`): a dict with parts, moves, cycle time, the job
 /// text and the trajectory sampled at `rate_hz` as arrays.
 #[pyfunction]
@@ -651,6 +727,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(surface, m)?)?;
     m.add_function(wrap_pyfunction!(experiment, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(contact_trial, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(hp6_fk, m)?)?;
     m.add_function(wrap_pyfunction!(hp6_ik, m)?)?;

@@ -108,7 +108,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
                 _ => None,
             },
             cad_error_mm: a.cad_error_mm,
-            assumed_link: None,
+            ..Default::default()
         },
     };
     let r = run_experiment(&spec, a.record.as_deref())?;

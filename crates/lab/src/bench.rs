@@ -120,11 +120,29 @@ fn run_cell(
     spec.config = LoopConfig::default();
     spec.variant = Variant {
         link,
-        bellows: None,
         cad_error_mm,
-        assumed_link: None,
+        ..Default::default()
     };
-    let r = run_experiment(&spec, None)?;
+    contact_trial(&spec)
+}
+
+/// One contact run of `spec` (its scenario must be [`Scenario::Contact`]) measured as a cell of
+/// the matrix: the unit of work of the matrix and of robustness studies.
+pub fn contact_trial(spec: &ExperimentSpec) -> Result<ContactCell> {
+    if spec.scenario != Scenario::Contact {
+        return Err(crate::Error::Value {
+            field: "scenario",
+            value: spec.scenario.name().into(),
+            expected: "contact (the benchmark cell's scenario)",
+        });
+    }
+    let (k, link, cad_error_mm, controller) = (
+        spec.stiffness(),
+        spec.variant.link,
+        spec.variant.cad_error_mm,
+        spec.controller,
+    );
+    let r = run_experiment(spec, None)?;
     let cfg = &spec.config;
     let link_info = crate::simcell::link_of(&link.servo());
     let v = cellctl_runtime::approach::guarded_speed_m_s(cfg, &link_info);

@@ -81,6 +81,76 @@ pub struct Variant {
     /// The link the guarded speed is planned for, when it is not the plant's own (a live run
     /// plans for the link it measured).
     pub assumed_link: Option<cellctl_runtime::cell::LinkInfo>,
+    /// The link's real transport delay as a multiple of the profile's (`None` = 1). The guarded
+    /// speed stays planned for the profile's own delay: the cell's latency differs from the
+    /// datasheet's.
+    pub delay_scale: Option<f64>,
+    /// The real mass of the held part (kg; `None` = the CAD's). The loop's payload compensation
+    /// keeps the CAD mass.
+    pub payload_mass_kg: Option<f64>,
+    /// The sensor's force noise standard deviation (N; `None` = the sensor's default).
+    pub sensor_noise_n: Option<f64>,
+    /// The sensor's force bias (N, sensor frame; `None` = the sensor's default).
+    pub sensor_bias_n: Option<[f64; 3]>,
+}
+
+impl Variant {
+    /// Checks the uncertain inputs: each a finite value in its physical range.
+    pub fn validate(&self) -> Result<()> {
+        let check = |field: &'static str, v: Option<f64>, ok: fn(f64) -> bool, expected| match v {
+            Some(x) if !(x.is_finite() && ok(x)) => Err(crate::Error::Value {
+                field,
+                value: x.to_string(),
+                expected,
+            }),
+            _ => Ok(()),
+        };
+        check(
+            "cad_error_mm",
+            Some(self.cad_error_mm),
+            |_| true,
+            "a finite CAD error (mm)",
+        )?;
+        check(
+            "delay_scale",
+            self.delay_scale,
+            |x| x >= 0.0,
+            "a finite delay factor >= 0",
+        )?;
+        check(
+            "payload_mass_kg",
+            self.payload_mass_kg,
+            |x| x > 0.0,
+            "a finite mass > 0 kg",
+        )?;
+        check(
+            "sensor_noise_n",
+            self.sensor_noise_n,
+            |x| x >= 0.0,
+            "a finite noise >= 0 N",
+        )?;
+        for b in self.sensor_bias_n.into_iter().flatten() {
+            check("sensor_bias_n", Some(b), |_| true, "finite biases (N)")?;
+        }
+        Ok(())
+    }
+}
+
+/// The plant-side uncertainties of `variant`, applied after the loop was configured from the CAD
+/// so that the loop does not know them.
+fn apply_uncertainty(plant: &mut PlantConfig, variant: &Variant) {
+    if let Some(f) = variant.delay_scale {
+        plant.servo.delay_s *= f;
+    }
+    if let (Some(m), Some(held)) = (variant.payload_mass_kg, plant.cups.first_mut()) {
+        held.mass_kg = m;
+    }
+    if let Some(n) = variant.sensor_noise_n {
+        plant.sensor.noise_force_n = n;
+    }
+    if let Some(b) = variant.sensor_bias_n {
+        plant.sensor.bias[..3].copy_from_slice(&b);
+    }
 }
 
 /// The link, the tool and the guarded speed applied to a built scene; returns the guarded speed
@@ -257,8 +327,10 @@ pub fn build_with(
         .cups
         .push(CupSpec::at("cup1", [t.x, t.y, t.z - CUP_HEIGHT_M]));
 
+    variant.validate()?;
     let mut config = carrying_cup(cfg, &plant);
     let v_guard = apply_variant(scenario, &mut plant, &mut config, variant);
+    apply_uncertainty(&mut plant, variant);
 
     let place_tcp_z = PLACE_TARGET_M[2] + CUP_HEIGHT_M;
     let (x, y) = (PLACE_TARGET_M[0], PLACE_TARGET_M[1]);
@@ -497,8 +569,10 @@ pub fn build_from_cell_with(
             ),
         });
     }
+    variant.validate()?;
     let mut config = carrying_cup(cfg, &plant);
     apply_variant(scenario, &mut plant, &mut config, variant);
+    apply_uncertainty(&mut plant, variant);
     let mut selection = [false; 6];
     selection[2] = true;
     let mut setpoint = [0.0; 6];
