@@ -138,7 +138,8 @@ impl Variant {
 
 /// The plant-side uncertainties of `variant`, applied after the loop was configured from the CAD
 /// so that the loop does not know them.
-fn apply_uncertainty(plant: &mut PlantConfig, variant: &Variant) {
+fn apply_uncertainty(plant: &mut PlantConfig, variant: &Variant) -> Result<()> {
+    variant.validate()?;
     if let Some(f) = variant.delay_scale {
         plant.servo.delay_s *= f;
     }
@@ -151,6 +152,7 @@ fn apply_uncertainty(plant: &mut PlantConfig, variant: &Variant) {
     if let Some(b) = variant.sensor_bias_n {
         plant.sensor.bias[..3].copy_from_slice(&b);
     }
+    Ok(())
 }
 
 /// The link, the tool and the guarded speed applied to a built scene; returns the guarded speed
@@ -217,6 +219,21 @@ fn carrying_cup(cfg: &LoopConfig, plant: &PlantConfig) -> LoopConfig {
     config.conditioning.tool_com_m = plant.tool.com_m();
     config.contact.threshold_n = config.contact.threshold_n.max(2.0);
     config
+}
+
+/// The loop's configuration for carrying the plant's first cup through `variant` (the loop
+/// configured from the CAD, then the plant's uncertainties applied); returns it with the guarded
+/// speed (m/s).
+fn configure(
+    scenario: Scenario,
+    cfg: &LoopConfig,
+    plant: &mut PlantConfig,
+    variant: &Variant,
+) -> Result<(LoopConfig, f64)> {
+    let mut config = carrying_cup(cfg, plant);
+    let v_guard = apply_variant(scenario, plant, &mut config, variant);
+    apply_uncertainty(plant, variant)?;
+    Ok((config, v_guard))
 }
 
 fn spring(axis: [f64; 3], k: f64, mass_kg: f64) -> Mount {
@@ -327,10 +344,7 @@ pub fn build_with(
         .cups
         .push(CupSpec::at("cup1", [t.x, t.y, t.z - CUP_HEIGHT_M]));
 
-    variant.validate()?;
-    let mut config = carrying_cup(cfg, &plant);
-    let v_guard = apply_variant(scenario, &mut plant, &mut config, variant);
-    apply_uncertainty(&mut plant, variant);
+    let (mut config, v_guard) = configure(scenario, cfg, &mut plant, variant)?;
 
     let place_tcp_z = PLACE_TARGET_M[2] + CUP_HEIGHT_M;
     let (x, y) = (PLACE_TARGET_M[0], PLACE_TARGET_M[1]);
@@ -569,10 +583,7 @@ pub fn build_from_cell_with(
             ),
         });
     }
-    variant.validate()?;
-    let mut config = carrying_cup(cfg, &plant);
-    apply_variant(scenario, &mut plant, &mut config, variant);
-    apply_uncertainty(&mut plant, variant);
+    let (mut config, _) = configure(scenario, cfg, &mut plant, variant)?;
     let mut selection = [false; 6];
     selection[2] = true;
     let mut setpoint = [0.0; 6];
