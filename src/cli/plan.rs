@@ -22,12 +22,45 @@ pub struct PlanArgs {
     /// Sample rate of the CSV trajectory (Hz).
     #[arg(long, default_value_t = 100.0)]
     rate: f64,
+    /// Write the cell and its planned motion as a Foxglove 3D scene (MCAP: `/tf`, `/scene`).
+    #[arg(long, value_name = "PLAN.mcap")]
+    record: Option<PathBuf>,
+    /// Sample rate of the recorded motion (Hz).
+    #[arg(long, default_value_t = 50.0)]
+    record_rate: f64,
     /// Controller generation: 8-field RCONF and 8-character names for the NX100.
     #[arg(long)]
     nx100: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+}
+
+/// The sampled motion's outputs: the 3D scene (`--record`) and the CSV (`--trajectory`).
+fn write_motion(a: &PlanArgs, plan: &cadpath::plan::Plan) -> anyhow::Result<()> {
+    if a.trajectory.is_none() && a.record.is_none() {
+        return Ok(());
+    }
+    let kin = cadpath::plan::kinematics_for(&a.cell, a.robot.as_deref())?;
+    if let Some(mcap) = &a.record {
+        let scene = cellctl_lab::view::write_plan_scene(plan, &kin, a.record_rate, mcap)?;
+        eprintln!(
+            "wrote {}: {} messages ({} samples, {} scene entities)",
+            mcap.display(),
+            scene.messages,
+            scene.samples,
+            scene.entities
+        );
+    }
+    if let Some(csv) = &a.trajectory {
+        let file =
+            std::fs::File::create(csv).with_context(|| format!("creating {}", csv.display()))?;
+        let mut w = std::io::BufWriter::new(file);
+        plan.write_trajectory_csv(&kin, a.rate, &mut w)
+            .and_then(|()| std::io::Write::flush(&mut w).map_err(Into::into))
+            .with_context(|| format!("writing {}", csv.display()))?;
+    }
+    Ok(())
 }
 
 pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
@@ -38,15 +71,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<i32> {
     let plan = cadpath::plan::plan_file_with_robot(&a.cell, a.robot.as_deref())?;
     // Reading the cell and its files, planning and the collision check; not the outputs.
     let plan_time_s = started.elapsed().as_secs_f64();
-    if let Some(csv) = &a.trajectory {
-        let kin = cadpath::plan::kinematics_for(&a.cell, a.robot.as_deref())?;
-        let file =
-            std::fs::File::create(csv).with_context(|| format!("creating {}", csv.display()))?;
-        let mut w = std::io::BufWriter::new(file);
-        plan.write_trajectory_csv(&kin, a.rate, &mut w)
-            .and_then(|()| std::io::Write::flush(&mut w).map_err(Into::into))
-            .with_context(|| format!("writing {}", csv.display()))?;
-    }
+    write_motion(&a, &plan)?;
     let target = if a.nx100 {
         Target::Nx100
     } else {

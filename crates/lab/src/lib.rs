@@ -21,5 +21,6 @@ pub mod simcell;
 pub mod surface;
 pub mod testplant;
 pub mod tune;
+pub mod view;
 
 pub use error::{Error, Result};

@@ -35,7 +35,7 @@ pub enum Backpressure {
 }
 
 /// Creates `path` as an MCAP file with the project's chunking and compression.
-fn create_writer(path: &Path) -> Result<mcap::Writer<BufWriter<File>>> {
+pub fn create_writer(path: &Path) -> Result<mcap::Writer<BufWriter<File>>> {
     let file = File::create(path).map_err(|e| Error::io(path, e))?;
     mcap::WriteOptions::new()
         .compression(COMPRESSION)
