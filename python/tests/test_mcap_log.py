@@ -63,3 +63,35 @@ def test_same_command_twice_same_digest(cellctl_bin, workdir):
     b = record(cellctl_bin, workdir / "b.mcap", "pi")
     assert a["digest"] == b["digest"]
     assert (workdir / "a.mcap").read_bytes() == (workdir / "b.mcap").read_bytes()
+
+
+def _panels(node):
+    if isinstance(node, str):
+        return [node]
+    return _panels(node["first"]) + _panels(node["second"])
+
+
+def test_the_shipped_foxglove_layout_plots_what_a_run_records(cellctl_bin, workdir):
+    """examples/foxglove/cellctl.json: every panel placed is configured, and every message path it
+    plots names a topic and a field that a recorded run has (decoded here from the run's JSON)."""
+    import re
+    from pathlib import Path
+
+    layout = json.loads((Path(__file__).resolve().parents[2] / "examples/foxglove/cellctl.json").read_text())
+    placed = _panels(layout["layout"])
+    assert sorted(placed) == sorted(layout["configById"])
+    log = workdir / "run.mcap"
+    record(cellctl_bin, log)
+    first = {}
+    with open(log, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages():
+            first.setdefault(channel.topic, json.loads(message.data))
+    paths = [p["value"] for c in layout["configById"].values() for p in c.get("paths", [])]
+    assert paths
+    for path in paths:
+        topic, _, field = path.partition(".")
+        assert topic in first, path
+        value = first[topic]
+        for part in re.findall(r"[A-Za-z_]+|\[\d+\]", field):
+            value = value[int(part[1:-1])] if part.startswith("[") else value[part]
+        assert isinstance(value, (int, float, str)), path
