@@ -52,6 +52,8 @@ pub struct ExperimentArgs {
     /// The contact surface is this much higher than the CAD says (mm; scenario `contact`).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     cad_error_mm: f64,
+    #[command(flatten)]
+    live: crate::cli::LiveViewArgs,
 }
 
 pub fn print_result(r: &ExperimentResult, json: bool) {
@@ -110,6 +112,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
             cad_error_mm: a.cad_error_mm,
             ..Default::default()
         },
+        live_view: a.live.spec()?,
     };
     let r = run_experiment(&spec, a.record.as_deref())?;
     print_result(&r, a.json);

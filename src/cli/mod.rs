@@ -27,3 +27,34 @@ where
     clap::builder::PossibleValuesParser::new(T::ALL.iter().map(|v| v.name()))
         .try_map(|s| s.parse::<T>())
 }
+
+/// `--live-view [ADDR]`: the run served live to the Foxglove app.
+#[derive(Debug, clap::Args)]
+pub struct LiveViewArgs {
+    /// Serve the run live on Foxglove's WebSocket protocol (open ws://ADDR in the Foxglove app);
+    /// ADDR defaults to 127.0.0.1:8765, loopback only.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+    live_view: Option<std::net::SocketAddr>,
+    /// Wait up to this long for the app to connect before the run starts (s).
+    #[arg(long, default_value_t = 0.0, requires = "live_view")]
+    live_view_wait_s: f64,
+}
+
+impl LiveViewArgs {
+    /// The library's spec, with a notice on stderr of where to connect.
+    pub fn spec(&self) -> anyhow::Result<Option<cellctl_lab::experiment::LiveViewSpec>> {
+        if !(self.live_view_wait_s.is_finite() && self.live_view_wait_s >= 0.0) {
+            anyhow::bail!(
+                "--live-view-wait-s {}: expected >= 0 s",
+                self.live_view_wait_s
+            );
+        }
+        Ok(self.live_view.map(|addr| {
+            eprintln!("live view: connect the Foxglove app to ws://{addr}");
+            cellctl_lab::experiment::LiveViewSpec {
+                addr,
+                wait_s: self.live_view_wait_s,
+            }
+        }))
+    }
+}

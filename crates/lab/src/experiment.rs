@@ -40,6 +40,17 @@ pub struct ExperimentSpec {
     pub cell: Option<std::path::PathBuf>,
     /// The link, the tool and the CAD error.
     pub variant: crate::scenarios::Variant,
+    /// Serve the run live to the Foxglove app (`None`: no server).
+    pub live_view: Option<LiveViewSpec>,
+}
+
+/// Where to serve a run's live view, and how long to wait for the app before the run starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LiveViewSpec {
+    /// Address (loopback by default in the CLI).
+    pub addr: std::net::SocketAddr,
+    /// Wait this long for a client to connect and subscribe before the run starts (s; 0: no wait).
+    pub wait_s: f64,
 }
 
 impl ExperimentSpec {
@@ -55,6 +66,7 @@ impl ExperimentSpec {
             config: LoopConfig::default(),
             cell: None,
             variant: crate::scenarios::Variant::default(),
+            live_view: None,
         }
     }
 
@@ -127,20 +139,46 @@ pub fn run_cell(
     cfg.controller.kind = spec.controller;
     let mut clock = SimClock::new(cfg.schedule.tick_us as u64 * 1000);
     let mut log = MemoryLog::new(false);
-    let start = Instant::now();
-    let outcome = match record {
-        Some(p) => {
-            let mut mcap = McapRecorder::create(p, Backpressure::Lossless)?;
-            let out = {
-                let mut tee = Tee(&mut log, &mut mcap as &mut dyn RecordSink);
-                run(&cfg, cell, path, &mut clock, &mut tee)?
-            };
-            mcap.finish()?;
-            out
+    let mut live = match &spec.live_view {
+        Some(v) => {
+            let view = cellctl_live::view::LiveView::start(v.addr)?;
+            if v.wait_s > 0.0 {
+                view.wait_for_client(std::time::Duration::from_secs_f64(v.wait_s));
+            }
+            Some(view)
         }
-        None => run(&cfg, cell, path, &mut clock, &mut log)?,
+        None => None,
     };
+    let mut mcap = record
+        .map(|p| McapRecorder::create(p, Backpressure::Lossless))
+        .transpose()?;
+    let start = Instant::now();
+    let outcome = {
+        let mut none = NoSink;
+        let live: &mut dyn RecordSink = match &mut live {
+            Some(v) => v,
+            None => &mut none,
+        };
+        let mut none2 = NoSink;
+        let file: &mut dyn RecordSink = match &mut mcap {
+            Some(m) => m,
+            None => &mut none2,
+        };
+        let mut outputs = Tee(file, live);
+        let mut tee = Tee(&mut log, &mut outputs);
+        run(&cfg, cell, path, &mut clock, &mut tee)?
+    };
+    if let Some(m) = mcap {
+        m.finish()?;
+    }
     Ok((outcome, log, start.elapsed().as_secs_f64()))
+}
+
+/// A sink that takes nothing (an output not asked for).
+struct NoSink;
+
+impl RecordSink for NoSink {
+    fn record(&mut self, _: &cellctl_runtime::record::Record) {}
 }
 
 /// Turns a finished run into the result record.

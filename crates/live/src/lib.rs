@@ -18,5 +18,6 @@ pub mod run;
 pub mod signals;
 pub mod source;
 pub mod stream;
+pub mod view;
 
 pub use error::{Error, Result};

@@ -1,0 +1,150 @@
+//! The live view: the loop's records served over Foxglove's WebSocket protocol while the run
+//! goes, so the Foxglove app shows the cell and the contact force live (`--live-view [ADDR]`).
+//!
+//! The channels are the recorder's (same topics, JSON schemas and payloads as the MCAP log),
+//! served by the `foxglove` crate's server in its own context. The server sends to each client
+//! through a bounded queue and drops for a slow client; the control task only encodes and queues.
+//! `/wrench/raw` goes out at 1 kHz (every 8th 8 kHz sample): a viewer does not need the rest and
+//! the log keeps every sample.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use cellctl_runtime::record::{Record, RecordSink, TcpKind, CHANNELS, TF_CHANNEL};
+use foxglove::{ChannelBuilder, Context, PartialMetadata, RawChannel, Schema, WebSocketServer};
+
+use crate::{Error, Result};
+
+/// How long a stopping server waits for its clients' queues to drain.
+const LINGER: Duration = Duration::from_millis(300);
+
+/// Raw samples sent per raw sample recorded.
+const RAW_EVERY: u32 = 8;
+
+/// A running live-view server and its channels.
+pub struct LiveView {
+    server: Option<foxglove::WebSocketServerHandle>,
+    // The server and the channels hold the context weakly: it lives as long as the view.
+    _context: Arc<Context>,
+    channels: Vec<Arc<RawChannel>>,
+    buf: Vec<u8>,
+    raw_seen: u32,
+    addr: SocketAddr,
+}
+
+impl std::fmt::Debug for LiveView {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LiveView")
+            .field("addr", &self.addr)
+            .finish()
+    }
+}
+
+impl LiveView {
+    /// Starts the server on `addr` (port 0: any free port) and advertises the recorder's
+    /// channels.
+    pub fn start(addr: SocketAddr) -> Result<LiveView> {
+        let ctx = Context::new();
+        let failed = |message: String| Error::Invalid {
+            what: format!("--live-view {addr}"),
+            expected: format!("an address to serve the live view on ({message})"),
+        };
+        let mut channels = Vec::with_capacity(CHANNELS.len() + 1);
+        for (topic, schema, text) in CHANNELS.iter().chain(std::iter::once(&TF_CHANNEL)) {
+            let ch = ChannelBuilder::new(*topic)
+                .context(&ctx)
+                .message_encoding("json")
+                .schema(Schema::new(*schema, "jsonschema", text.as_bytes().to_vec()))
+                .build_raw()
+                .map_err(|e| failed(e.to_string()))?;
+            channels.push(ch);
+        }
+        let server = WebSocketServer::new()
+            .name("cellctl")
+            .context(&ctx)
+            .bind(addr.ip().to_string(), addr.port())
+            .start_blocking()
+            .map_err(|e| failed(e.to_string()))?;
+        let addr = SocketAddr::new(addr.ip(), server.port());
+        Ok(LiveView {
+            server: Some(server),
+            _context: ctx,
+            channels,
+            buf: Vec::with_capacity(512),
+            raw_seen: 0,
+            addr,
+        })
+    }
+
+    /// Where it listens (with the port the system chose for port 0).
+    pub fn addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    /// Waits up to `timeout` for a client to connect, then half a second for its subscriptions
+    /// (the app subscribes right after the channels are advertised); whether one connected.
+    pub fn wait_for_client(&self, timeout: Duration) -> bool {
+        let end = Instant::now() + timeout;
+        while self.clients() == 0 {
+            if Instant::now() >= end {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        std::thread::sleep(Duration::from_millis(500));
+        true
+    }
+
+    /// Clients connected now.
+    pub fn clients(&self) -> usize {
+        self.server.as_ref().map_or(0, |s| s.client_count())
+    }
+
+    fn send(&mut self, ch: usize, t_ns: u64) {
+        self.channels[ch].log_with_meta(
+            &self.buf,
+            PartialMetadata {
+                log_time: Some(t_ns),
+            },
+        );
+    }
+}
+
+impl RecordSink for LiveView {
+    fn record(&mut self, r: &Record) {
+        if let Record::RawWrench { .. } = r {
+            self.raw_seen = self.raw_seen.wrapping_add(1);
+            if self.raw_seen % RAW_EVERY != 1 {
+                return;
+            }
+        }
+        let ch = r.encode(&mut self.buf);
+        if !self.channels[ch].has_sinks() {
+            return;
+        }
+        self.send(ch, r.t_ns());
+        if let Record::Tcp {
+            t_ns,
+            which: TcpKind::Measured,
+            pose,
+        } = r
+        {
+            Record::encode_tf(*t_ns, pose, &mut self.buf);
+            self.send(CHANNELS.len(), *t_ns);
+        }
+    }
+}
+
+impl Drop for LiveView {
+    fn drop(&mut self) {
+        if let Some(s) = self.server.take() {
+            // The server sends from its own tasks and stopping it drops what is still queued: a
+            // connected app gets a moment for the run's last messages (its end event).
+            if s.client_count() > 0 {
+                std::thread::sleep(LINGER);
+            }
+            s.stop().wait_blocking();
+        }
+    }
+}

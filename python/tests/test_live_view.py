@@ -1,0 +1,83 @@
+"""`--live-view`: a run served on Foxglove's WebSocket protocol while it goes, checked with a
+minimal client written here on the `websockets` package (PyPI) from the protocol's description:
+the `foxglove.sdk.v1` subprotocol, `serverInfo` and `advertise` as JSON text, `subscribe` from the
+client, message data as binary frames (opcode 1, u32 subscription id, u64 log time, payload)."""
+
+import asyncio
+import json
+import socket
+import struct
+import subprocess
+import time
+
+import websockets
+
+from test_mcap_log import CHANNELS
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+async def watch(port, deadline_s=60.0):
+    end = time.monotonic() + deadline_s
+    while True:
+        try:
+            ws = await websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"],
+                                          max_size=None)
+            break
+        except OSError:
+            # The server is not up yet (this host stalls at times: a generous deadline).
+            assert time.monotonic() < end, "the live view never listened"
+            await asyncio.sleep(0.05)
+    async with ws:
+        assert ws.subprotocol == "foxglove.sdk.v1"
+        info = json.loads(await ws.recv())
+        assert info["op"] == "serverInfo" and info["name"] == "cellctl"
+        adv = json.loads(await ws.recv())
+        assert adv["op"] == "advertise"
+        channels = {c["topic"]: c for c in adv["channels"]}
+        subs = {1: "/wrench/filtered", 2: "/events"}
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+            {"id": i, "channelId": channels[t]["id"]} for i, t in subs.items()]}))
+        got = {t: [] for t in subs.values()}
+        try:
+            async for m in ws:
+                if isinstance(m, bytes) and m[0] == 1:
+                    sub, log_time = struct.unpack_from("<IQ", m, 1)
+                    got[subs[sub]].append((log_time, json.loads(m[13:])))
+        except websockets.ConnectionClosed:
+            pass
+    return channels, got
+
+
+def test_a_run_is_served_live_to_a_foxglove_client(cellctl_bin):
+    port = free_port()
+    args = [cellctl_bin, "experiment", "--scenario", "spring-contact", "--json"]
+    proc = subprocess.Popen(args + ["--live-view", f"127.0.0.1:{port}", "--live-view-wait-s", "60"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        channels, got = asyncio.run(watch(port))
+        out, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    assert f"ws://127.0.0.1:{port}" in err
+    # The recorder's channels, with their schemas, as the MCAP log has them.
+    assert {t: c["schemaName"] for t, c in channels.items()} == CHANNELS
+    for c in channels.values():
+        assert c["encoding"] == "json" and c["schemaEncoding"] == "jsonschema"
+        json.loads(c["schema"])
+    # The subscribed channels arrived from the start of the run (the run waited for the client).
+    force = got["/wrench/filtered"]
+    result = json.loads(out)
+    assert len(force) > 0.9 * 1000 * result["sim_time_s"]
+    assert force[0][0] == 0 and all(a[0] < b[0] for a, b in zip(force, force[1:]))
+    assert {"x", "y", "z"} <= set(force[-1][1]["force"])
+    kinds = [e["kind"] for _, e in got["/events"]]
+    assert "contact" in kinds and kinds[-1] == "end"
+    # Serving it changes nothing in the run.
+    plain = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
+    assert plain["digest"] == result["digest"]
