@@ -15,10 +15,15 @@ pub struct DemoArgs {
     /// processes on loopback.
     #[arg(long)]
     live: bool,
+    #[command(flatten)]
+    live_view: crate::cli::LiveViewArgs,
 }
 
 pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
     if a.live {
+        if a.live_view.spec()?.is_some() {
+            anyhow::bail!("--live-view with --live: serve the view from `cellctl run --live-view` of the live cell");
+        }
         return super::live_demo::run(&a.out.join("live"));
     }
     let cfg = cellctl_runtime::config::Shipped::Tuned.config()?;
@@ -36,7 +41,8 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let d = run_demo(&a.out, &cell, &cfg, &|what, done| {
+    let live_view = a.live_view.spec()?;
+    let d = run_demo(&a.out, &cell, &cfg, live_view, &|what, done| {
         bar.inc(done);
         bar.set_message(what.to_string());
     })?;

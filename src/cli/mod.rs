@@ -42,7 +42,7 @@ pub struct LiveViewArgs {
 
 impl LiveViewArgs {
     /// The library's spec, with a notice on stderr of where to connect.
-    pub fn spec(&self) -> anyhow::Result<Option<cellctl_lab::experiment::LiveViewSpec>> {
+    pub fn spec(&self) -> anyhow::Result<Option<cellctl_live::view::LiveViewSpec>> {
         if !(self.live_view_wait_s.is_finite() && self.live_view_wait_s >= 0.0) {
             anyhow::bail!(
                 "--live-view-wait-s {}: expected >= 0 s",
@@ -51,7 +51,7 @@ impl LiveViewArgs {
         }
         Ok(self.live_view.map(|addr| {
             eprintln!("live view: connect the Foxglove app to ws://{addr}");
-            cellctl_lab::experiment::LiveViewSpec {
+            cellctl_live::view::LiveViewSpec {
                 addr,
                 wait_s: self.live_view_wait_s,
             }

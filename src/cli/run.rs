@@ -74,6 +74,8 @@ pub struct RunArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    live: crate::cli::LiveViewArgs,
 }
 
 pub fn run(a: RunArgs) -> anyhow::Result<i32> {
@@ -197,6 +199,7 @@ fn run_path_and_print(
         sensor: &a.sensor,
         move_speed_mm_s: a.move_speed_mm_s,
         record: a.record.as_deref(),
+        live_view: a.live.spec()?,
         stop,
         rt,
         link,

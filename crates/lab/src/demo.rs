@@ -25,10 +25,13 @@ pub struct Demo {
 
 /// Runs everything on the shipped example cell `cell` with the configuration `cfg` and writes the
 /// outputs into `out`; `step` is told what runs next, with the number of steps it completes.
+/// With `live_view`, the free, offset and CAD-cell hammer runs are served live in turn (the
+/// paper's runs go in parallel and are not).
 pub fn run_demo(
     out: &Path,
     cell: &Path,
     cfg: &LoopConfig,
+    live_view: Option<crate::experiment::LiveViewSpec>,
     step: &(dyn Fn(&str, u64) + Sync),
 ) -> Result<Demo> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
@@ -65,6 +68,7 @@ pub fn run_demo(
     for scenario in [Scenario::Free, Scenario::Offset] {
         let mut spec = ExperimentSpec::new(scenario, ControllerKind::FuzzyPi);
         spec.config = cfg.clone();
+        spec.live_view = live_view;
         let log = out.join(format!("{}-fuzzy-pi.mcap", scenario.name()));
         let r = run_experiment(&spec, Some(&log))?;
         crate::report::write_report(&log, &out.join(format!("report-{}", scenario.name())))?;
@@ -74,6 +78,7 @@ pub fn run_demo(
     let mut from_cad = ExperimentSpec::new(Scenario::Hammer, ControllerKind::FuzzyPi);
     from_cad.config = cfg.clone();
     from_cad.cell = Some(cell.to_path_buf());
+    from_cad.live_view = live_view;
     let cad_log = out.join("hammer-cad-cell-fuzzy-pi.mcap");
     let cad_run = run_experiment(&from_cad, Some(&cad_log))?;
 

@@ -14,7 +14,7 @@ use cellctl_runtime::config::{ControllerKind, LoopConfig};
 use cellctl_runtime::force_loop::{run, RunOutcome};
 use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
 use cellctl_runtime::path::{NominalPath, Waypoints};
-use cellctl_runtime::record::{MemoryLog, RecordSink, Tee};
+use cellctl_runtime::record::{MemoryLog, NullSink, RecordSink, Tee};
 use cellctl_runtime::recorder::{Backpressure, McapRecorder};
 
 pub use crate::scenarios::Scenario;
@@ -44,14 +44,7 @@ pub struct ExperimentSpec {
     pub live_view: Option<LiveViewSpec>,
 }
 
-/// Where to serve a run's live view, and how long to wait for the app before the run starts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LiveViewSpec {
-    /// Address (loopback by default in the CLI).
-    pub addr: std::net::SocketAddr,
-    /// Wait this long for a client to connect and subscribe before the run starts (s; 0: no wait).
-    pub wait_s: f64,
-}
+pub use cellctl_live::view::LiveViewSpec;
 
 impl ExperimentSpec {
     /// A spec with the scenario's defaults and the default loop configuration.
@@ -139,27 +132,18 @@ pub fn run_cell(
     cfg.controller.kind = spec.controller;
     let mut clock = SimClock::new(cfg.schedule.tick_us as u64 * 1000);
     let mut log = MemoryLog::new(false);
-    let mut live = match &spec.live_view {
-        Some(v) => {
-            let view = cellctl_live::view::LiveView::start(v.addr)?;
-            if v.wait_s > 0.0 {
-                view.wait_for_client(std::time::Duration::from_secs_f64(v.wait_s));
-            }
-            Some(view)
-        }
-        None => None,
-    };
+    let mut live = spec.live_view.map(|v| v.start()).transpose()?;
     let mut mcap = record
         .map(|p| McapRecorder::create(p, Backpressure::Lossless))
         .transpose()?;
     let start = Instant::now();
     let outcome = {
-        let mut none = NoSink;
+        let mut none = NullSink;
         let live: &mut dyn RecordSink = match &mut live {
             Some(v) => v,
             None => &mut none,
         };
-        let mut none2 = NoSink;
+        let mut none2 = NullSink;
         let file: &mut dyn RecordSink = match &mut mcap {
             Some(m) => m,
             None => &mut none2,
@@ -172,13 +156,6 @@ pub fn run_cell(
         m.finish()?;
     }
     Ok((outcome, log, start.elapsed().as_secs_f64()))
-}
-
-/// A sink that takes nothing (an output not asked for).
-struct NoSink;
-
-impl RecordSink for NoSink {
-    fn record(&mut self, _: &cellctl_runtime::record::Record) {}
 }
 
 /// Turns a finished run into the result record.

@@ -138,6 +138,8 @@ pub struct PathRun<'a> {
     pub move_speed_mm_s: f64,
     /// Record the run here (MCAP, drop-and-count under back-pressure).
     pub record: Option<&'a Path>,
+    /// Serve the run live to the Foxglove app.
+    pub live_view: Option<crate::view::LiveViewSpec>,
     /// SIGINT/SIGTERM.
     pub stop: StopFlag,
     /// Real-time hygiene applied before the run, if asked for.
@@ -240,19 +242,31 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
         },
         cell.robot().describe()
     );
+    let mut live = r.live_view.map(|v| v.start()).transpose()?;
+    let mut mcap = r
+        .record
+        .map(|p| McapRecorder::create(p, Backpressure::Drop))
+        .transpose()?;
     let wall = Instant::now();
-    let outcome: RunOutcome = match r.record {
-        Some(p) => {
-            let mut mcap = McapRecorder::create(p, Backpressure::Drop)?;
-            let out = {
-                let mut tee = Tee(&mut memory, &mut mcap as &mut dyn RecordSink);
-                force_loop::run(r.cfg, &mut cell, r.path, &mut clock, &mut tee)
-            };
-            mcap.finish()?;
-            out?
-        }
-        None => force_loop::run(r.cfg, &mut cell, r.path, &mut clock, &mut memory)?,
+    let outcome = {
+        let (mut none, mut none2) = (NullSink, NullSink);
+        let file: &mut dyn RecordSink = match &mut mcap {
+            Some(m) => m,
+            None => &mut none,
+        };
+        let view: &mut dyn RecordSink = match &mut live {
+            Some(v) => v,
+            None => &mut none2,
+        };
+        let mut outputs = Tee(file, view);
+        let mut tee = Tee(&mut memory, &mut outputs);
+        force_loop::run(r.cfg, &mut cell, r.path, &mut clock, &mut tee)
     };
+    if let Some(m) = mcap {
+        m.finish()?;
+    }
+    drop(live);
+    let outcome: RunOutcome = outcome?;
     let interrupted = r.stop.is_set();
     if outcome.first_fault.is_some() || outcome.cell_error.is_some() || interrupted {
         // Stop the robot where the stop sequence left it; the servo stays on.

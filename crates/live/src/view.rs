@@ -22,6 +22,26 @@ const LINGER: Duration = Duration::from_millis(300);
 /// Raw samples sent per raw sample recorded.
 const RAW_EVERY: u32 = 8;
 
+/// Where to serve a run's live view, and how long to wait for the app before the run starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LiveViewSpec {
+    /// Address (loopback by default in the CLI).
+    pub addr: SocketAddr,
+    /// Wait this long for a client to connect before the run starts (s; 0: no wait).
+    pub wait_s: f64,
+}
+
+impl LiveViewSpec {
+    /// Starts the server and waits for a client as the spec says.
+    pub fn start(&self) -> Result<LiveView> {
+        let view = LiveView::start(self.addr)?;
+        if self.wait_s > 0.0 {
+            view.wait_for_client(Duration::from_secs_f64(self.wait_s));
+        }
+        Ok(view)
+    }
+}
+
 /// A running live-view server and its channels.
 pub struct LiveView {
     server: Option<foxglove::WebSocketServerHandle>,
