@@ -180,42 +180,45 @@ def plots(rows: List[Dict[str, Any]], varied: List[str], directory: Path) -> Lis
         raise RuntimeError("plots need matplotlib: pip install matplotlib") from e
     directory.mkdir(parents=True, exist_ok=True)
     ok = [r for r in rows if not r.get("error")]
+
+    def grid(items, name, draw, height):
+        """One small plot per item, three to a row, saved as ``name``."""
+        cols = min(3, len(items))
+        nrows = math.ceil(len(items) / cols)
+        fig, axes = plt.subplots(nrows, cols, figsize=(4.2 * cols, height * nrows), squeeze=False)
+        for ax, item in zip(axes.flat, items):
+            draw(ax, item)
+        for ax in list(axes.flat)[len(items):]:
+            ax.axis("off")
+        fig.tight_layout()
+        p = directory / name
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        return p
+
+    def bars(ax, e):
+        labels = [g["label"] for g in e["groups"]]
+        ax.bar(range(len(labels)), [g["failure_rate"] for g in e["groups"]], color="#c0504d")
+        ax.set_xticks(range(len(labels)), labels, rotation=30, ha="right", fontsize=7)
+        ax.set_ylim(0, 1)
+        ax.set_title(f"{e['input']} (spread {e['spread']:.2f})", fontsize=9)
+        ax.set_ylabel("failure rate", fontsize=8)
+
+    def numbers(m):
+        return [r[m] for r in ok if isinstance(r.get(m), (int, float)) and not isinstance(r.get(m), bool)]
+
+    def histogram(ax, m):
+        v = numbers(m)
+        ax.hist(v, bins=min(40, max(5, len(v) // 5)), color="#4f81bd")
+        ax.set_title(f"{m} (n={len(v)})", fontsize=9)
+
     written = []
     sens = sensitivity(ok, varied)[:9]
     if sens:
-        cols = min(3, len(sens))
-        nrows = math.ceil(len(sens) / cols)
-        fig, axes = plt.subplots(nrows, cols, figsize=(4.2 * cols, 3.2 * nrows), squeeze=False)
-        for ax, e in zip(axes.flat, sens):
-            labels = [g["label"] for g in e["groups"]]
-            ax.bar(range(len(labels)), [g["failure_rate"] for g in e["groups"]], color="#c0504d")
-            ax.set_xticks(range(len(labels)), labels, rotation=30, ha="right", fontsize=7)
-            ax.set_ylim(0, 1)
-            ax.set_title(f"{e['input']} (spread {e['spread']:.2f})", fontsize=9)
-            ax.set_ylabel("failure rate", fontsize=8)
-        for ax in list(axes.flat)[len(sens):]:
-            ax.axis("off")
-        fig.tight_layout()
-        p = directory / "failure_by_input.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        written.append(p)
-    present = [m for m in METRICS if any(isinstance(r.get(m), (int, float)) and not isinstance(r.get(m), bool) for r in ok)]
+        written.append(grid(sens, "failure_by_input.png", bars, 3.2))
+    present = [m for m in METRICS if numbers(m)]
     if present:
-        cols = min(3, len(present))
-        nrows = math.ceil(len(present) / cols)
-        fig, axes = plt.subplots(nrows, cols, figsize=(4.2 * cols, 3.0 * nrows), squeeze=False)
-        for ax, m in zip(axes.flat, present):
-            v = [r[m] for r in ok if isinstance(r.get(m), (int, float)) and not isinstance(r.get(m), bool)]
-            ax.hist(v, bins=min(40, max(5, len(v) // 5)), color="#4f81bd")
-            ax.set_title(f"{m} (n={len(v)})", fontsize=9)
-        for ax in list(axes.flat)[len(present):]:
-            ax.axis("off")
-        fig.tight_layout()
-        p = directory / "metrics.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        written.append(p)
+        written.append(grid(present, "metrics.png", histogram, 3.0))
     return written
 
 
