@@ -224,6 +224,9 @@ fn move_to_start(robot: &mut dyn RobotLink, start: &Pose, stop: &StopFlag) -> Re
 /// during the move to the start (robot held, no loop run).
 pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<PathSummary>> {
     r.cfg.validate()?;
+    // The view (and its wait for the app) before anything runs: once the real clock is made,
+    // a wait would be lateness the loop catches up on, and the path would jump ahead.
+    let mut live = r.live_view.map(|v| v.start()).transpose()?;
     let start = r.path.sample(0.0).pose;
     if !move_to_start(robot.as_mut(), &start, &r.stop)? {
         return Ok(None);
@@ -242,7 +245,6 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
         },
         cell.robot().describe()
     );
-    let mut live = r.live_view.map(|v| v.start()).transpose()?;
     let mut mcap = r
         .record
         .map(|p| McapRecorder::create(p, Backpressure::Drop))

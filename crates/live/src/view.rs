@@ -2,12 +2,14 @@
 //! goes, so the Foxglove app shows the cell and the contact force live (`--live-view [ADDR]`).
 //!
 //! The channels are the recorder's (same topics, JSON schemas and payloads as the MCAP log),
-//! served by the `foxglove` crate's server in its own context. The server sends to each client
-//! through a bounded queue and drops for a slow client; the control task only encodes and queues.
-//! `/wrench/raw` goes out at 1 kHz (every 8th 8 kHz sample): a viewer does not need the rest and
-//! the log keeps every sample.
+//! served by the `foxglove` crate's server in its own context. The control task only hands each
+//! record (a small `Copy` value) to a bounded queue, dropping it when the queue is full; a worker
+//! thread encodes and logs it, and the server sends to each client through its own bounded queue,
+//! dropping for a slow client. `/wrench/raw` goes out at 1 kHz (every 8th 8 kHz sample): a viewer
+//! does not need the rest and the log keeps every sample.
 
 use std::net::SocketAddr;
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -21,6 +23,9 @@ const LINGER: Duration = Duration::from_millis(300);
 
 /// Raw samples sent per raw sample recorded.
 const RAW_EVERY: u32 = 8;
+
+/// Records queued for the worker (about 0.2 s of the loop's output at 1 kHz channels).
+const QUEUE: usize = 2048;
 
 /// Where to serve a run's live view, and how long to wait for the app before the run starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,8 +52,8 @@ pub struct LiveView {
     server: Option<foxglove::WebSocketServerHandle>,
     // The server and the channels hold the context weakly: it lives as long as the view.
     _context: Arc<Context>,
-    channels: Vec<Arc<RawChannel>>,
-    buf: Vec<u8>,
+    tx: Option<SyncSender<Record>>,
+    worker: Option<std::thread::JoinHandle<()>>,
     raw_seen: u32,
     addr: SocketAddr,
 }
@@ -87,11 +92,16 @@ impl LiveView {
             .start_blocking()
             .map_err(|e| failed(e.to_string()))?;
         let addr = SocketAddr::new(addr.ip(), server.port());
+        let (tx, rx) = sync_channel::<Record>(QUEUE);
+        let worker = std::thread::Builder::new()
+            .name("cellctl-live-view".into())
+            .spawn(move || send_loop(&rx, &channels))
+            .map_err(|e| failed(e.to_string()))?;
         Ok(LiveView {
             server: Some(server),
             _context: ctx,
-            channels,
-            buf: Vec::with_capacity(512),
+            tx: Some(tx),
+            worker: Some(worker),
             raw_seen: 0,
             addr,
         })
@@ -120,14 +130,34 @@ impl LiveView {
     pub fn clients(&self) -> usize {
         self.server.as_ref().map_or(0, |s| s.client_count())
     }
+}
 
-    fn send(&mut self, ch: usize, t_ns: u64) {
-        self.channels[ch].log_with_meta(
-            &self.buf,
+/// Encodes each record as the recorder does and logs it on its channel, while the view lives.
+fn send_loop(rx: &Receiver<Record>, channels: &[Arc<RawChannel>]) {
+    let mut buf = Vec::with_capacity(512);
+    let send = |buf: &[u8], ch: usize, t_ns: u64| {
+        channels[ch].log_with_meta(
+            buf,
             PartialMetadata {
                 log_time: Some(t_ns),
             },
         );
+    };
+    for r in rx {
+        let ch = r.encode(&mut buf);
+        if !channels[ch].has_sinks() {
+            continue;
+        }
+        send(&buf, ch, r.t_ns());
+        if let Record::Tcp {
+            t_ns,
+            which: TcpKind::Measured,
+            pose,
+        } = r
+        {
+            Record::encode_tf(t_ns, &pose, &mut buf);
+            send(&buf, CHANNELS.len(), t_ns);
+        }
     }
 }
 
@@ -139,25 +169,20 @@ impl RecordSink for LiveView {
                 return;
             }
         }
-        let ch = r.encode(&mut self.buf);
-        if !self.channels[ch].has_sinks() {
-            return;
-        }
-        self.send(ch, r.t_ns());
-        if let Record::Tcp {
-            t_ns,
-            which: TcpKind::Measured,
-            pose,
-        } = r
-        {
-            Record::encode_tf(*t_ns, pose, &mut self.buf);
-            self.send(CHANNELS.len(), *t_ns);
+        if let Some(tx) = &self.tx {
+            // Full: the viewer misses this record; the loop never waits for it.
+            let _ = tx.try_send(*r);
         }
     }
 }
 
 impl Drop for LiveView {
     fn drop(&mut self) {
+        // The worker sends what is queued, then ends.
+        drop(self.tx.take());
+        if let Some(w) = self.worker.take() {
+            let _ = w.join();
+        }
         if let Some(s) = self.server.take() {
             // The server sends from its own tasks and stopping it drops what is still queued: a
             // connected app gets a moment for the run's last messages (its end event).
