@@ -14,7 +14,7 @@ use cellctl_runtime::config::{ControllerKind, LoopConfig};
 use cellctl_runtime::force_loop::{run, RunOutcome};
 use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
 use cellctl_runtime::path::{NominalPath, Waypoints};
-use cellctl_runtime::record::{MemoryLog, NullSink, RecordSink, Tee};
+use cellctl_runtime::record::{MemoryLog, Tee};
 use cellctl_runtime::recorder::{Backpressure, McapRecorder};
 
 pub use crate::scenarios::Scenario;
@@ -138,17 +138,7 @@ pub fn run_cell(
         .transpose()?;
     let start = Instant::now();
     let outcome = {
-        let mut none = NullSink;
-        let live: &mut dyn RecordSink = match &mut live {
-            Some(v) => v,
-            None => &mut none,
-        };
-        let mut none2 = NullSink;
-        let file: &mut dyn RecordSink = match &mut mcap {
-            Some(m) => m,
-            None => &mut none2,
-        };
-        let mut outputs = Tee(file, live);
+        let mut outputs = Tee(&mut mcap, &mut live);
         let mut tee = Tee(&mut log, &mut outputs);
         run(&cfg, cell, path, &mut clock, &mut tee)?
     };

@@ -18,7 +18,7 @@ use cellctl_runtime::force_loop::{self, RunOutcome};
 use cellctl_runtime::job::{self, JobOutcome, JobRobot, JobState, WrenchSource};
 use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
 use cellctl_runtime::path::{NominalPath, Waypoints};
-use cellctl_runtime::record::{EndReason, MemoryLog, NullSink, RecordSink, Tee};
+use cellctl_runtime::record::{EndReason, MemoryLog, Tee};
 use cellctl_runtime::recorder::{Backpressure, McapRecorder};
 use nx100::client::{Client, ClientConfig, ROBOT_PORT};
 use nx100::es_client::{EsClient, EsConfig};
@@ -251,16 +251,7 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
         .transpose()?;
     let wall = Instant::now();
     let outcome = {
-        let (mut none, mut none2) = (NullSink, NullSink);
-        let file: &mut dyn RecordSink = match &mut mcap {
-            Some(m) => m,
-            None => &mut none,
-        };
-        let view: &mut dyn RecordSink = match &mut live {
-            Some(v) => v,
-            None => &mut none2,
-        };
-        let mut outputs = Tee(file, view);
+        let mut outputs = Tee(&mut mcap, &mut live);
         let mut tee = Tee(&mut memory, &mut outputs);
         force_loop::run(r.cfg, &mut cell, r.path, &mut clock, &mut tee)
     };
@@ -417,11 +408,6 @@ pub fn run_job(
     let mut mcap = record
         .map(|p| McapRecorder::create(p, Backpressure::Drop))
         .transpose()?;
-    let mut none = NullSink;
-    let sink: &mut dyn RecordSink = match &mut mcap {
-        Some(m) => m,
-        None => &mut none,
-    };
     let start = Instant::now();
     let mut clock = RealClock::new(job::PERIOD_US * 1000);
     let outcome: JobOutcome = job::supervise(
@@ -432,7 +418,7 @@ pub fn run_job(
         },
         &mut Stream(&mut sub),
         &mut clock,
-        sink,
+        &mut mcap,
         &|| stop.is_set(),
     )?;
     if let Some(m) = mcap {

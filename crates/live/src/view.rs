@@ -13,7 +13,7 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use cellctl_runtime::record::{Record, RecordSink, TcpKind, CHANNELS, TF_CHANNEL};
+use cellctl_runtime::record::{Record, RecordSink, CHANNELS, TF_CHANNEL};
 use foxglove::{ChannelBuilder, Context, PartialMetadata, RawChannel, Schema, WebSocketServer};
 
 use crate::{Error, Result};
@@ -135,29 +135,19 @@ impl LiveView {
 /// Encodes each record as the recorder does and logs it on its channel, while the view lives.
 fn send_loop(rx: &Receiver<Record>, channels: &[Arc<RawChannel>]) {
     let mut buf = Vec::with_capacity(512);
-    let send = |buf: &[u8], ch: usize, t_ns: u64| {
-        channels[ch].log_with_meta(
-            buf,
-            PartialMetadata {
-                log_time: Some(t_ns),
-            },
-        );
-    };
     for r in rx {
-        let ch = r.encode(&mut buf);
-        if !channels[ch].has_sinks() {
-            continue;
-        }
-        send(&buf, ch, r.t_ns());
-        if let Record::Tcp {
-            t_ns,
-            which: TcpKind::Measured,
-            pose,
-        } = r
-        {
-            Record::encode_tf(t_ns, &pose, &mut buf);
-            send(&buf, CHANNELS.len(), t_ns);
-        }
+        let _ = r.messages(&mut buf, |ch, t_ns, data| -> Result<()> {
+            // Encoded anyway (one buffer for both messages); sent only where someone listens.
+            if channels[ch].has_sinks() {
+                channels[ch].log_with_meta(
+                    data,
+                    PartialMetadata {
+                        log_time: Some(t_ns),
+                    },
+                );
+            }
+            Ok(())
+        });
     }
 }
 

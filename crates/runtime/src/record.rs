@@ -521,6 +521,29 @@ impl Record {
         }
     }
 
+    /// The messages of this record, in log order: its own channel's, then for a measured TCP its
+    /// `/tf` companion. `emit` gets the channel (an index into [`CHANNELS`], or `CHANNELS.len()`
+    /// for [`TF_CHANNEL`]), the log time (ns) and the payload encoded into `buf`; the first error
+    /// ends it. The recorder, the digest and the live view all go through here.
+    pub fn messages<E>(
+        &self,
+        buf: &mut Vec<u8>,
+        mut emit: impl FnMut(usize, u64, &[u8]) -> std::result::Result<(), E>,
+    ) -> std::result::Result<(), E> {
+        let ch = self.encode(buf);
+        emit(ch, self.t_ns(), buf)?;
+        if let Record::Tcp {
+            t_ns,
+            which: TcpKind::Measured,
+            pose,
+        } = self
+        {
+            Record::encode_tf(*t_ns, pose, buf);
+            emit(CHANNELS.len(), *t_ns, buf)?;
+        }
+        Ok(())
+    }
+
     /// The measured TCP as a `foxglove.FrameTransform` (base → tcp), for the `/tf` channel.
     pub fn encode_tf(t_ns: u64, pose: &Pose, buf: &mut Vec<u8>) {
         buf.clear();
@@ -611,17 +634,19 @@ impl MemoryLog {
 /// Feeds a record into a digest (and a scratch buffer), including the `/tf` companion of measured
 /// TCP records; shared by [`MemoryLog`] and the MCAP writer so both hash the same stream.
 pub fn digest_record(d: &mut StreamDigest, buf: &mut Vec<u8>, r: &Record) {
-    let ch = r.encode(buf);
-    d.update(CHANNELS[ch].0, r.t_ns(), buf);
-    if let Record::Tcp {
-        t_ns,
-        which: TcpKind::Measured,
-        pose,
-    } = r
-    {
-        Record::encode_tf(*t_ns, pose, buf);
-        d.update(TF_CHANNEL.0, *t_ns, buf);
-    }
+    let _ = r.messages(
+        buf,
+        |ch, t_ns, data| -> Result<(), std::convert::Infallible> {
+            d.update(topic(ch), t_ns, data);
+            Ok(())
+        },
+    );
+}
+
+/// The topic of message channel `ch` as [`Record::messages`] numbers them: [`CHANNELS`], then
+/// [`TF_CHANNEL`].
+pub fn topic(ch: usize) -> &'static str {
+    CHANNELS.get(ch).map_or(TF_CHANNEL.0, |c| c.0)
 }
 
 impl RecordSink for MemoryLog {
@@ -643,6 +668,18 @@ impl RecordSink for Tee<'_> {
     }
     fn dropped(&self) -> u64 {
         self.0.dropped() + self.1.dropped()
+    }
+}
+
+/// An output that may not have been asked for: records go to it when it is there.
+impl<S: RecordSink> RecordSink for Option<S> {
+    fn record(&mut self, r: &Record) {
+        if let Some(s) = self {
+            s.record(r);
+        }
+    }
+    fn dropped(&self) -> u64 {
+        self.as_ref().map_or(0, RecordSink::dropped)
     }
 }
 

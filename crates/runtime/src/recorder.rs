@@ -22,7 +22,7 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
 use std::sync::Arc;
 use std::thread::JoinHandle;
 
-use crate::record::{Record, RecordSink, StreamDigest, TcpKind, CHANNELS, TF_CHANNEL};
+use crate::record::{topic, Record, RecordSink, StreamDigest, CHANNELS, TF_CHANNEL};
 use crate::{Error, Result};
 
 /// What to do when the writer falls behind.
@@ -191,12 +191,7 @@ fn write_loop(
                    t: u64,
                    data: &[u8]|
      -> Result<()> {
-        let topic = if ch < CHANNELS.len() {
-            CHANNELS[ch].0
-        } else {
-            TF_CHANNEL.0
-        };
-        digest.update(topic, t, data);
+        digest.update(topic(ch), t, data);
         seq[ch] = seq[ch].wrapping_add(1);
         writer
             .write_to_known_channel(
@@ -211,17 +206,9 @@ fn write_loop(
             .map_err(err)
     };
     for r in rx {
-        let ch = r.encode(&mut buf);
-        put(&mut writer, &mut digest, ch, r.t_ns(), &buf)?;
-        if let Record::Tcp {
-            t_ns,
-            which: TcpKind::Measured,
-            pose,
-        } = r
-        {
-            Record::encode_tf(t_ns, &pose, &mut buf);
-            put(&mut writer, &mut digest, CHANNELS.len(), t_ns, &buf)?;
-        }
+        r.messages(&mut buf, |ch, t, data| {
+            put(&mut writer, &mut digest, ch, t, data)
+        })?;
     }
     writer.finish().map_err(err)?;
     Ok((digest.messages(), digest.hex()))
