@@ -11,6 +11,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import contextlib
 import hashlib
+import itertools
 import json
 import os
 import sys
@@ -124,8 +125,8 @@ class Study:
             "seed": self.seed,
             "trial": f"{getattr(fn, '__module__', '?')}.{getattr(fn, '__qualname__', repr(fn))}",
             "base": self.base,
-            "inputs": {k: _spec(v) for k, v in sorted(self.inputs.items())},
-            "settings": {k: _spec(v) for k, v in sorted(self.settings.items())},
+            "inputs": {k: v.to_spec() for k, v in sorted(self.inputs.items())},
+            "settings": {k: v.to_spec() for k, v in sorted(self.settings.items())},
         }
 
     def fingerprint(self) -> str:
@@ -211,10 +212,6 @@ def _rng(seed: int, index: int, name: str) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([seed, index, key]))
 
 
-def _spec(d: _dist.Dist):
-    return d.to_spec()
-
-
 def _plain(v):
     if isinstance(v, np.generic):
         return v.item()
@@ -225,23 +222,31 @@ def _default_workers() -> int:
     return os.cpu_count() or 1
 
 
+def _windowed(todo: List[int], window: int, submit, wait, result) -> Iterable[Dict[str, Any]]:
+    """Rows as trials finish, with at most ``window`` in flight (a million-trial study fits in
+    memory): ``submit(i)`` starts trial ``i``, ``wait(pending)`` returns (finished, still pending),
+    ``result(handle)`` is a finished trial's row."""
+    it = iter(todo)
+    pending = [submit(i) for i in itertools.islice(it, window)]
+    while pending:
+        done, rest = wait(pending)
+        pending = list(rest)
+        for handle in done:
+            yield result(handle)
+            nxt = next(it, None)
+            if nxt is not None:
+                pending.append(submit(nxt))
+
+
 def _run_threads(study: Study, todo: List[int], workers, address, ray_init) -> Iterable[Dict[str, Any]]:
     n = workers or _default_workers()
-    window = 2 * n  # a bounded number of trials in flight: a million-trial study fits in memory
     with cf.ThreadPoolExecutor(max_workers=n) as pool:
-        it = iter(todo)
-        pending = set()
-        for i in it:
-            pending.add(pool.submit(_execute, study.trial, i, study.trial_inputs(i)))
-            if len(pending) >= window:
-                break
-        while pending:
-            done, pending = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
-            for f in done:
-                yield f.result()
-                nxt = next(it, None)
-                if nxt is not None:
-                    pending.add(pool.submit(_execute, study.trial, nxt, study.trial_inputs(nxt)))
+        yield from _windowed(
+            todo, 2 * n,
+            lambda i: pool.submit(_execute, study.trial, i, study.trial_inputs(i)),
+            lambda pending: cf.wait(pending, return_when=cf.FIRST_COMPLETED),
+            lambda f: f.result(),
+        )
 
 
 @contextlib.contextmanager
@@ -273,20 +278,12 @@ def _run_ray(study: Study, todo: List[int], workers, address, ray_init) -> Itera
     with ray_session(workers, address, ray_init) as ray:
         task = ray.remote(num_cpus=1, max_retries=0)(_execute)
         cpus = int(ray.cluster_resources().get("CPU", 1))
-        window = 2 * max(1, workers or cpus)
-        it = iter(todo)
-        pending = []
-        for i in it:
-            pending.append(task.remote(study.trial, i, study.trial_inputs(i)))
-            if len(pending) >= window:
-                break
-        while pending:
-            ready, pending = ray.wait(pending, num_returns=1)
-            for ref in ready:
-                yield ray.get(ref)
-                nxt = next(it, None)
-                if nxt is not None:
-                    pending.append(task.remote(study.trial, nxt, study.trial_inputs(nxt)))
+        yield from _windowed(
+            todo, 2 * max(1, workers or cpus),
+            lambda i: task.remote(study.trial, i, study.trial_inputs(i)),
+            lambda pending: ray.wait(pending, num_returns=1),
+            ray.get,
+        )
 
 
 class Progress:

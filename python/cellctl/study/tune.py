@@ -9,14 +9,11 @@ distributions (seeded), or from Optuna's TPE sampler (``method="optuna"``, if in
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any, Dict, List, Optional
 
-import numpy as np
-
 from . import dist as _dist
-import contextlib
-
-from .core import Study, _rng, ray_session
+from .core import Study, _plain, _rng, ray_session
 
 
 def _evaluate(study: Study, values: Dict[str, Any], trials: int, budget_s: Optional[float], **run) -> Dict[str, Any]:
@@ -80,8 +77,7 @@ def _search(study, candidates, trials_per_candidate, cycle_budget_s, method, see
     table: List[Dict[str, Any]] = []
     if method == "random":
         for c in range(candidates):
-            values = {k: d.sample(_rng(seed, c, f"tune:{k}")) for k, d in sorted(study.settings.items())}
-            values = {k: v.item() if isinstance(v, np.generic) else v for k, v in values.items()}
+            values = {k: _plain(d.sample(_rng(seed, c, f"tune:{k}"))) for k, d in sorted(study.settings.items())}
             table.append(_evaluate(study, values, trials_per_candidate, cycle_budget_s, **run))
     elif method == "optuna":
         try:
