@@ -112,7 +112,10 @@ fn a_robot_base_calibration_error_is_absorbed_by_force_control() {
 /// Pinned digest of `cellctl experiment --scenario hammer --controller pi --seed 1` with the default
 /// loop configuration. A change means the recorded behaviour changed: find out why before updating.
 // Changed with the contact issue: bellows on, first-order-hold streaming, gains scheduled from k̂.
-const HAMMER_PI_SEED1: &str = "54816f9a89a7f86e5d4e4fd3bfd3b497f6566c12291372fbc65abc26ce73dae5";
+// Changed with the speed and log issues: two solver iterations instead of four, protobuf channels
+// and raw samples in batches (the decoded values of the old and new logs were compared: see the
+// session note).
+const HAMMER_PI_SEED1: &str = "f2b94c7559d99e6af025cfd6c01c177e150115a5ac81bf321e1012992859395b";
 
 #[test]
 fn hammer_digest_is_pinned() {
@@ -121,9 +124,10 @@ fn hammer_digest_is_pinned() {
 }
 
 /// The same for the fuzzy-PI controller, pinned before the fast fuzzy step (speed issue) so that
-/// the step's rewrite is shown to change no recorded value.
+/// the step's rewrite is shown to change no recorded value. Moved with `HAMMER_PI_SEED1` (solver
+/// iterations, log encoding).
 const HAMMER_FUZZY_PI_SEED1: &str =
-    "d7f354dfb82bde907ec7c394781926ae6b0f9c4e0136eccebf683e0c2972b75f";
+    "60d3a8de885ef3907b84ed5c3abbba491d92dc8bb9afd60f5c1a0f357edf11cf";
 
 #[test]
 fn hammer_fuzzy_pi_digest_is_pinned() {

@@ -4,7 +4,7 @@
 use cellctl_lab::experiment::{run_experiment, ExperimentSpec, Scenario};
 use cellctl_runtime::config::ControllerKind;
 use cellctl_runtime::metrics::LogSeries;
-use cellctl_runtime::record::{StreamDigest, CHANNELS, TF_CHANNEL};
+use cellctl_runtime::record::{decode, Decoded, StreamDigest, CHANNELS};
 use cellctl_runtime::recorder::read_log;
 
 fn spec(controller: ControllerKind) -> ExperimentSpec {
@@ -19,9 +19,11 @@ fn tmp(name: &str) -> std::path::PathBuf {
 
 /// Pinned digest of `cellctl experiment --scenario spring-contact --controller fuzzy-pi --seed 1`.
 /// A change here means the recorded behaviour changed: check why before updating it. (Changed with
-/// the contact issue: gains scheduled from k̂, first-touch and schedule events.)
+/// the contact issue: gains scheduled from k̂, first-touch and schedule events. Changed with the log
+/// issue: protobuf channels, raw samples in batches of 8; the old and new logs of this run decode
+/// to the same values, see the session note.)
 const SPRING_CONTACT_FUZZY_SEED1: &str =
-    "0d388fa088a044f02e39ca8fb5622bd264b5eb9444d94a0c0c3fcf08e3bfd76e";
+    "c0f254149c81e409ad9a2ac1528ee5703020689e7d049301405b044b32f80a1f";
 
 #[test]
 fn reference_run_digest_is_pinned() {
@@ -47,14 +49,39 @@ fn mcap_log_replays_to_the_same_digest_and_metrics() {
         "time series read back equal the live ones"
     );
     assert_eq!(replay.axis_metrics(), r.axes);
-    for (topic, _, _) in CHANNELS.iter().chain([&TF_CHANNEL]) {
+    for c in &CHANNELS {
         assert!(
-            msgs.iter().any(|m| m.topic == *topic),
-            "channel {topic} present"
+            msgs.iter().any(|m| m.topic == c.topic),
+            "channel {} present",
+            c.topic
         );
     }
-    // every sensor sample is in the log: 8 kHz raw
-    let raw = msgs.iter().filter(|m| m.topic == "/wrench/raw").count() as f64;
+    // every sensor sample is in the log, once and in order: 8 kHz raw, in batches
+    let mut samples = Vec::new();
+    for m in msgs.iter().filter(|m| m.topic == "/wrench/raw") {
+        match decode(&m.topic, &m.data).unwrap() {
+            Decoded::Raw(batch) => {
+                assert!(
+                    !batch.is_empty() && batch.len() <= 8,
+                    "{} samples",
+                    batch.len()
+                );
+                assert_eq!(
+                    m.log_time_ns, batch[0].0,
+                    "a batch is logged at its first sample"
+                );
+                samples.extend(batch);
+            }
+            other => panic!("{other:?} on /wrench/raw"),
+        }
+    }
+    assert!(
+        samples
+            .windows(2)
+            .all(|w| w[1].1 == w[0].1 + 1 && w[1].0 > w[0].0),
+        "consecutive sequence numbers, increasing times"
+    );
+    let raw = samples.len() as f64;
     assert!(
         (raw - r.sim_time_s * 8000.0).abs() <= 2.0,
         "{raw} raw samples in {} s",

@@ -147,11 +147,13 @@ fn a_recorded_run_is_replayed_onto_the_stream() {
         .messages
         .iter()
         .filter(|m| m.topic == "/wrench/raw")
-        .map(|m| {
-            serde_json::from_slice::<cellctl_runtime::record::WrenchMsg>(&m.data)
-                .unwrap()
-                .wrench()
-        })
+        .flat_map(
+            |m| match cellctl_runtime::record::decode(&m.topic, &m.data).unwrap() {
+                cellctl_runtime::record::Decoded::Raw(batch) => batch,
+                other => panic!("{other:?} on /wrench/raw"),
+            },
+        )
+        .map(|(_, _, w)| w)
         .collect();
     let service = format!("cellctl/ft/replay-test-{}", std::process::id());
     let mut sub = FtSubscriber::new(&service).unwrap();

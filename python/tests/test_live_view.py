@@ -12,6 +12,8 @@ import time
 
 import websockets
 
+from cellctl.log import Decoder
+
 from test_mcap_log import CHANNELS
 
 
@@ -43,11 +45,16 @@ async def watch(port, deadline_s=60.0):
         await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
             {"id": i, "channelId": channels[t]["id"]} for i, t in subs.items()]}))
         got = {t: [] for t in subs.values()}
+        # Decoded from the advertised schemas (protobuf descriptors arrive base64-encoded).
+        decoders = {i: Decoder(channels[t]["schemaName"], channels[t]["schemaEncoding"],
+                               channels[t]["schema"], channels[t]["encoding"],
+                               base64_schema=channels[t]["schemaEncoding"] == "protobuf")
+                    for i, t in subs.items()}
         try:
             async for m in ws:
                 if isinstance(m, bytes) and m[0] == 1:
                     sub, log_time = struct.unpack_from("<IQ", m, 1)
-                    got[subs[sub]].append((log_time, json.loads(m[13:])))
+                    got[subs[sub]].append((log_time, decoders[sub].decode(m[13:])))
         except websockets.ConnectionClosed:
             pass
     return channels, got
@@ -67,15 +74,15 @@ def test_a_run_is_served_live_to_a_foxglove_client(cellctl_bin):
     assert f"ws://127.0.0.1:{port}" in err
     # The recorder's channels, with their schemas, as the MCAP log has them.
     assert {t: c["schemaName"] for t, c in channels.items()} == CHANNELS
-    for c in channels.values():
-        assert c["encoding"] == "json" and c["schemaEncoding"] == "jsonschema"
-        json.loads(c["schema"])
+    for t, c in channels.items():
+        want = ("json", "jsonschema") if t == "/events" else ("protobuf", "protobuf")
+        assert (c["encoding"], c["schemaEncoding"]) == want, t
     # The subscribed channels arrived from the start of the run (the run waited for the client).
     force = got["/wrench/filtered"]
     result = json.loads(out)
     assert len(force) > 0.9 * 1000 * result["sim_time_s"]
     assert force[0][0] == 0 and all(a[0] < b[0] for a, b in zip(force, force[1:]))
-    assert {"x", "y", "z"} <= set(force[-1][1]["force"])
+    assert set(force[-1][1]["force"]) == {"x", "y", "z"}
     kinds = [e["kind"] for _, e in got["/events"]]
     assert "contact" in kinds and kinds[-1] == "end"
     # Serving it changes nothing in the run.

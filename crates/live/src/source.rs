@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use cellctl_runtime::record::WrenchMsg;
+use cellctl_runtime::record::{decode, Decoded};
 use cellctl_runtime::recorder::read_log;
 
 use crate::netft::NetFt;
@@ -255,11 +255,13 @@ impl Replay {
         let mut samples = Vec::new();
         for (i, m) in messages.iter().enumerate() {
             if m.topic == "/wrench/raw" {
-                let w: WrenchMsg = serde_json::from_slice(&m.data).map_err(|e| Error::Replay {
+                let bad = |message: String| Error::Replay {
                     path: path.to_path_buf(),
-                    message: format!("message {i} on /wrench/raw: {e}"),
-                })?;
-                samples.push((m.log_time_ns, w.wrench()));
+                    message: format!("message {i} on /wrench/raw: {message}"),
+                };
+                if let Decoded::Raw(batch) = decode(&m.topic, &m.data).map_err(bad)? {
+                    samples.extend(batch.into_iter().map(|(t_ns, _, w)| (t_ns, w)));
+                }
             }
         }
         if samples.is_empty() {

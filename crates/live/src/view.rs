@@ -1,19 +1,19 @@
 //! The live view: the loop's records served over Foxglove's WebSocket protocol while the run
 //! goes, so the Foxglove app shows the cell and the contact force live (`--live-view [ADDR]`).
 //!
-//! The channels are the recorder's (same topics, JSON schemas and payloads as the MCAP log),
+//! The channels are the recorder's (same topics, schemas and encoding as the MCAP log),
 //! served by the `foxglove` crate's server in its own context. The control task only hands each
 //! record (a small `Copy` value) to a bounded queue, dropping it when the queue is full; a worker
 //! thread encodes and logs it, and the server sends to each client through its own bounded queue,
-//! dropping for a slow client. `/wrench/raw` goes out at 1 kHz (every 8th 8 kHz sample): a viewer
-//! does not need the rest and the log keeps every sample.
+//! dropping for a slow client. `/wrench/raw` goes out at 1 kHz (every 8th 8 kHz sample, each in a
+//! batch of one): a viewer does not need the rest and the log keeps every sample.
 
 use std::net::SocketAddr;
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use cellctl_runtime::record::{Record, RecordSink, CHANNELS, TF_CHANNEL};
+use cellctl_runtime::record::{LogEncoder, Record, RecordSink, CHANNELS};
 use foxglove::{ChannelBuilder, Context, PartialMetadata, RawChannel, Schema, WebSocketServer};
 
 use crate::{Error, Result};
@@ -75,12 +75,12 @@ impl LiveView {
             what: format!("--live-view {addr}"),
             expected: format!("an address to serve the live view on ({message})"),
         };
-        let mut channels = Vec::with_capacity(CHANNELS.len() + 1);
-        for (topic, schema, text) in CHANNELS.iter().chain(std::iter::once(&TF_CHANNEL)) {
-            let ch = ChannelBuilder::new(*topic)
+        let mut channels = Vec::with_capacity(CHANNELS.len());
+        for c in &CHANNELS {
+            let ch = ChannelBuilder::new(c.topic)
                 .context(&ctx)
-                .message_encoding("json")
-                .schema(Schema::new(*schema, "jsonschema", text.as_bytes().to_vec()))
+                .message_encoding(c.message_encoding)
+                .schema(Schema::new(c.schema_name, c.schema_encoding, c.schema()))
                 .build_raw()
                 .map_err(|e| failed(e.to_string()))?;
             channels.push(ch);
@@ -134,9 +134,10 @@ impl LiveView {
 
 /// Encodes each record as the recorder does and logs it on its channel, while the view lives.
 fn send_loop(rx: &Receiver<Record>, channels: &[Arc<RawChannel>]) {
-    let mut buf = Vec::with_capacity(512);
+    // Batches of one: the view is sent every 8th raw sample as it comes.
+    let mut encoder = LogEncoder::new(1);
     for r in rx {
-        let _ = r.messages(&mut buf, |ch, t_ns, data| -> Result<()> {
+        let _ = encoder.push(&r, |ch, t_ns, data| -> Result<()> {
             // Encoded anyway (one buffer for both messages); sent only where someone listens.
             if channels[ch].has_sinks() {
                 channels[ch].log_with_meta(

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::record::{ControllerMsg, Event, EventMsg, Record, SetpointMsg, WrenchMsg};
+use crate::record::{decode, Decoded, Event, Record};
 use crate::recorder::LoggedMessage;
 
 /// Metrics of one force-controlled axis after contact.
@@ -202,26 +202,17 @@ impl LogSeries {
     pub fn from_messages(messages: &[LoggedMessage]) -> Result<LogSeries, String> {
         let mut s = LogSeries::default();
         for (i, m) in messages.iter().enumerate() {
-            let bad = |e: serde_json::Error| format!("message {i} on {}: {e}", m.topic);
-            match m.topic.as_str() {
-                "/wrench/filtered" => {
-                    let w: WrenchMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                    s.push_wrench(m.log_time_ns, w.wrench());
+            let decoded = decode(&m.topic, &m.data)
+                .map_err(|e| format!("message {i} on {}: {e}", m.topic))?;
+            match decoded {
+                Decoded::Filtered(w) => s.push_wrench(m.log_time_ns, w),
+                Decoded::Correction(u) => s.set_u(u),
+                Decoded::Setpoint(setpoint, selection) => {
+                    s.setpoint = setpoint;
+                    s.selection = selection;
                 }
-                "/controller" => {
-                    let c: ControllerMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                    s.set_u(c.u);
-                }
-                "/setpoint" => {
-                    let p: SetpointMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                    s.setpoint = p.setpoint;
-                    s.selection = p.selection;
-                }
-                "/events" => {
-                    let e: EventMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                    s.on_event(m.log_time_ns, &e.event);
-                }
-                _ => {}
+                Decoded::Event(e) => s.on_event(m.log_time_ns, &e),
+                Decoded::Raw(_) | Decoded::Other => {}
             }
         }
         Ok(s)

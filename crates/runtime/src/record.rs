@@ -1,5 +1,6 @@
-//! What the loop records: fixed-size, `Copy` records (no allocation in the control task), their JSON
-//! encoding on named MCAP channels, and a digest over the encoded stream for determinism checks.
+//! What the loop records: fixed-size, `Copy` records (no allocation in the control task), their
+//! encoding on named MCAP channels (protobuf, [`proto`]; JSON for the events), and a digest over
+//! the encoded stream for determinism checks.
 //!
 //! (Longer than 600 lines: every record the loop emits with its JSON message and schema, one
 //! channel each, so the log format is in one place.)
@@ -7,6 +8,8 @@
 use fuzzy_pi::Step;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest as _, Sha256};
+
+pub mod proto;
 
 use crate::cell::Pose;
 use crate::safety::{Fault, FaultCause};
@@ -196,72 +199,119 @@ pub enum TcpKind {
     Nominal,
 }
 
-/// MCAP channels: topic, schema name, JSON schema.
-pub const CHANNELS: [(&str, &str, &str); 9] = [
-    ("/wrench/raw", "cellctl.Wrench", WRENCH_SCHEMA),
-    ("/wrench/filtered", "cellctl.Wrench", WRENCH_SCHEMA),
-    ("/setpoint", "cellctl.Setpoint", SETPOINT_SCHEMA),
-    ("/controller", "cellctl.Controller", CONTROLLER_SCHEMA),
-    (
-        "/tcp/commanded",
-        "foxglove.PoseInFrame",
-        POSE_IN_FRAME_SCHEMA,
-    ),
-    (
-        "/tcp/measured",
-        "foxglove.PoseInFrame",
-        POSE_IN_FRAME_SCHEMA,
-    ),
-    ("/tcp/nominal", "foxglove.PoseInFrame", POSE_IN_FRAME_SCHEMA),
-    ("/scheduler", "cellctl.Scheduler", SCHEDULER_SCHEMA),
-    ("/events", "cellctl.Event", EVENT_SCHEMA),
+/// Where a channel's schema comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SchemaSource {
+    /// The project's protobuf messages ([`proto::descriptor_set`]).
+    Cellctl,
+    /// `foxglove.PoseInFrame`, from the Foxglove SDK.
+    PoseInFrame,
+    /// `foxglove.FrameTransform`, from the Foxglove SDK.
+    FrameTransform,
+    /// The events' JSON schema.
+    EventJson,
+}
+
+/// One MCAP channel of a run log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Channel {
+    /// Topic.
+    pub topic: &'static str,
+    /// Schema name (the message type).
+    pub schema_name: &'static str,
+    /// `protobuf` or `jsonschema`.
+    pub schema_encoding: &'static str,
+    /// `protobuf` or `json`.
+    pub message_encoding: &'static str,
+    source: SchemaSource,
+}
+
+impl Channel {
+    const fn cellctl(topic: &'static str, schema_name: &'static str) -> Channel {
+        Channel {
+            topic,
+            schema_name,
+            schema_encoding: "protobuf",
+            message_encoding: "protobuf",
+            source: SchemaSource::Cellctl,
+        }
+    }
+    const fn pose(topic: &'static str) -> Channel {
+        Channel {
+            topic,
+            schema_name: "foxglove.PoseInFrame",
+            schema_encoding: "protobuf",
+            message_encoding: "protobuf",
+            source: SchemaSource::PoseInFrame,
+        }
+    }
+
+    /// The schema's bytes: a serialised `FileDescriptorSet` for protobuf channels, a JSON schema
+    /// for the events.
+    pub fn schema(&self) -> Vec<u8> {
+        use foxglove::Encode as _;
+        let sdk = |s: Option<foxglove::Schema>| s.map(|s| s.data.into_owned()).unwrap_or_default();
+        match self.source {
+            SchemaSource::Cellctl => proto::descriptor_set(),
+            SchemaSource::PoseInFrame => sdk(foxglove::messages::PoseInFrame::get_schema()),
+            SchemaSource::FrameTransform => sdk(foxglove::messages::FrameTransform::get_schema()),
+            SchemaSource::EventJson => EVENT_SCHEMA.as_bytes().to_vec(),
+        }
+    }
+}
+
+/// Index of `/wrench/raw` in [`CHANNELS`].
+pub const RAW: usize = 0;
+/// Index of `/wrench/filtered`.
+pub const FILTERED: usize = 1;
+/// Index of `/setpoint`.
+pub const SETPOINT: usize = 2;
+/// Index of `/controller`.
+pub const CONTROLLER: usize = 3;
+/// Index of `/scheduler`.
+pub const SCHEDULER: usize = 7;
+/// Index of `/events`.
+pub const EVENTS: usize = 8;
+/// Index of `/tf`.
+pub const TF: usize = 9;
+
+/// The channels of a run log, in the order [`LogEncoder`] numbers them. Every one is protobuf
+/// except `/events` (rare, and a tagged union: JSON with a JSON schema). The TCP poses and
+/// `/tf` are Foxglove's well-known schemas, so its 3D panel shows the measured TCP moving.
+pub const CHANNELS: [Channel; 10] = [
+    Channel::cellctl("/wrench/raw", "cellctl.WrenchBatch"),
+    Channel::cellctl("/wrench/filtered", "cellctl.Wrench"),
+    Channel::cellctl("/setpoint", "cellctl.Setpoint"),
+    Channel::cellctl("/controller", "cellctl.Controller"),
+    Channel::pose("/tcp/commanded"),
+    Channel::pose("/tcp/measured"),
+    Channel::pose("/tcp/nominal"),
+    Channel::cellctl("/scheduler", "cellctl.Scheduler"),
+    Channel {
+        topic: "/events",
+        schema_name: "cellctl.Event",
+        schema_encoding: "jsonschema",
+        message_encoding: "json",
+        source: SchemaSource::EventJson,
+    },
+    Channel {
+        topic: "/tf",
+        schema_name: "foxglove.FrameTransform",
+        schema_encoding: "protobuf",
+        message_encoding: "protobuf",
+        source: SchemaSource::FrameTransform,
+    },
 ];
 
-/// Extra channel: the measured TCP as a transform, for Foxglove's 3-D panel.
-pub const TF_CHANNEL: (&str, &str, &str) =
-    ("/tf", "foxglove.FrameTransform", FRAME_TRANSFORM_SCHEMA);
+/// Raw samples per `/wrench/raw` message in a recorded log: one control tick's worth at 8 kHz
+/// and a 1 kHz loop. One message per sample made the log's per-message costs (MCAP's message
+/// header and its index entry, 47 bytes) larger than the sample itself.
+pub const RAW_BATCH: usize = 8;
 
-const WRENCH_SCHEMA: &str = concat!(
-    r#"{"title":"cellctl.Wrench","type":"object","properties":{"timestamp":"#,
-    r#"{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"#,
-    r#""seq":{"type":"integer"},"#,
-    r#""force":{"type":"object","description":"N","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}},"#,
-    r#""torque":{"type":"object","description":"N·m","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}}}}"#
-);
-const SETPOINT_SCHEMA: &str = concat!(
-    r#"{"title":"cellctl.Setpoint","type":"object","properties":{"timestamp":"#,
-    r#"{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"#,
-    r#""setpoint":{"type":"array","items":{"type":"number"}},"selection":{"type":"array","items":{"type":"boolean"}}}}"#
-);
-const CONTROLLER_SCHEMA: &str = concat!(
-    r#"{"title":"cellctl.Controller","type":"object","properties":{"timestamp":"#,
-    r#"{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"#,
-    r#""mode":{"type":"string"},"e":{"type":"array","items":{"type":"number"}},"de":{"type":"array","items":{"type":"number"}},"#,
-    r#""du":{"type":"array","items":{"type":"number"}},"u":{"type":"array","items":{"type":"number"}}}}"#
-);
-const SCHEDULER_SCHEMA: &str = concat!(
-    r#"{"title":"cellctl.Scheduler","type":"object","properties":{"timestamp":"#,
-    r#"{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"#,
-    r#""lateness_ns":{"type":"integer"},"overruns":{"type":"integer"},"skipped":{"type":"integer"},"dropped":{"type":"integer"}}}"#
-);
 const EVENT_SCHEMA: &str = concat!(
     r#"{"title":"cellctl.Event","type":"object","properties":{"timestamp":"#,
     r#"{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"#,
     r#""kind":{"type":"string"}}}"#
-);
-const POSE_IN_FRAME_SCHEMA: &str = concat!(
-    r#"{"title":"foxglove.PoseInFrame","type":"object","properties":{"timestamp":"#,
-    r#"{"type":"object","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0}}},"#,
-    r#""frame_id":{"type":"string"},"pose":{"type":"object","properties":{"position":"#,
-    r#"{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}},"#,
-    r#""orientation":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}}}}}}"#
-);
-const FRAME_TRANSFORM_SCHEMA: &str = concat!(
-    r#"{"title":"foxglove.FrameTransform","type":"object","properties":{"timestamp":"#,
-    r#"{"type":"object","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0}}},"#,
-    r#""parent_frame_id":{"type":"string"},"child_frame_id":{"type":"string"},"translation":"#,
-    r#"{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}},"#,
-    r#""rotation":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}}}}"#
 );
 
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
@@ -279,118 +329,6 @@ impl Time {
     }
 }
 
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-struct Vec3 {
-    x: f64,
-    y: f64,
-    z: f64,
-}
-
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-struct Quat {
-    x: f64,
-    y: f64,
-    z: f64,
-    w: f64,
-}
-
-/// JSON body of `/wrench/*`.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-pub struct WrenchMsg {
-    timestamp: Time,
-    #[serde(default)]
-    seq: u64,
-    force: Vec3,
-    torque: Vec3,
-}
-
-impl WrenchMsg {
-    fn new(t_ns: u64, seq: u64, w: &[f64; 6]) -> Self {
-        WrenchMsg {
-            timestamp: Time::from_ns(t_ns),
-            seq,
-            force: Vec3 {
-                x: w[0],
-                y: w[1],
-                z: w[2],
-            },
-            torque: Vec3 {
-                x: w[3],
-                y: w[4],
-                z: w[5],
-            },
-        }
-    }
-    /// Fx Fy Fz Mx My Mz.
-    pub fn wrench(&self) -> [f64; 6] {
-        [
-            self.force.x,
-            self.force.y,
-            self.force.z,
-            self.torque.x,
-            self.torque.y,
-            self.torque.z,
-        ]
-    }
-}
-
-/// JSON body of `/setpoint`.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-pub struct SetpointMsg {
-    timestamp: Time,
-    /// f_d per axis.
-    pub setpoint: [f64; 6],
-    /// Selected axes.
-    pub selection: [bool; 6],
-}
-
-/// JSON body of `/controller`.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-pub struct ControllerMsg {
-    timestamp: Time,
-    /// Mode.
-    pub mode: Mode,
-    /// e per axis.
-    pub e: [f64; 6],
-    /// de per axis.
-    pub de: [f64; 6],
-    /// Δu per axis.
-    pub du: [f64; 6],
-    /// u per axis (mm / degrees).
-    pub u: [f64; 6],
-}
-
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-struct PoseMsg {
-    position: Vec3,
-    orientation: Quat,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-struct PoseInFrame {
-    timestamp: Time,
-    frame_id: &'static str,
-    pose: PoseMsg,
-}
-
-#[derive(Debug, Clone, Serialize)]
-struct FrameTransform {
-    timestamp: Time,
-    parent_frame_id: &'static str,
-    child_frame_id: &'static str,
-    translation: Vec3,
-    rotation: Quat,
-}
-
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-struct SchedulerMsg {
-    timestamp: Time,
-    lateness_ns: u64,
-    overruns: u64,
-    skipped: u64,
-    dropped: u64,
-}
-
 /// JSON body of `/events`.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct EventMsg {
@@ -398,24 +336,6 @@ pub struct EventMsg {
     /// The event.
     #[serde(flatten)]
     pub event: Event,
-}
-
-fn pose_msg(p: &Pose) -> PoseMsg {
-    let t = p.translation.vector;
-    let q = p.rotation.quaternion();
-    PoseMsg {
-        position: Vec3 {
-            x: t.x,
-            y: t.y,
-            z: t.z,
-        },
-        orientation: Quat {
-            x: q.i,
-            y: q.j,
-            z: q.k,
-            w: q.w,
-        },
-    }
 }
 
 impl Record {
@@ -431,58 +351,140 @@ impl Record {
             | Record::Event { t_ns, .. } => t_ns,
         }
     }
+}
 
-    /// Encodes the record as JSON into `buf` (cleared first); returns its index in [`CHANNELS`].
-    pub fn encode(&self, buf: &mut Vec<u8>) -> usize {
-        buf.clear();
-        let ts = Time::from_ns(self.t_ns());
-        match self {
+fn mode_name(m: Mode) -> &'static str {
+    match m {
+        Mode::Taring => "taring",
+        Mode::FreeMotion => "free-motion",
+        Mode::ForceControl => "force-control",
+        Mode::Stopping => "stopping",
+    }
+}
+
+fn fg_time(t_ns: u64) -> foxglove::messages::Timestamp {
+    // u32 seconds: 136 years of run time.
+    foxglove::messages::Timestamp::new((t_ns / 1_000_000_000) as u32, (t_ns % 1_000_000_000) as u32)
+}
+
+fn fg_pose(p: &Pose) -> foxglove::messages::Pose {
+    let t = p.translation.vector;
+    let q = p.rotation.quaternion();
+    foxglove::messages::Pose {
+        position: Some(foxglove::messages::Vector3 {
+            x: t.x,
+            y: t.y,
+            z: t.z,
+        }),
+        orientation: Some(foxglove::messages::Quaternion {
+            x: q.i,
+            y: q.j,
+            z: q.k,
+            w: q.w,
+        }),
+    }
+}
+
+fn vector3(x: f64, y: f64, z: f64) -> Option<proto::Vector3> {
+    Some(proto::Vector3 { x, y, z })
+}
+
+/// Turns records into log messages: the one encoder behind the recorder, the stream digest and
+/// the live view, so all three see the same bytes.
+///
+/// Raw samples are gathered into `/wrench/raw` batches of `raw_batch`; a batch is logged at its
+/// first sample's time when it is full, or by [`LogEncoder::flush`] at the end of the run. The
+/// messages it keeps between records are there for their allocations (a message's repeated
+/// fields are refilled, not rebuilt).
+#[derive(Clone)]
+pub struct LogEncoder {
+    buf: Vec<u8>,
+    raw_batch: usize,
+    raw: proto::WrenchBatch,
+    setpoint: proto::Setpoint,
+    controller: proto::Controller,
+    pose: foxglove::messages::PoseInFrame,
+    tf: foxglove::messages::FrameTransform,
+}
+
+impl LogEncoder {
+    /// An encoder batching `raw_batch` raw samples per message (at least 1).
+    pub fn new(raw_batch: usize) -> LogEncoder {
+        LogEncoder {
+            buf: Vec::with_capacity(512),
+            raw_batch: raw_batch.max(1),
+            raw: proto::WrenchBatch::default(),
+            setpoint: proto::Setpoint::default(),
+            controller: proto::Controller::default(),
+            pose: foxglove::messages::PoseInFrame {
+                frame_id: "base".into(),
+                ..Default::default()
+            },
+            tf: foxglove::messages::FrameTransform {
+                parent_frame_id: "base".into(),
+                child_frame_id: "tcp".into(),
+                ..Default::default()
+            },
+        }
+    }
+
+    /// The messages of `r`, in log order: none while a raw batch fills, else its channel's
+    /// message, then for a measured TCP its `/tf` companion. `emit` gets the channel (an index
+    /// into [`CHANNELS`]), the log time (ns) and the payload; the first error ends it.
+    pub fn push<E>(
+        &mut self,
+        r: &Record,
+        mut emit: impl FnMut(usize, u64, &[u8]) -> std::result::Result<(), E>,
+    ) -> std::result::Result<(), E> {
+        use prost::Message as _;
+        self.buf.clear();
+        let t_ns = r.t_ns();
+        let ts = Some(proto::Timestamp::from_ns(t_ns));
+        let ch = match r {
             Record::RawWrench { t_ns, seq, wrench } => {
-                put(buf, &WrenchMsg::new(*t_ns, *seq, wrench));
-                0
+                self.raw.push(*t_ns, *seq, wrench);
+                if self.raw.len() < self.raw_batch {
+                    return Ok(());
+                }
+                return self.flush(emit);
             }
-            Record::FilteredWrench { t_ns, wrench } => {
-                put(buf, &WrenchMsg::new(*t_ns, 0, wrench));
-                1
+            Record::FilteredWrench { wrench: w, .. } => {
+                proto::Wrench {
+                    timestamp: ts,
+                    force: vector3(w[0], w[1], w[2]),
+                    torque: vector3(w[3], w[4], w[5]),
+                }
+                .encode_raw(&mut self.buf);
+                FILTERED
             }
             Record::Setpoint {
                 setpoint,
                 selection,
                 ..
             } => {
-                put(
-                    buf,
-                    &SetpointMsg {
-                        timestamp: ts,
-                        setpoint: *setpoint,
-                        selection: *selection,
-                    },
-                );
-                2
+                let m = &mut self.setpoint;
+                m.timestamp = ts;
+                proto::refill(&mut m.setpoint, setpoint);
+                proto::refill(&mut m.selection, selection);
+                m.encode_raw(&mut self.buf);
+                SETPOINT
             }
             Record::Controller { mode, steps, .. } => {
-                put(
-                    buf,
-                    &ControllerMsg {
-                        timestamp: ts,
-                        mode: *mode,
-                        e: steps.map(|s| s.e),
-                        de: steps.map(|s| s.de),
-                        du: steps.map(|s| s.du),
-                        u: steps.map(|s| s.u),
-                    },
-                );
-                3
+                let m = &mut self.controller;
+                m.timestamp = ts;
+                m.mode.clear();
+                m.mode.push_str(mode_name(*mode));
+                proto::refill(&mut m.e, &steps.map(|s| s.e));
+                proto::refill(&mut m.de, &steps.map(|s| s.de));
+                proto::refill(&mut m.du, &steps.map(|s| s.du));
+                proto::refill(&mut m.u, &steps.map(|s| s.u));
+                m.encode_raw(&mut self.buf);
+                CONTROLLER
             }
             Record::Tcp { which, pose, .. } => {
-                put(
-                    buf,
-                    &PoseInFrame {
-                        timestamp: ts,
-                        frame_id: "base",
-                        pose: pose_msg(pose),
-                    },
-                );
+                self.pose.timestamp = Some(fg_time(t_ns));
+                self.pose.pose = Some(fg_pose(pose));
+                self.pose.encode_raw(&mut self.buf);
                 match which {
                     TcpKind::Commanded => 4,
                     TcpKind::Measured => 5,
@@ -496,75 +498,121 @@ impl Record {
                 dropped,
                 ..
             } => {
-                put(
-                    buf,
-                    &SchedulerMsg {
-                        timestamp: ts,
-                        lateness_ns: *lateness_ns,
-                        overruns: *overruns,
-                        skipped: *skipped,
-                        dropped: *dropped,
-                    },
-                );
-                7
+                proto::Scheduler {
+                    timestamp: ts,
+                    lateness_ns: *lateness_ns,
+                    overruns: *overruns,
+                    skipped: *skipped,
+                    dropped: *dropped,
+                }
+                .encode_raw(&mut self.buf);
+                SCHEDULER
             }
             Record::Event { event, .. } => {
-                put(
-                    buf,
-                    &EventMsg {
-                        timestamp: ts,
-                        event: *event,
-                    },
-                );
-                8
+                let msg = EventMsg {
+                    timestamp: Time::from_ns(t_ns),
+                    event: *event,
+                };
+                // Numbers, strings and enums only: serialising into a Vec cannot fail.
+                let _ = serde_json::to_writer(&mut self.buf, &msg);
+                EVENTS
             }
-        }
-    }
-
-    /// The messages of this record, in log order: its own channel's, then for a measured TCP its
-    /// `/tf` companion. `emit` gets the channel (an index into [`CHANNELS`], or `CHANNELS.len()`
-    /// for [`TF_CHANNEL`]), the log time (ns) and the payload encoded into `buf`; the first error
-    /// ends it. The recorder, the digest and the live view all go through here.
-    pub fn messages<E>(
-        &self,
-        buf: &mut Vec<u8>,
-        mut emit: impl FnMut(usize, u64, &[u8]) -> std::result::Result<(), E>,
-    ) -> std::result::Result<(), E> {
-        let ch = self.encode(buf);
-        emit(ch, self.t_ns(), buf)?;
+        };
+        emit(ch, t_ns, &self.buf)?;
         if let Record::Tcp {
-            t_ns,
             which: TcpKind::Measured,
             pose,
-        } = self
+            ..
+        } = r
         {
-            Record::encode_tf(*t_ns, pose, buf);
-            emit(CHANNELS.len(), *t_ns, buf)?;
+            let p = fg_pose(pose);
+            self.tf.timestamp = Some(fg_time(t_ns));
+            self.tf.translation = p.position;
+            self.tf.rotation = p.orientation;
+            self.buf.clear();
+            self.tf.encode_raw(&mut self.buf);
+            emit(TF, t_ns, &self.buf)?;
         }
         Ok(())
     }
 
-    /// The measured TCP as a `foxglove.FrameTransform` (base → tcp), for the `/tf` channel.
-    pub fn encode_tf(t_ns: u64, pose: &Pose, buf: &mut Vec<u8>) {
-        buf.clear();
-        let p = pose_msg(pose);
-        put(
-            buf,
-            &FrameTransform {
-                timestamp: Time::from_ns(t_ns),
-                parent_frame_id: "base",
-                child_frame_id: "tcp",
-                translation: p.position,
-                rotation: p.orientation,
-            },
-        );
+    /// Logs the raw samples of a batch not yet full (the end of a run); nothing if there are none.
+    pub fn flush<E>(
+        &mut self,
+        mut emit: impl FnMut(usize, u64, &[u8]) -> std::result::Result<(), E>,
+    ) -> std::result::Result<(), E> {
+        use prost::Message as _;
+        if self.raw.is_empty() {
+            return Ok(());
+        }
+        let t0 = self.raw.t0_ns;
+        self.buf.clear();
+        self.raw.encode_raw(&mut self.buf);
+        self.raw.clear();
+        emit(RAW, t0, &self.buf)
     }
 }
 
-/// Serialises a derive(Serialize) body of numbers and strings into `buf`; this cannot fail for
-/// such types, so the result is ignored.
-fn put<T: Serialize>(buf: &mut Vec<u8>, v: &T) {
-    let _ = serde_json::to_writer(buf, v);
+impl std::fmt::Debug for LogEncoder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LogEncoder")
+            .field("raw_batch", &self.raw_batch)
+            .field("raw_pending", &self.raw.len())
+            .finish_non_exhaustive()
+    }
+}
+
+/// A log message decoded (the channels a reader of runs needs).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Decoded {
+    /// `/wrench/raw`: (run time ns, seq, wrench) per sample.
+    Raw(Vec<(u64, u64, [f64; 6])>),
+    /// `/wrench/filtered`.
+    Filtered([f64; 6]),
+    /// `/setpoint`: setpoint and selection.
+    Setpoint([f64; 6], [bool; 6]),
+    /// `/controller`: u per axis.
+    Correction([f64; 6]),
+    /// `/events`.
+    Event(Event),
+    /// A channel these readers do not need.
+    Other,
+}
+
+fn six<T: Copy + Default>(field: &str, v: &[T]) -> std::result::Result<[T; 6], String> {
+    <[T; 6]>::try_from(v).map_err(|_| format!("{field}: {} values, expected 6", v.len()))
+}
+
+/// Decodes one message of `topic`; an error says what was wrong with it (its channel and index
+/// are the caller's to add).
+pub fn decode(topic: &str, data: &[u8]) -> std::result::Result<Decoded, String> {
+    use prost::Message as _;
+    let pb = |e: prost::DecodeError| {
+        format!("not a protobuf message of this channel's schema ({e}); logs recorded before the protobuf channels are not read")
+    };
+    Ok(match topic {
+        "/wrench/raw" => {
+            let b = proto::WrenchBatch::decode(data).map_err(pb)?;
+            Decoded::Raw(b.samples().ok_or("columns of different lengths")?)
+        }
+        "/wrench/filtered" => Decoded::Filtered(proto::Wrench::decode(data).map_err(pb)?.wrench()),
+        "/setpoint" => {
+            let s = proto::Setpoint::decode(data).map_err(pb)?;
+            Decoded::Setpoint(
+                six("setpoint", &s.setpoint)?,
+                six("selection", &s.selection)?,
+            )
+        }
+        "/controller" => {
+            let c = proto::Controller::decode(data).map_err(pb)?;
+            Decoded::Correction(six("u", &c.u)?)
+        }
+        "/events" => {
+            let e: EventMsg = serde_json::from_slice(data).map_err(|e| e.to_string())?;
+            Decoded::Event(e.event)
+        }
+        _ => Decoded::Other,
+    })
 }
 
 /// SHA-256 over the encoded message stream: for each message the topic, a 0 byte, the log time
@@ -608,50 +656,65 @@ pub trait RecordSink {
 
 /// Keeps records in memory (tests, in-process metrics) and digests them exactly like the MCAP
 /// recorder does.
-#[derive(Default, Debug)]
+#[derive(Debug)]
 pub struct MemoryLog {
     /// The records, in order (raw wrench samples only if `keep_raw`).
     pub records: Vec<Record>,
     keep_raw: bool,
     digest: StreamDigest,
-    buf: Vec<u8>,
+    encoder: LogEncoder,
+}
+
+impl Default for MemoryLog {
+    fn default() -> Self {
+        MemoryLog::new(false)
+    }
 }
 
 impl MemoryLog {
     /// A log; `keep_raw = false` digests raw samples but does not store them (8 kHz adds up).
     pub fn new(keep_raw: bool) -> Self {
         MemoryLog {
+            records: Vec::new(),
             keep_raw,
-            ..Default::default()
+            digest: StreamDigest::default(),
+            encoder: LogEncoder::new(RAW_BATCH),
         }
     }
-    /// Digest of everything recorded so far.
+    /// Digest of everything recorded so far, as the recorder's file would have it if the run
+    /// ended now (the raw batch being filled included).
     pub fn digest(&self) -> String {
-        self.digest.hex()
+        let mut d = self.digest.clone();
+        let _ = self
+            .encoder
+            .clone()
+            .flush(|ch, t_ns, data| digest_into(&mut d, ch, t_ns, data));
+        d.hex()
     }
 }
 
-/// Feeds a record into a digest (and a scratch buffer), including the `/tf` companion of measured
-/// TCP records; shared by [`MemoryLog`] and the MCAP writer so both hash the same stream.
-pub fn digest_record(d: &mut StreamDigest, buf: &mut Vec<u8>, r: &Record) {
-    let _ = r.messages(
-        buf,
-        |ch, t_ns, data| -> Result<(), std::convert::Infallible> {
-            d.update(topic(ch), t_ns, data);
-            Ok(())
-        },
-    );
+/// Adds a message numbered as [`LogEncoder`] numbers them to `d`.
+pub fn digest_into(
+    d: &mut StreamDigest,
+    ch: usize,
+    t_ns: u64,
+    data: &[u8],
+) -> std::result::Result<(), std::convert::Infallible> {
+    d.update(topic(ch), t_ns, data);
+    Ok(())
 }
 
-/// The topic of message channel `ch` as [`Record::messages`] numbers them: [`CHANNELS`], then
-/// [`TF_CHANNEL`].
+/// The topic of channel `ch` (an index into [`CHANNELS`]).
 pub fn topic(ch: usize) -> &'static str {
-    CHANNELS.get(ch).map_or(TF_CHANNEL.0, |c| c.0)
+    CHANNELS.get(ch).map_or("", |c| c.topic)
 }
 
 impl RecordSink for MemoryLog {
     fn record(&mut self, r: &Record) {
-        digest_record(&mut self.digest, &mut self.buf, r);
+        let d = &mut self.digest;
+        let _ = self
+            .encoder
+            .push(r, |ch, t_ns, data| digest_into(d, ch, t_ns, data));
         if self.keep_raw || !matches!(r, Record::RawWrench { .. }) {
             self.records.push(*r);
         }

@@ -7,8 +7,9 @@
 //! - [`Backpressure::Drop`] never blocks: a record that does not fit is dropped and counted (the
 //!   count goes into `/scheduler`). Real-time runs use it.
 //!
-//! Messages are JSON with JSON-schema channels (Foxglove opens them without plugins; TCP poses use
-//! the well-known `foxglove.PoseInFrame` and `foxglove.FrameTransform` schemas). The file is written
+//! Messages are protobuf ([`crate::record::CHANNELS`]: Foxglove's well-known schemas for the TCP
+//! poses and `/tf`, the project's own for the rest, raw samples in batches), the events JSON. The
+//! file is written
 //! in zstd-compressed chunks of at most [`CHUNK_BYTES`]: if the process is killed, every finished
 //! chunk is intact, [`read_log`] reads up to the last one and says what was lost, and
 //! [`recover_log`] (`cellctl log recover`) rewrites the file with its summary and index.
@@ -22,7 +23,7 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
 use std::sync::Arc;
 use std::thread::JoinHandle;
 
-use crate::record::{topic, Record, RecordSink, StreamDigest, CHANNELS, TF_CHANNEL};
+use crate::record::{topic, LogEncoder, Record, RecordSink, StreamDigest, CHANNELS, RAW_BATCH};
 use crate::{Error, Result};
 
 /// What to do when the writer falls behind.
@@ -93,13 +94,13 @@ impl McapRecorder {
         let mut writer = create_writer(path)?;
         let mut ids = Vec::with_capacity(CHANNELS.len());
         let meta = BTreeMap::new();
-        for (topic, schema, text) in CHANNELS.iter().chain(std::iter::once(&TF_CHANNEL)) {
+        for c in &CHANNELS {
             let sid = writer
-                .add_schema(schema, "jsonschema", text.as_bytes())
+                .add_schema(c.schema_name, c.schema_encoding, &c.schema())
                 .map_err(mcap_err)?;
             ids.push(
                 writer
-                    .add_channel(sid, topic, "json", &meta)
+                    .add_channel(sid, c.topic, c.message_encoding, &meta)
                     .map_err(mcap_err)?,
             );
         }
@@ -183,8 +184,8 @@ fn write_loop(
         message: e.to_string(),
     };
     let mut digest = StreamDigest::default();
-    let mut buf = Vec::with_capacity(512);
-    let mut seq = [0u32; CHANNELS.len() + 1];
+    let mut encoder = LogEncoder::new(RAW_BATCH);
+    let mut seq = [0u32; CHANNELS.len()];
     let mut put = |writer: &mut mcap::Writer<BufWriter<File>>,
                    digest: &mut StreamDigest,
                    ch: usize,
@@ -206,10 +207,9 @@ fn write_loop(
             .map_err(err)
     };
     for r in rx {
-        r.messages(&mut buf, |ch, t, data| {
-            put(&mut writer, &mut digest, ch, t, data)
-        })?;
+        encoder.push(&r, |ch, t, data| put(&mut writer, &mut digest, ch, t, data))?;
     }
+    encoder.flush(|ch, t, data| put(&mut writer, &mut digest, ch, t, data))?;
     writer.finish().map_err(err)?;
     Ok((digest.messages(), digest.hex()))
 }
@@ -221,7 +221,7 @@ pub struct LoggedMessage {
     pub topic: String,
     /// Log time (ns).
     pub log_time_ns: u64,
-    /// JSON payload.
+    /// Payload (protobuf, or JSON on `/events`).
     pub data: Vec<u8>,
 }
 

@@ -300,8 +300,11 @@ pub struct ObstacleSpec {
 pub struct PlantConfig {
     /// Physics step (s). Default 1/8000, one step per sensor sample.
     pub physics_dt_s: f64,
-    /// Solver iterations (substeps) per physics step. Default 4 (rapier's default): with 1 the
-    /// grasp and the 10⁶ N/m oracle lose accuracy, and it is not faster. (Dropping rapier's
+    /// Solver iterations (substeps) per physics step. Default 2, half of rapier's default 4:
+    /// the step costs about half as much and every physics oracle keeps its margin (the held
+    /// cup's weight reads 1.7 % high against the 2 % oracle, 0.4 % with 4; contact force against
+    /// k·δ 0.6–0.8 % off against 5 %). With 1 the held weight is 7.9 % off. The margins for each
+    /// count: `cargo run --release -p cellsim --example oracle_margins`. (Dropping rapier's
     /// stabilisation pass saves a quarter of the step but lets a released cup sink into the table.)
     pub solver_iterations: usize,
     /// Natural frequency of rapier's contact constraints (Hz). Default 2000: contacts stiffer than
@@ -341,7 +344,7 @@ impl Default for PlantConfig {
         PlantConfig {
             physics_dt_s: 1.0 / 8000.0,
             contact_natural_frequency_hz: 2000.0,
-            solver_iterations: 4,
+            solver_iterations: 2,
             robot_base: Pose::identity(),
             start_tcp: Pose::from_parts(Translation3::new(0.45, 0.0, 0.2), tool_down()),
             servo: ServoConfig::default(),
