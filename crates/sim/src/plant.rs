@@ -320,11 +320,15 @@ impl Plant {
                         });
                     };
                     // The mount carries the obstacle's weight; its spring sees only the contact.
+                    // It starts at rest at its mount, so it starts asleep: rapier skips its joint
+                    // and contacts until something touches it (a contact wakes it before the
+                    // bodies meet). The whole run is then cheaper by about a tenth and the same bit
+                    // for bit (the digests of hammer, contact, free and stiff-wall did not move).
                     let (b, _) = world.insert(
                         RigidBodyBuilder::dynamic()
                             .pose(to_rapier(&o.pose))
                             .gravity_scale(0.0)
-                            .can_sleep(false),
+                            .sleeping(true),
                         collider,
                     );
                     let q =
