@@ -174,6 +174,7 @@ impl Plant {
             "contact_natural_frequency_hz",
             cfg.contact_natural_frequency_hz,
         )?;
+        positive("contact_prediction_m", cfg.contact_prediction_m)?;
         for (i, c) in cfg.cups.iter().enumerate() {
             positive(&format!("cups[{i}].mass_kg"), c.mass_kg)?;
             positive(&format!("cups[{i}].radius_m"), c.radius_m)?;
@@ -184,6 +185,8 @@ impl Plant {
         let p = &mut world.integration_parameters;
         p.dt = cfg.physics_dt_s;
         p.num_solver_iterations = cfg.solver_iterations.max(1);
+        // length_unit is 1 (metres), so the normalised distance is in metres.
+        p.normalized_prediction_distance = cfg.contact_prediction_m;
         let soft = SpringCoefficients::new(cfg.contact_natural_frequency_hz, 1.0);
         p.contact_softness = soft;
         p.static_contact_softness = soft;

@@ -310,6 +310,13 @@ pub struct PlantConfig {
     /// Natural frequency of rapier's contact constraints (Hz). Default 2000: contacts stiffer than
     /// 10⁸ N/m for a kilogram, so the obstacle's mount alone sets the environment stiffness.
     pub contact_natural_frequency_hz: f64,
+    /// How far apart two colliders start getting (speculative) contact constraints (m). Default
+    /// 0.5 mm, where rapier's default is 2 cm: at 2 cm the hammer and the tray 1 mm under it
+    /// carried eight idle contact constraints all run, and every approach its constraints from 2 cm
+    /// out; the `hammer` run is about 1.5× cheaper at 0.5 mm, its peak force 1 mN different, the
+    /// oracles' margins the same. A body closing faster than this per physics step (4 m/s at
+    /// 8 kHz) could pass through the margin in one step.
+    pub contact_prediction_m: f64,
     /// Where the robot base really is in the world (a calibration error moves it).
     pub robot_base: Pose,
     /// Initial TCP pose in the robot base frame.
@@ -344,6 +351,7 @@ impl Default for PlantConfig {
         PlantConfig {
             physics_dt_s: 1.0 / 8000.0,
             contact_natural_frequency_hz: 2000.0,
+            contact_prediction_m: 0.0005,
             solver_iterations: 2,
             robot_base: Pose::identity(),
             start_tcp: Pose::from_parts(Translation3::new(0.45, 0.0, 0.2), tool_down()),
