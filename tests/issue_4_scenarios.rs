@@ -114,8 +114,8 @@ fn a_robot_base_calibration_error_is_absorbed_by_force_control() {
 // Changed with the contact issue: bellows on, first-order-hold streaming, gains scheduled from k̂.
 // Changed with the speed and log issues: two solver iterations instead of four, protobuf channels
 // and raw samples in batches (the decoded values of the old and new logs were compared: see the
-// session note).
-const HAMMER_PI_SEED1: &str = "f2b94c7559d99e6af025cfd6c01c177e150115a5ac81bf321e1012992859395b";
+// session note), contact prediction 0.5 mm instead of 2 cm.
+const HAMMER_PI_SEED1: &str = "ed2e3d5aefedf56d38f4397cb9a2a3cad769dfde8bb004a6fea0759966ac6efd";
 
 #[test]
 fn hammer_digest_is_pinned() {
@@ -125,9 +125,9 @@ fn hammer_digest_is_pinned() {
 
 /// The same for the fuzzy-PI controller, pinned before the fast fuzzy step (speed issue) so that
 /// the step's rewrite is shown to change no recorded value. Moved with `HAMMER_PI_SEED1` (solver
-/// iterations, log encoding).
+/// iterations, log encoding, contact prediction).
 const HAMMER_FUZZY_PI_SEED1: &str =
-    "60d3a8de885ef3907b84ed5c3abbba491d92dc8bb9afd60f5c1a0f357edf11cf";
+    "6852f4729cbbb60763afb97d1c3a5a866babd208ec50d899a3e9c057f1f2fdd8";
 
 #[test]
 fn hammer_fuzzy_pi_digest_is_pinned() {

@@ -118,3 +118,40 @@ fn report_on_a_non_log_names_the_file() {
         .to_string();
     assert!(err.contains("not-a-log.mcap"), "{err}");
 }
+
+/// A log whose channel has another message encoding than this version writes (a JSON log from
+/// before the protobuf channels) is refused naming the message, its channel and the encodings,
+/// instead of being decoded as protobuf by chance.
+#[test]
+fn a_log_in_another_encoding_is_refused_naming_the_channel() {
+    let path = tmp("json-era.mcap");
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(
+        std::fs::File::create(&path).unwrap(),
+    ))
+    .unwrap();
+    let sid = w
+        .add_schema("cellctl.Wrench", "jsonschema", br#"{"type":"object"}"#)
+        .unwrap();
+    let ch = w
+        .add_channel(sid, "/wrench/filtered", "json", &Default::default())
+        .unwrap();
+    let body = br#"{"timestamp":{"sec":0,"nsec":0},"force":{"x":0,"y":0,"z":5},"torque":{"x":0,"y":0,"z":0}}"#;
+    let header = mcap::records::MessageHeader {
+        channel_id: ch,
+        sequence: 1,
+        log_time: 0,
+        publish_time: 0,
+    };
+    w.write_to_known_channel(&header, body).unwrap();
+    w.finish().unwrap();
+    drop(w);
+    let read = read_log(&path).unwrap();
+    let err = LogSeries::from_messages(&read.messages).unwrap_err();
+    assert!(
+        err.contains("message 0 on /wrench/filtered")
+            && err.contains("\"json\"")
+            && err.contains("\"protobuf\""),
+        "{err}"
+    );
+    std::fs::remove_file(&path).ok();
+}

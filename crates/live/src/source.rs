@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use cellctl_runtime::record::{decode, Decoded};
+use cellctl_runtime::record::{decode_as, Decoded};
 use cellctl_runtime::recorder::read_log;
 
 use crate::netft::NetFt;
@@ -259,7 +259,9 @@ impl Replay {
                     path: path.to_path_buf(),
                     message: format!("message {i} on /wrench/raw: {message}"),
                 };
-                if let Decoded::Raw(batch) = decode(&m.topic, &m.data).map_err(bad)? {
+                if let Decoded::Raw(batch) =
+                    decode_as(&m.topic, &m.encoding, &m.data).map_err(bad)?
+                {
                     samples.extend(batch.into_iter().map(|(t_ns, _, w)| (t_ns, w)));
                 }
             }

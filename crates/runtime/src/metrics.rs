@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::record::{decode, Decoded, Event, Record};
+use crate::record::{decode_as, Decoded, Event, Record};
 use crate::recorder::LoggedMessage;
 
 /// Metrics of one force-controlled axis after contact.
@@ -202,7 +202,14 @@ impl LogSeries {
     pub fn from_messages(messages: &[LoggedMessage]) -> Result<LogSeries, String> {
         let mut s = LogSeries::default();
         for (i, m) in messages.iter().enumerate() {
-            let decoded = decode(&m.topic, &m.data)
+            // Only what the series needs (the raw batches are most of a log).
+            if !matches!(
+                m.topic.as_str(),
+                "/wrench/filtered" | "/controller" | "/setpoint" | "/events"
+            ) {
+                continue;
+            }
+            let decoded = decode_as(&m.topic, &m.encoding, &m.data)
                 .map_err(|e| format!("message {i} on {}: {e}", m.topic))?;
             match decoded {
                 Decoded::Filtered(w) => s.push_wrench(m.log_time_ns, w),

@@ -583,13 +583,27 @@ fn six<T: Copy + Default>(field: &str, v: &[T]) -> std::result::Result<[T; 6], S
     <[T; 6]>::try_from(v).map_err(|_| format!("{field}: {} values, expected 6", v.len()))
 }
 
-/// Decodes one message of `topic`; an error says what was wrong with it (its channel and index
-/// are the caller's to add).
+/// Decodes one message of `topic` in its channel's message `encoding`; an error says what was
+/// wrong with it (its channel and index are the caller's to add).
+pub fn decode_as(topic: &str, encoding: &str, data: &[u8]) -> std::result::Result<Decoded, String> {
+    let want = CHANNELS
+        .iter()
+        .find(|c| c.topic == topic)
+        .map_or(encoding, |c| c.message_encoding);
+    if encoding != want {
+        return Err(format!(
+            "message encoding {encoding:?}, expected {want:?} (a log recorded before the protobuf channels?)"
+        ));
+    }
+    decode(topic, data)
+}
+
+/// Decodes one message of `topic`, assuming this version's encoding of its channel (see
+/// [`decode_as`] to check it); an error says what was wrong with it.
 pub fn decode(topic: &str, data: &[u8]) -> std::result::Result<Decoded, String> {
     use prost::Message as _;
-    let pb = |e: prost::DecodeError| {
-        format!("not a protobuf message of this channel's schema ({e}); logs recorded before the protobuf channels are not read")
-    };
+    let pb =
+        |e: prost::DecodeError| format!("not a protobuf message of this channel's schema ({e})");
     Ok(match topic {
         "/wrench/raw" => {
             let b = proto::WrenchBatch::decode(data).map_err(pb)?;

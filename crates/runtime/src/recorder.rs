@@ -221,6 +221,8 @@ pub struct LoggedMessage {
     pub topic: String,
     /// Log time (ns).
     pub log_time_ns: u64,
+    /// The channel's message encoding (`protobuf`, `json`).
+    pub encoding: String,
     /// Payload (protobuf, or JSON on `/events`).
     pub data: Vec<u8>,
 }
@@ -311,6 +313,7 @@ pub fn read_log(path: &Path) -> Result<LogRead> {
 fn logged(m: &mcap::Message<'_>) -> LoggedMessage {
     LoggedMessage {
         topic: m.channel.topic.clone(),
+        encoding: m.channel.message_encoding.clone(),
         log_time_ns: m.log_time,
         data: m.data.to_vec(),
     }
