@@ -155,3 +155,34 @@ fn a_log_in_another_encoding_is_refused_naming_the_channel() {
     );
     std::fs::remove_file(&path).ok();
 }
+
+/// The log-size work holds: the `hammer` recording (every channel, every raw sample) stays under
+/// 0.40 MB per second of run (0.36 measured when the protobuf channels came in; JSON with one
+/// message per raw sample was 0.68), with one message per 1 kHz channel per tick and one per 8 raw
+/// samples.
+#[test]
+fn the_hammer_log_is_small_enough_to_keep() {
+    let path = tmp("size.mcap");
+    let r = run_experiment(
+        &ExperimentSpec::new(Scenario::Hammer, ControllerKind::FuzzyPi),
+        Some(&path),
+    )
+    .unwrap();
+    let bytes = std::fs::metadata(&path).unwrap().len() as f64;
+    let mb_per_s = bytes * 1e-6 / r.sim_time_s;
+    assert!(mb_per_s < 0.40, "{mb_per_s:.3} MB/s");
+    let msgs = read_log(&path).unwrap().messages;
+    let ticks = msgs.iter().filter(|m| m.topic == "/controller").count() as f64;
+    let raw = msgs.iter().filter(|m| m.topic == "/wrench/raw").count() as f64;
+    assert!(
+        (raw - ticks).abs() <= 2.0,
+        "{raw} raw batches, {ticks} ticks"
+    );
+    // Eight channels at the tick rate, the raw batches (one per tick at 8 kHz and 1 kHz), events.
+    assert!(
+        (msgs.len() as f64) < 9.0 * ticks + 50.0,
+        "{} messages",
+        msgs.len()
+    );
+    std::fs::remove_file(&path).ok();
+}
