@@ -112,10 +112,10 @@ fn a_robot_base_calibration_error_is_absorbed_by_force_control() {
 /// Pinned digest of `cellctl experiment --scenario hammer --controller pi --seed 1` with the default
 /// loop configuration. A change means the recorded behaviour changed: find out why before updating.
 // Changed with the contact issue: bellows on, first-order-hold streaming, gains scheduled from k̂.
-// Changed with the speed and log issues: two solver iterations instead of four, protobuf channels
-// and raw samples in batches (the decoded values of the old and new logs were compared: see the
-// session note), contact prediction 0.5 mm instead of 2 cm.
-const HAMMER_PI_SEED1: &str = "ed2e3d5aefedf56d38f4397cb9a2a3cad769dfde8bb004a6fea0759966ac6efd";
+// Changed with the speed and log issues: protobuf channels and raw samples in batches (the decoded
+// values of the old and new logs were compared: see the session note), contact prediction 0.5 mm
+// instead of 2 cm.
+const HAMMER_PI_SEED1: &str = "e29c37e5012ae7ca83c5caea57880a00d37bf77b08dc9d80144975dab5b36cc6";
 
 #[test]
 fn hammer_digest_is_pinned() {
@@ -124,10 +124,10 @@ fn hammer_digest_is_pinned() {
 }
 
 /// The same for the fuzzy-PI controller, pinned before the fast fuzzy step (speed issue) so that
-/// the step's rewrite is shown to change no recorded value. Moved with `HAMMER_PI_SEED1` (solver
-/// iterations, log encoding, contact prediction).
+/// the step's rewrite is shown to change no recorded value. Moved with `HAMMER_PI_SEED1` (the
+/// log encoding, contact prediction).
 const HAMMER_FUZZY_PI_SEED1: &str =
-    "6852f4729cbbb60763afb97d1c3a5a866babd208ec50d899a3e9c057f1f2fdd8";
+    "c1e1bce5e0ddd707605215a73223c3a807663633bb4119bc9b8fd4fa631d895e";
 
 #[test]
 fn hammer_fuzzy_pi_digest_is_pinned() {

@@ -300,12 +300,15 @@ pub struct ObstacleSpec {
 pub struct PlantConfig {
     /// Physics step (s). Default 1/8000, one step per sensor sample.
     pub physics_dt_s: f64,
-    /// Solver iterations (substeps) per physics step. Default 2, half of rapier's default 4:
-    /// the step costs about half as much and every physics oracle keeps its margin (the held
-    /// cup's weight reads 1.7 % high against the 2 % oracle, 0.4 % with 4; contact force against
-    /// k·δ 0.6–0.8 % off against 5 %). With 1 the held weight is 7.9 % off. The margins for each
-    /// count: `cargo run --release -p cellsim --example oracle_margins`. (Dropping rapier's
-    /// stabilisation pass saves a quarter of the step but lets a released cup sink into the table.)
+    /// Solver iterations (substeps) per physics step. Default 4 (rapier's default). Two pass
+    /// every static oracle with margin (`cargo run --release -p cellsim --example
+    /// oracle_margins` prints the margins per count: the held cup's weight +1.7 % against 2 %) and
+    /// halve the step's cost, but not the dynamics: an impact on a stiff block through the
+    /// `hses-step` link with the surface 8 mm above the CAD peaked at 7.98 N with two iterations
+    /// and 5.85 N with four (the contact benchmark's worst peak ratio went from 1.22 to 1.33), so
+    /// the accuracy of impacts, which the static oracles do not test, sets the count. With 1 the
+    /// held weight is 7.9 % off. (Dropping rapier's stabilisation pass saves a quarter of the
+    /// step but lets a released cup sink into the table.)
     pub solver_iterations: usize,
     /// Natural frequency of rapier's contact constraints (Hz). Default 2000: contacts stiffer than
     /// 10⁸ N/m for a kilogram, so the obstacle's mount alone sets the environment stiffness.
@@ -313,8 +316,8 @@ pub struct PlantConfig {
     /// How far apart two colliders start getting (speculative) contact constraints (m). Default
     /// 0.5 mm, where rapier's default is 2 cm: at 2 cm the hammer and the tray 1 mm under it
     /// carried eight idle contact constraints all run, and every approach its constraints from 2 cm
-    /// out; the `hammer` run is about 1.5× cheaper at 0.5 mm, its peak force 1 mN different, the
-    /// oracles' margins the same. A body closing faster than this per physics step (4 m/s at
+    /// out; the `hammer` run was 1.5× cheaper at 0.5 mm (measured with two solver iterations), its
+    /// peak force 1 mN different, the oracles' margins the same. A body closing faster than this per physics step (4 m/s at
     /// 8 kHz) could pass through the margin in one step.
     pub contact_prediction_m: f64,
     /// Where the robot base really is in the world (a calibration error moves it).
@@ -352,7 +355,7 @@ impl Default for PlantConfig {
             physics_dt_s: 1.0 / 8000.0,
             contact_natural_frequency_hz: 2000.0,
             contact_prediction_m: 0.0005,
-            solver_iterations: 2,
+            solver_iterations: 4,
             robot_base: Pose::identity(),
             start_tcp: Pose::from_parts(Translation3::new(0.45, 0.0, 0.2), tool_down()),
             servo: ServoConfig::default(),
