@@ -268,6 +268,12 @@ pub const FILTERED: usize = 1;
 pub const SETPOINT: usize = 2;
 /// Index of `/controller`.
 pub const CONTROLLER: usize = 3;
+/// Index of `/tcp/commanded`.
+pub const TCP_COMMANDED: usize = 4;
+/// Index of `/tcp/measured`.
+pub const TCP_MEASURED: usize = 5;
+/// Index of `/tcp/nominal`.
+pub const TCP_NOMINAL: usize = 6;
 /// Index of `/scheduler`.
 pub const SCHEDULER: usize = 7;
 /// Index of `/events`.
@@ -486,9 +492,9 @@ impl LogEncoder {
                 self.pose.pose = Some(fg_pose(pose));
                 self.pose.encode_raw(&mut self.buf);
                 match which {
-                    TcpKind::Commanded => 4,
-                    TcpKind::Measured => 5,
-                    TcpKind::Nominal => 6,
+                    TcpKind::Commanded => TCP_COMMANDED,
+                    TcpKind::Measured => TCP_MEASURED,
+                    TcpKind::Nominal => TCP_NOMINAL,
                 }
             }
             Record::Scheduler {
