@@ -1,5 +1,7 @@
 //! The paper's experiment and its variations on the rapier plant, through the whole runtime.
 
+mod common;
+
 use cellctl_lab::experiment::{run_experiment, ExperimentSpec, Scenario};
 use cellctl_runtime::config::ControllerKind;
 use cellctl_runtime::record::EndReason;
@@ -114,8 +116,10 @@ fn a_robot_base_calibration_error_is_absorbed_by_force_control() {
 // Changed with the contact issue: bellows on, first-order-hold streaming, gains scheduled from k̂.
 // Changed with the speed and log issues: protobuf channels and raw samples in batches (the decoded
 // values of the old and new logs were compared: see the session note), contact prediction 0.5 mm
-// instead of 2 cm.
-const HAMMER_PI_SEED1: &str = "e29c37e5012ae7ca83c5caea57880a00d37bf77b08dc9d80144975dab5b36cc6";
+// instead of 2 cm. Changed with the run-log scene (`/scene`, `/scene/tf`, `/scene/contact` added;
+// the other channels' messages unchanged, which `the_scene_adds_channels_and_changes_no_other`
+// checks for the fuzzy-PI run).
+const HAMMER_PI_SEED1: &str = "a27c3e6ec9375d8b091652a7b7c5d6b2501b5ce4af4d12f16a15d8279b6aa882";
 
 #[test]
 fn hammer_digest_is_pinned() {
@@ -125,14 +129,40 @@ fn hammer_digest_is_pinned() {
 
 /// The same for the fuzzy-PI controller, pinned before the fast fuzzy step (speed issue) so that
 /// the step's rewrite is shown to change no recorded value. Moved with `HAMMER_PI_SEED1` (the
-/// log encoding, contact prediction).
+/// log encoding, contact prediction, the scene).
 const HAMMER_FUZZY_PI_SEED1: &str =
+    "640a0810a9a8b988ae3cc2239dd031f66cb57b62ee6f9c4bed16ef77d41939ac";
+
+/// The same run's digest over every channel but the scene's: the value pinned before the scene
+/// channels existed.
+const HAMMER_FUZZY_PI_SEED1_WITHOUT_SCENE: &str =
     "c1e1bce5e0ddd707605215a73223c3a807663633bb4119bc9b8fd4fa631d895e";
 
 #[test]
 fn hammer_fuzzy_pi_digest_is_pinned() {
     let r = run(Scenario::Hammer, ControllerKind::FuzzyPi, |_| {});
     assert_eq!(r.digest, HAMMER_FUZZY_PI_SEED1);
+}
+
+#[test]
+fn the_scene_adds_channels_and_changes_no_other() {
+    use cellctl_runtime::record::StreamDigest;
+    let path = common::tmp("issue4", "hammer-scene.mcap");
+    let spec = ExperimentSpec::new(Scenario::Hammer, ControllerKind::FuzzyPi);
+    let r = run_experiment(&spec, Some(&path)).unwrap();
+    let log = cellctl_runtime::recorder::read_log(&path).unwrap();
+    let (mut all, mut without) = (StreamDigest::default(), StreamDigest::default());
+    for m in &log.messages {
+        all.update(&m.topic, m.log_time_ns, &m.data);
+        if !m.topic.starts_with("/scene") {
+            without.update(&m.topic, m.log_time_ns, &m.data);
+        }
+    }
+    // The file holds what the in-memory digest saw, in the same order.
+    assert_eq!(all.hex(), r.digest);
+    assert_eq!(without.hex(), HAMMER_FUZZY_PI_SEED1_WITHOUT_SCENE);
+    assert!(all.messages() > without.messages() + 600);
+    let _ = std::fs::remove_file(&path);
 }
 
 fn cell() -> std::path::PathBuf {

@@ -21,9 +21,11 @@ fn tmp(name: &str) -> std::path::PathBuf {
 /// A change here means the recorded behaviour changed: check why before updating it. (Changed with
 /// the contact issue: gains scheduled from k̂, first-touch and schedule events. Changed with the log
 /// issue: protobuf channels, raw samples in batches of 8; the old and new logs of this run decode
-/// to the same values, see the session note.)
+/// to the same values, see the session note. Changed with the run-log scene: this cell has no
+/// scene, so only `/scene/contact`, the force arrow, was added; without it the digest is the
+/// previous pin, c0f25414…)
 const SPRING_CONTACT_FUZZY_SEED1: &str =
-    "c0f254149c81e409ad9a2ac1528ee5703020689e7d049301405b044b32f80a1f";
+    "b22f9c2d8957835b5f9e76051a61770cfa10bd3ba2b1780c1364da4a8d5fd74a";
 
 #[test]
 fn reference_run_digest_is_pinned() {
@@ -49,13 +51,18 @@ fn mcap_log_replays_to_the_same_digest_and_metrics() {
         "time series read back equal the live ones"
     );
     assert_eq!(replay.axis_metrics(), r.axes);
-    for c in &CHANNELS {
+    // Every channel but the scene's: the spring cell has no scene (the force arrow it has).
+    for c in CHANNELS
+        .iter()
+        .filter(|c| !matches!(c.topic, "/scene" | "/scene/tf"))
+    {
         assert!(
             msgs.iter().any(|m| m.topic == c.topic),
             "channel {} present",
             c.topic
         );
     }
+    assert!(!msgs.iter().any(|m| m.topic == "/scene"));
     // every sensor sample is in the log, once and in order: 8 kHz raw, in batches
     let mut samples = Vec::new();
     for m in msgs.iter().filter(|m| m.topic == "/wrench/raw") {
@@ -178,9 +185,10 @@ fn the_hammer_log_is_small_enough_to_keep() {
         (raw - ticks).abs() <= 2.0,
         "{raw} raw batches, {ticks} ticks"
     );
-    // Eight channels at the tick rate, the raw batches (one per tick at 8 kHz and 1 kHz), events.
+    // Eight channels at the tick rate, the raw batches (one per tick at 8 kHz and 1 kHz), the
+    // scene's two channels at 50 Hz (one per 20 ticks), events.
     assert!(
-        (msgs.len() as f64) < 9.0 * ticks + 50.0,
+        (msgs.len() as f64) < 9.1 * ticks + 50.0,
         "{} messages",
         msgs.len()
     );

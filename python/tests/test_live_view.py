@@ -23,7 +23,7 @@ def free_port():
         return s.getsockname()[1]
 
 
-async def watch(port, deadline_s=60.0):
+async def watch(port, topics=("/wrench/filtered", "/events"), deadline_s=60.0):
     end = time.monotonic() + deadline_s
     while True:
         try:
@@ -41,7 +41,7 @@ async def watch(port, deadline_s=60.0):
         adv = json.loads(await ws.recv())
         assert adv["op"] == "advertise"
         channels = {c["topic"]: c for c in adv["channels"]}
-        subs = {1: "/wrench/filtered", 2: "/events"}
+        subs = {i + 1: t for i, t in enumerate(topics)}
         await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
             {"id": i, "channelId": channels[t]["id"]} for i, t in subs.items()]}))
         got = {t: [] for t in subs.values()}
@@ -88,3 +88,28 @@ def test_a_run_is_served_live_to_a_foxglove_client(cellctl_bin):
     # Serving it changes nothing in the run.
     plain = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
     assert plain["digest"] == result["digest"]
+
+
+def test_a_simulated_run_serves_its_scene_live(cellctl_bin):
+    port = free_port()
+    args = [cellctl_bin, "experiment", "--scenario", "hammer", "--json",
+            "--live-view", f"127.0.0.1:{port}", "--live-view-wait-s", "60"]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _, got = asyncio.run(watch(port, ("/scene", "/scene/tf", "/scene/contact")))
+        out, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    sim_s = json.loads(out)["sim_time_s"]
+    # The cell at the start (the run waited for the client), then again every second for an app
+    # that joins later; its bodies' frames and the force arrow at 50 Hz, less what a stalled
+    # host's queues dropped.
+    scenes = got["/scene"]
+    assert scenes[0][0] == 0 and len(scenes) >= int(sim_s) - 1
+    ids = {e["id"] for e in scenes[0][1]["entities"]}
+    assert ids == {"body/table", "body/gripper", "body/cup1", "body/tray", "body/hammer"}
+    frames = got["/scene/tf"]
+    assert len(frames) > 0.5 * 50 * sim_s
+    assert {t["child_frame_id"] for t in frames[-1][1]["transforms"]} == {"base"} | ids
+    assert len(got["/scene/contact"]) > 0.5 * 50 * sim_s

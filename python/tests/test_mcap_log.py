@@ -21,6 +21,9 @@ CHANNELS = {
     "/scheduler": "cellctl.Scheduler",
     "/events": "cellctl.Event",
     "/tf": "foxglove.FrameTransform",
+    "/scene": "foxglove.SceneUpdate",
+    "/scene/tf": "foxglove.FrameTransforms",
+    "/scene/contact": "foxglove.SceneUpdate",
 }
 
 
@@ -60,6 +63,11 @@ def test_channels_schemas_and_counts(cellctl_bin, workdir):
                 raw += [(body["t0_ns"] + dt, body["seq0"] + ds)
                         for dt, ds in zip(body["t_offset_ns"], body["seq_offset"])]
                 continue
+            if channel.topic == "/scene/contact":
+                # The force arrow (this cell has no other scene): one entity at the TCP.
+                (e,) = body["entities"]
+                assert e["frame_id"] == "tcp" and e["timestamp"] is not None
+                continue
             assert body["timestamp"] is not None, channel.topic
             if channel.topic == "/events":
                 events.append(body["kind"])
@@ -78,6 +86,9 @@ def test_channels_schemas_and_counts(cellctl_bin, workdir):
     assert all(b[1] == a[1] + 1 and b[0] > a[0] for a, b in zip(raw, raw[1:]))
     assert abs(counts["/wrench/filtered"] - 1000 * sim_s) <= 2
     assert counts["/tcp/measured"] == counts["/tf"] == counts["/tcp/commanded"]
+    # the spring cell has no scene; the contact-force arrow comes every 20 ms
+    assert counts["/scene"] == counts["/scene/tf"] == 0
+    assert abs(counts["/scene/contact"] - 50 * sim_s) <= 2
     assert summary.statistics.message_count == sum(counts.values())
     assert events[0] == "vacuum" or "tare" in events
     assert "contact" in events and events[-1] == "end"

@@ -137,3 +137,116 @@ def test_the_same_plan_records_the_same_bytes(cellctl_bin, workdir):
     for p in (a, b):
         subprocess.run([cellctl_bin, "plan", str(CELL), "--record", str(p)], check=True, capture_output=True)
     assert a.read_bytes() == b.read_bytes()
+
+
+RI = ROOT / "crates" / "cadpath" / "tests" / "data" / "ros-industrial"
+
+
+def small_cell(tmp_path, urdf):
+    """Two cups and two targets within the MotoMINI's 350 mm reach."""
+    text = f"""
+job = "MINI"
+[robot]
+urdf = "{urdf}"
+tcp_z_m = 0.05
+tool_radius_m = 0.01
+[roles]
+pick = "cup*"
+place = "target*"
+obstacles = []
+[motion]
+approach_mm = 40.0
+linear_mm_s = 50.0
+joint_pct = 20.0
+dwell_s = 0.2
+vacuum_output = 1
+home_deg = [0, 0, -30, 0, 120, 0]
+[[part]]
+name = "cup1"
+shape = {{ cylinder = {{ radius_m = 0.02, height_m = 0.05 }} }}
+xyz_m = [0.22, 0.06, 0.0]
+[[part]]
+name = "target1"
+xyz_m = [0.22, -0.06, 0.02]
+"""
+    p = tmp_path / "cell.toml"
+    p.write_text(text)
+    return p
+
+
+def urdf_visual_links(path):
+    """Each link with a mesh visual on the chain: (the revolute joint whose frame it rides in, or
+    'world'; the fixed transform from that frame to the visual as a 4x4; the mesh URI) — from the
+    URDF text with xml.etree and numpy, not the project's parser."""
+    import xml.etree.ElementTree as ET
+
+    from test_ros_industrial import homog, rot_rpy
+
+    root = ET.parse(path).getroot()
+    parent_joint = {j.find("child").get("link"): j for j in root.iter("joint")}
+
+    def origin(el):
+        o = el.find("origin")
+        xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
+        rpy = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
+        return homog(rot_rpy(*rpy), xyz)
+
+    out = {}
+    for link in root.iter("link"):
+        vis = link.find("visual")
+        if vis is None or vis.find("geometry/mesh") is None:
+            continue
+        fixed, name = np.eye(4), link.get("name")
+        while name in parent_joint and parent_joint[name].get("type") == "fixed":
+            j = parent_joint[name]
+            fixed = origin(j) @ fixed
+            name = j.find("parent").get("link")
+        frame = parent_joint[name].get("name") if name in parent_joint else "world"
+        out[link.get("name")] = (frame, fixed @ origin(vis), vis.find("geometry/mesh").get("filename"))
+    return out
+
+
+def test_the_plan_scene_draws_the_robot_from_its_urdf_meshes(cellctl_bin, workdir):
+    urdf = RI / "motomini.urdf"
+    out = workdir / "mini.mcap"
+    r = subprocess.run([cellctl_bin, "plan", str(small_cell(workdir, urdf)), "--record", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "URDF visuals: 7 meshes" in r.stderr, r.stderr
+    with open(out, "rb") as f:
+        scene = next(SceneUpdate.FromString(m.data)
+                     for _, ch, m in make_reader(f).iter_messages(topics=["/scene"]))
+    entities = {e.id: e for e in scene.entities}
+    want = urdf_visual_links(urdf)
+    assert len(want) == 7
+    assert not any(k.startswith("robot/joint") for k in entities)  # no cylinders
+    for link, (frame, pose, uri) in want.items():
+        e = entities[f"robot/link/{link}"]
+        assert e.frame_id == frame and e.frame_locked, link
+        (m,) = e.models
+        assert m.media_type == "model/stl"
+        # The mesh file's bytes, found here by the package's directory layout.
+        pkg, rel = uri.removeprefix("package://").split("/", 1)
+        assert m.data == (RI / pkg / rel).read_bytes(), link
+        t = (np.array([m.pose.position.x, m.pose.position.y, m.pose.position.z]),
+             np.array([m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z,
+                       m.pose.orientation.w]))
+        assert np.allclose(t[0], pose[:3, 3], atol=1e-9), link
+        for axis in np.eye(3):
+            assert np.allclose(qrot(t[1], axis), pose[:3, :3] @ axis, atol=1e-9), link
+
+
+def test_without_its_mesh_files_the_robot_is_drawn_as_cylinders(cellctl_bin, workdir):
+    urdf = workdir / "motomini.urdf"
+    urdf.write_bytes((RI / "motomini.urdf").read_bytes())  # no package beside it
+    out = workdir / "mini.mcap"
+    r = subprocess.run([cellctl_bin, "plan", str(small_cell(workdir, urdf)), "--record", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "mesh files not found or not drawable: package://motoman_motomini_support/" in r.stderr
+    with open(out, "rb") as f:
+        scene = next(SceneUpdate.FromString(m.data)
+                     for _, ch, m in make_reader(f).iter_messages(topics=["/scene"]))
+    ids = [e.id for e in scene.entities]
+    assert sum(1 for k in ids if k.startswith("robot/joint_")) == 6
+    assert not any(k.startswith("robot/link/") for k in ids)

@@ -44,8 +44,20 @@ fn write_motion(a: &PlanArgs, plan: &cadpath::plan::Plan) -> anyhow::Result<()> 
     let kin = cadpath::plan::kinematics_for(&a.cell, a.robot.as_deref())?;
     if let Some(mcap) = &a.record {
         let scene = cellctl_lab::view::write_plan_scene(plan, &kin, a.record_rate, mcap)?;
+        let robot = match &scene.robot {
+            cellctl_lab::view::RobotLook::Visuals { meshes, primitives } => {
+                format!("the robot as its URDF visuals: {meshes} meshes, {primitives} shapes")
+            }
+            cellctl_lab::view::RobotLook::Cylinders { unresolved } if unresolved.is_empty() => {
+                "the robot as cylinders (its URDF has no visuals)".to_string()
+            }
+            cellctl_lab::view::RobotLook::Cylinders { unresolved } => format!(
+                "the robot as cylinders: mesh files not found or not drawable: {}",
+                unresolved.join(", ")
+            ),
+        };
         eprintln!(
-            "wrote {}: {} messages ({} samples, {} scene entities)",
+            "wrote {}: {} messages ({} samples, {} scene entities; {robot})",
             mcap.display(),
             scene.messages,
             scene.samples,

@@ -17,6 +17,7 @@ pub mod plan;
 pub mod robot;
 pub mod spec;
 pub mod trajectory;
+pub mod visual;
 
 pub use error::CadError;
 pub use kinematics::Kinematics;

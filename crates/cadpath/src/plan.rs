@@ -685,19 +685,26 @@ fn load_kinematics(
     dir: &Path,
     robot_urdf: Option<&Path>,
 ) -> Result<Kinematics, CadError> {
-    let (text, name) = match robot_urdf {
-        Some(urdf) => (read_urdf(urdf)?, urdf.display().to_string()),
+    let (text, name, mesh_dir) = match robot_urdf {
+        Some(urdf) => (
+            read_urdf(urdf)?,
+            urdf.display().to_string(),
+            Some(crate::visual::base_dir(urdf)),
+        ),
         None if spec.robot.urdf.is_empty() => (
             crate::HP6_URDF.to_string(),
             "motoman_hp6.urdf (built in)".to_string(),
+            None,
         ),
         None => {
             let p = dir.join(&spec.robot.urdf);
-            (read_urdf(&p)?, p.display().to_string())
+            let mesh_dir = Some(crate::visual::base_dir(&p));
+            (read_urdf(&p)?, p.display().to_string(), mesh_dir)
         }
     };
     let r = &spec.robot;
-    let mut robot = Robot::from_urdf_str(&text, &name, r.flange_link.as_deref())?;
+    let mut robot =
+        Robot::from_urdf_str_in(&text, &name, r.flange_link.as_deref(), mesh_dir.as_deref())?;
     if let Some(axis) = &r.tool_axis {
         robot.set_tool_axis(&tool_axis(axis)?)?;
     }

@@ -107,6 +107,8 @@ pub struct Robot {
     pub robot_frame: Pose,
     /// How the robot frame was found.
     pub frame_rule: FrameRule,
+    /// The visuals of the links from the root to the flange (links without any left out).
+    pub links: Vec<crate::visual::LinkVisuals>,
 }
 
 fn urdf_pose(p: &urdf_rs::Pose) -> Pose {
@@ -128,18 +130,31 @@ impl Robot {
             path: path.display().to_string(),
             source,
         })?;
-        Robot::from_urdf_str(&text, &path.display().to_string(), flange_link)
+        let dir = crate::visual::base_dir(path);
+        Robot::from_urdf_str_in(&text, &path.display().to_string(), flange_link, Some(&dir))
     }
 
-    /// Parses URDF text; `source_name` names it in errors.
-    #[allow(
-        clippy::too_many_lines,
-        reason = "the chain walk from base to flange with its checks, each naming the joint or link"
-    )]
+    /// Parses URDF text; `source_name` names it in errors. Its mesh files are not looked for
+    /// (there is no directory to start from): [`Robot::from_urdf_file`] does.
     pub fn from_urdf_str(
         text: &str,
         source_name: &str,
         flange_link: Option<&str>,
+    ) -> Result<Robot, CadError> {
+        Robot::from_urdf_str_in(text, source_name, flange_link, None)
+    }
+
+    /// Parses URDF text read from a file in `mesh_dir`, where its mesh URIs are looked for
+    /// ([`crate::visual::resolve`]); `None`: they are not.
+    #[allow(
+        clippy::too_many_lines,
+        reason = "the chain walk from base to flange with its checks, each naming the joint or link"
+    )]
+    pub fn from_urdf_str_in(
+        text: &str,
+        source_name: &str,
+        flange_link: Option<&str>,
+        mesh_dir: Option<&std::path::Path>,
     ) -> Result<Robot, CadError> {
         let err = |message: String| CadError::Urdf {
             source_name: source_name.to_string(),
@@ -165,8 +180,26 @@ impl Robot {
         // Walk from the root; at each link there must be exactly one child joint until the tip.
         let mut link = root.to_string();
         let mut pending = Pose::identity();
-        let mut joints = Vec::new();
+        let mut joints: Vec<Joint> = Vec::new();
+        let mut links = Vec::new();
         loop {
+            // This link rides in the last revolute joint's frame, `pending` from it.
+            if let Some(l) = urdf.links.iter().find(|l| l.name == link) {
+                if !l.visual.is_empty() {
+                    links.push(crate::visual::LinkVisuals {
+                        link: link.clone(),
+                        joint: joints.len().checked_sub(1),
+                        visuals: l
+                            .visual
+                            .iter()
+                            .map(|v| crate::visual::Visual {
+                                origin: pending * urdf_pose(&v.origin),
+                                geometry: crate::visual::geometry(&v.geometry, mesh_dir),
+                            })
+                            .collect(),
+                    });
+                }
+            }
             if !tip.is_empty() && link == tip {
                 break;
             }
@@ -262,6 +295,7 @@ impl Robot {
             flange_link: link,
             robot_frame: Pose::identity(),
             frame_rule: FrameRule::LAxisHeight,
+            links,
         };
         if tip.is_empty() {
             robot.flange_from_last_joint();

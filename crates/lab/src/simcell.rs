@@ -2,7 +2,9 @@
 
 use cellsim::Plant;
 
-use cellctl_runtime::cell::{Cell, LinkInfo, MoveSemantics, Pose, WrenchSample};
+use cellctl_runtime::cell::{
+    BodyRole, Cell, LinkInfo, MoveSemantics, Pose, Scene, SceneBody, Solid, WrenchSample,
+};
 use cellctl_runtime::force_loop::VACUUM_OUTPUT;
 use cellctl_runtime::{Error, Result};
 
@@ -115,6 +117,39 @@ impl Cell for SimCell {
         }
         self.plant.set_vacuum(on);
         Ok(())
+    }
+
+    fn scene(&self) -> Option<Scene> {
+        let bodies = self.plant.bodies().into_iter().map(|b| SceneBody {
+            name: b.name,
+            role: match b.kind {
+                cellsim::BodyKind::Fixed => BodyRole::Fixed,
+                cellsim::BodyKind::Tool => BodyRole::Tool,
+                cellsim::BodyKind::Part => BodyRole::Part,
+                cellsim::BodyKind::Obstacle => BodyRole::Obstacle,
+            },
+            solids: b
+                .solids
+                .into_iter()
+                .map(|(s, at)| {
+                    let s = match s {
+                        cellsim::Solid::Box { size_m } => Solid::Box { size_m },
+                        cellsim::Solid::Cylinder { radius_m, height_m } => {
+                            Solid::Cylinder { radius_m, height_m }
+                        }
+                    };
+                    (s, at)
+                })
+                .collect(),
+        });
+        Some(Scene {
+            robot_base: self.plant.config().robot_base,
+            bodies: bodies.collect(),
+        })
+    }
+
+    fn body_pose(&self, i: usize) -> Option<Pose> {
+        self.plant.body_pose(i)
     }
 }
 

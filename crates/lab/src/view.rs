@@ -6,7 +6,7 @@
 //! | topic | schema | what |
 //! |---|---|---|
 //! | `/tf` | `foxglove.FrameTransforms` | per sample: `world` → each joint's frame (named after the URDF joint, after its rotation) → the flange → `tcp`; and once `world` → `robot_frame` (the controller's robot frame, in which the job's positions are) |
-//! | `/scene` | `foxglove.SceneUpdate` | at 0 s the cell (obstacles, fixtures, table as boxes and cylinders), the parts where they start, the robot's links as cylinders in the joint frames, the TCP path as a line strip, pick (green) and place (blue) poses as arrows along the tool axis; then each part again whenever it is gripped (from then in the `tcp` frame) or set down |
+//! | `/scene` | `foxglove.SceneUpdate` | at 0 s the cell (obstacles, fixtures, table as boxes and cylinders), the parts where they start, the robot's links (the URDF's visuals with their mesh files embedded when every mesh resolves, else cylinders; [`RobotLook`] says which) in the joint frames, the TCP path as a line strip, pick (green) and place (blue) poses as arrows along the tool axis; then each part again whenever it is gripped (from then in the `tcp` frame) or set down |
 //!
 //! `world` is the URDF's root frame, the frame the trajectory is planned in.
 
@@ -16,10 +16,11 @@ use cadpath::collision::{CellSolids, Solid};
 use cadpath::kinematics::Kinematics;
 use cadpath::plan::{Plan, Shape};
 use cadpath::trajectory::TrajPoint;
+use cadpath::visual::Geometry;
 use foxglove::messages::{
     line_primitive, ArrowPrimitive, Color, CubePrimitive, CylinderPrimitive, FrameTransform,
-    FrameTransforms, LinePrimitive, Point3, Pose as FgPose, Quaternion, SceneEntity, SceneUpdate,
-    Timestamp, Vector3,
+    FrameTransforms, LinePrimitive, ModelPrimitive, Point3, Pose as FgPose, Quaternion,
+    SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, Vector3,
 };
 use foxglove::Encode;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3 as V3};
@@ -44,6 +45,27 @@ pub struct PlanScene {
     pub samples: usize,
     /// Entities in the first scene update.
     pub entities: usize,
+    /// The robot's links as the URDF's visuals (their meshes embedded), or as cylinders.
+    pub robot: RobotLook,
+}
+
+/// How the plan scene draws the robot.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "kebab-case", tag = "as")]
+pub enum RobotLook {
+    /// The URDF's visuals: `meshes` mesh files embedded, `primitives` boxes, cylinders, spheres.
+    Visuals {
+        /// Mesh files embedded.
+        meshes: usize,
+        /// Other visual shapes.
+        primitives: usize,
+    },
+    /// Cylinders along the links, because the URDF has no visuals or these mesh URIs did not
+    /// resolve to files (or are in a format the 3D panel does not draw).
+    Cylinders {
+        /// The URIs not found or not drawable.
+        unresolved: Vec<String>,
+    },
 }
 
 fn stamp(t_s: f64) -> Timestamp {
@@ -239,7 +261,11 @@ fn part_entity(t_s: f64, solid: &Solid, frame: &str, at: &Pose) -> SceneEntity {
 
 /// The first scene update: the cell, the parts where they start, the robot's links, the TCP path
 /// through `samples`, the pick and place poses.
-fn first_scene(plan: &Plan, kin: &Kinematics, samples: &[TrajPoint]) -> SceneUpdate {
+fn first_scene(
+    plan: &Plan,
+    kin: &Kinematics,
+    samples: &[TrajPoint],
+) -> Result<(SceneUpdate, RobotLook)> {
     let robot = &kin.robot;
     let solids = &plan.solids;
     let mut first = SceneUpdate::default();
@@ -252,30 +278,8 @@ fn first_scene(plan: &Plan, kin: &Kinematics, samples: &[TrajPoint]) -> SceneUpd
         let at = part_at(solids, i, 0).unwrap_or(p.pose);
         first.entities.push(part_entity(0.0, p, WORLD, &at));
     }
-    let link_color = color(0.2, 0.35, 0.75, 1.0);
-    for (i, j) in robot.joints.iter().enumerate() {
-        let frame = if i == 0 {
-            WORLD
-        } else {
-            robot.joints[i - 1].name.as_str()
-        };
-        let mut e = entity(0.0, frame, format!("robot/{}", j.name));
-        e.cylinders.extend(link_cylinder(
-            &j.origin.translation.vector,
-            0.08,
-            link_color,
-        ));
-        first.entities.push(e);
-    }
-    if let Some(last) = robot.joints.last() {
-        let mut e = entity(0.0, &last.name, "robot/flange".into());
-        e.cylinders.extend(link_cylinder(
-            &robot.flange.translation.vector,
-            0.07,
-            link_color,
-        ));
-        first.entities.push(e);
-    }
+    let (links, look) = robot_entities(kin)?;
+    first.entities.extend(links);
     let mut tool = entity(0.0, &robot.flange_link, "robot/tool".into());
     tool.cylinders.extend(link_cylinder(
         &plan.trajectory.tcp_offset.translation.vector,
@@ -316,7 +320,142 @@ fn first_scene(plan: &Plan, kin: &Kinematics, samples: &[TrajPoint]) -> SceneUpd
         ));
     }
     first.entities.push(poses);
-    first
+    Ok((first, look))
+}
+
+const LINK_COLOR: Color = Color {
+    r: 0.2,
+    g: 0.35,
+    b: 0.75,
+    a: 1.0,
+};
+
+/// The chain frame a link or joint rides in: `world` for the root, else the joint's name.
+fn chain_frame(kin: &Kinematics, joint: Option<usize>) -> &str {
+    joint
+        .and_then(|j| kin.robot.joints.get(j))
+        .map_or(WORLD, |j| j.name.as_str())
+}
+
+/// The robot's links: the URDF's visuals when every mesh among them resolved to a file the 3D
+/// panel draws (embedded, so the scene needs no files beside it), else cylinders along the
+/// links.
+fn robot_entities(kin: &Kinematics) -> Result<(Vec<SceneEntity>, RobotLook)> {
+    let robot = &kin.robot;
+    let mut unresolved = Vec::new();
+    for l in &robot.links {
+        for v in &l.visuals {
+            if let Geometry::Mesh { uri, file, .. } = &v.geometry {
+                if file
+                    .as_deref()
+                    .and_then(cadpath::visual::media_type)
+                    .is_none()
+                {
+                    unresolved.push(uri.clone());
+                }
+            }
+        }
+    }
+    if robot.links.is_empty() || !unresolved.is_empty() {
+        return Ok((link_cylinders(kin), RobotLook::Cylinders { unresolved }));
+    }
+    let (mut meshes, mut primitives) = (0, 0);
+    let mut out = Vec::with_capacity(robot.links.len());
+    for l in &robot.links {
+        let mut e = entity(
+            0.0,
+            chain_frame(kin, l.joint),
+            format!("robot/link/{}", l.link),
+        );
+        for v in &l.visuals {
+            let pose = Some(fg_pose(&v.origin));
+            let color = Some(LINK_COLOR);
+            match &v.geometry {
+                Geometry::Mesh { file, scale, .. } => {
+                    let Some(file) = file else { continue };
+                    let data = std::fs::read(file).map_err(|e| Error::io(file, e))?;
+                    e.models.push(ModelPrimitive {
+                        pose,
+                        scale: Some(Vector3 {
+                            x: scale[0],
+                            y: scale[1],
+                            z: scale[2],
+                        }),
+                        color,
+                        override_color: true,
+                        url: String::new(),
+                        media_type: cadpath::visual::media_type(file).unwrap_or_default().into(),
+                        data: data.into(),
+                    });
+                    meshes += 1;
+                }
+                Geometry::Box { size_m: [x, y, z] } => {
+                    e.cubes.push(CubePrimitive {
+                        pose,
+                        size: Some(Vector3 {
+                            x: *x,
+                            y: *y,
+                            z: *z,
+                        }),
+                        color,
+                    });
+                    primitives += 1;
+                }
+                Geometry::Cylinder { radius_m, length_m } => {
+                    e.cylinders.push(CylinderPrimitive {
+                        pose,
+                        size: Some(Vector3 {
+                            x: 2.0 * radius_m,
+                            y: 2.0 * radius_m,
+                            z: *length_m,
+                        }),
+                        bottom_scale: 1.0,
+                        top_scale: 1.0,
+                        color,
+                    });
+                    primitives += 1;
+                }
+                Geometry::Sphere { radius_m } => {
+                    let d = 2.0 * radius_m;
+                    e.spheres.push(SpherePrimitive {
+                        pose,
+                        size: Some(Vector3 { x: d, y: d, z: d }),
+                        color,
+                    });
+                    primitives += 1;
+                }
+            }
+        }
+        out.push(e);
+    }
+    Ok((out, RobotLook::Visuals { meshes, primitives }))
+}
+
+/// The robot as cylinders from each joint's frame to the next, then to the flange.
+fn link_cylinders(kin: &Kinematics) -> Vec<SceneEntity> {
+    let robot = &kin.robot;
+    let mut out = Vec::new();
+    let link_color = Some(LINK_COLOR);
+    for (i, j) in robot.joints.iter().enumerate() {
+        let frame = chain_frame(kin, i.checked_sub(1));
+        let mut e = entity(0.0, frame, format!("robot/{}", j.name));
+        e.cylinders.extend(link_cylinder(
+            &j.origin.translation.vector,
+            0.08,
+            link_color,
+        ));
+        out.push(e);
+    }
+    if let Some(last) = robot.joints.last() {
+        let mut e = entity(0.0, &last.name, "robot/flange".into());
+        e.cylinders.extend(link_cylinder(
+            &robot.flange.translation.vector,
+            0.07,
+            link_color,
+        ));
+        out.push(e);
+    }
+    out
 }
 
 /// Each part again, in time order, at each segment where it is gripped (then in the TCP frame,
@@ -411,7 +550,7 @@ pub fn write_plan_scene(
     };
     let tf = out.channel::<FrameTransforms>("/tf")?;
     let scene = out.channel::<SceneUpdate>("/scene")?;
-    let first = first_scene(plan, kin, &samples);
+    let (first, robot) = first_scene(plan, kin, &samples)?;
     let entities = first.entities.len();
     let robot_frame = transform(0.0, WORLD, ROBOT_FRAME, &plan.robot_frame);
     out.write(
@@ -442,5 +581,6 @@ pub fn write_plan_scene(
         messages,
         samples: samples.len(),
         entities,
+        robot,
     })
 }

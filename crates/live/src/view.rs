@@ -13,6 +13,7 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use cellctl_runtime::cell::Scene;
 use cellctl_runtime::record::{LogEncoder, Record, RecordSink, CHANNELS};
 use foxglove::{ChannelBuilder, Context, PartialMetadata, RawChannel, Schema, WebSocketServer};
 
@@ -23,6 +24,16 @@ const LINGER: Duration = Duration::from_millis(300);
 
 /// Raw samples sent per raw sample recorded.
 const RAW_EVERY: u32 = 8;
+
+/// How often the worker sends the scene again (ns of run time), for an app that connects or
+/// subscribes after the run started.
+const SCENE_AGAIN_NS: u64 = 1_000_000_000;
+
+/// What the control task hands the worker.
+enum Item {
+    Record(Record),
+    Scene(Box<Scene>),
+}
 
 /// Records queued for the worker (about 0.2 s of the loop's output at 1 kHz channels).
 const QUEUE: usize = 2048;
@@ -52,7 +63,7 @@ pub struct LiveView {
     server: Option<foxglove::WebSocketServerHandle>,
     // The server and the channels hold the context weakly: it lives as long as the view.
     _context: Arc<Context>,
-    tx: Option<SyncSender<Record>>,
+    tx: Option<SyncSender<Item>>,
     worker: Option<std::thread::JoinHandle<()>>,
     raw_seen: u32,
     addr: SocketAddr,
@@ -92,7 +103,7 @@ impl LiveView {
             .start_blocking()
             .map_err(|e| failed(e.to_string()))?;
         let addr = SocketAddr::new(addr.ip(), server.port());
-        let (tx, rx) = sync_channel::<Record>(QUEUE);
+        let (tx, rx) = sync_channel::<Item>(QUEUE);
         let worker = std::thread::Builder::new()
             .name("cellctl-live-view".into())
             .spawn(move || send_loop(&rx, &channels))
@@ -133,26 +144,49 @@ impl LiveView {
 }
 
 /// Encodes each record as the recorder does and logs it on its channel, while the view lives.
-fn send_loop(rx: &Receiver<Record>, channels: &[Arc<RawChannel>]) {
+fn send_loop(rx: &Receiver<Item>, channels: &[Arc<RawChannel>]) {
     // Batches of one: the view is sent every 8th raw sample as it comes.
     let mut encoder = LogEncoder::new(1);
-    for r in rx {
-        let _ = encoder.push(&r, |ch, t_ns, data| -> Result<()> {
-            // Encoded anyway (one buffer for both messages); sent only where someone listens.
-            if channels[ch].has_sinks() {
-                channels[ch].log_with_meta(
-                    data,
-                    PartialMetadata {
-                        log_time: Some(t_ns),
-                    },
-                );
+    let mut scene: Option<Box<Scene>> = None;
+    let mut scene_due_ns = 0;
+    let send = |ch: usize, t_ns: u64, data: &[u8]| -> Result<()> {
+        // Encoded anyway (one buffer for both messages); sent only where someone listens.
+        if channels[ch].has_sinks() {
+            channels[ch].log_with_meta(
+                data,
+                PartialMetadata {
+                    log_time: Some(t_ns),
+                },
+            );
+        }
+        Ok(())
+    };
+    for item in rx {
+        match item {
+            Item::Scene(s) => {
+                let _ = encoder.scene(&s, send);
+                scene = Some(s);
+                scene_due_ns = SCENE_AGAIN_NS;
             }
-            Ok(())
-        });
+            Item::Record(r) => {
+                if let (Some(s), true) = (&scene, r.t_ns() >= scene_due_ns) {
+                    // The scene is logged at run time 0; again, it is stamped now.
+                    let t = r.t_ns();
+                    let _ = encoder.scene(s, |ch, _, data| send(ch, t, data));
+                    scene_due_ns = t + SCENE_AGAIN_NS;
+                }
+                let _ = encoder.push(&r, send);
+            }
+        }
     }
 }
 
 impl RecordSink for LiveView {
+    fn scene(&mut self, scene: &Scene) {
+        if let Some(tx) = &self.tx {
+            let _ = tx.try_send(Item::Scene(Box::new(scene.clone())));
+        }
+    }
     fn record(&mut self, r: &Record) {
         if let Record::RawWrench { .. } = r {
             self.raw_seen = self.raw_seen.wrapping_add(1);
@@ -162,7 +196,7 @@ impl RecordSink for LiveView {
         }
         if let Some(tx) = &self.tx {
             // Full: the viewer misses this record; the loop never waits for it.
-            let _ = tx.try_send(*r);
+            let _ = tx.try_send(Item::Record(*r));
         }
     }
 }

@@ -59,6 +59,57 @@ impl LinkInfo {
     };
 }
 
+/// A solid of the cell's scene, centred on its pose; a cylinder's axis is its local Z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Solid {
+    /// A box of these edge lengths (m).
+    Box {
+        /// x, y, z edge lengths.
+        size_m: [f64; 3],
+    },
+    /// A cylinder.
+    Cylinder {
+        /// Radius (m).
+        radius_m: f64,
+        /// Height (m).
+        height_m: f64,
+    },
+}
+
+/// What a body of the scene is (a view colours it by this).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyRole {
+    /// Part of the cell that does not move (a table, a fixture).
+    Fixed,
+    /// The tool on the flange.
+    Tool,
+    /// A part the tool handles.
+    Part,
+    /// An obstacle (one that can yield).
+    Obstacle,
+}
+
+/// One body of a cell's scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneBody {
+    /// Its name (unique in the scene; a view names the body's frame after it).
+    pub name: String,
+    /// What it is.
+    pub role: BodyRole,
+    /// Its solids, each with its pose in the body's frame.
+    pub solids: Vec<(Solid, Pose)>,
+}
+
+/// What a cell looks like, for the run log's 3D view: its bodies (their poses come from
+/// [`Cell::body_pose`] while it runs) and where the robot base is.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Scene {
+    /// The robot base in the scene's world frame (where it really is, calibration error included).
+    pub robot_base: Pose,
+    /// The bodies, in the order [`Cell::body_pose`] numbers them.
+    pub bodies: Vec<SceneBody>,
+}
+
 /// What the runtime drives each base tick.
 pub trait Cell {
     /// Advances the cell to base tick `tick` (a simulated plant integrates `dt_s`; hardware polls).
@@ -77,4 +128,13 @@ pub trait Cell {
     fn link(&self) -> LinkInfo;
     /// Whether the robot reports "running" (a move in progress); a streaming link never waits.
     fn robot_running(&self) -> bool;
+    /// What the cell looks like, if it knows (a simulated plant does; a real cell does not).
+    fn scene(&self) -> Option<Scene> {
+        None
+    }
+    /// Where body `i` of [`Cell::scene`] is now, in the scene's world frame.
+    fn body_pose(&self, i: usize) -> Option<Pose> {
+        let _ = i;
+        None
+    }
 }

@@ -226,6 +226,8 @@ struct ForceLoop {
     faults_logged: usize,
     overruns: u64,
     skipped: u64,
+    /// Bodies in the cell's scene (0: the cell has none).
+    scene_bodies: usize,
 }
 
 struct Ctx<'a> {
@@ -621,6 +623,26 @@ fn task_telemetry(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
     Flow::Continue
 }
 
+/// Hands the cell's scene, if it has one, to the sink; the bodies the loop then records (more
+/// than a record can number, a u16 index, are not shown).
+fn send_scene(cell: &dyn Cell, sink: &mut dyn RecordSink) -> usize {
+    let Some(scene) = cell.scene() else { return 0 };
+    sink.scene(&scene);
+    scene.bodies.len().min(u16::MAX as usize)
+}
+
+/// Where the scene's bodies are, every [`crate::record::SCENE_PERIOD_NS`].
+fn task_scene(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
+    let t_ns = c.t_ns(t.tick);
+    for i in 0..c.lp.scene_bodies {
+        if let Some(pose) = c.cell.body_pose(i) {
+            let body = u16::try_from(i).unwrap_or(u16::MAX);
+            c.sink.record(&Record::Body { t_ns, body, pose });
+        }
+    }
+    Flow::Continue
+}
+
 fn task_timing(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
     if t.skipped > 0 || t.lateness_ns > c.lp.period_ns {
         c.lp.overruns += 1;
@@ -630,7 +652,11 @@ fn task_timing(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
 }
 
 /// The tasks in their order, at their rates.
-fn executive<'a>(controller_every: u32, command_every: u32) -> Result<Executive<Ctx<'a>>> {
+fn executive<'a>(
+    controller_every: u32,
+    command_every: u32,
+    scene_every: u32,
+) -> Result<Executive<Ctx<'a>>> {
     let mut exec = Executive::new();
     let every = |name, n: u32| TaskSpec {
         name,
@@ -644,6 +670,7 @@ fn executive<'a>(controller_every: u32, command_every: u32) -> Result<Executive<
     exec.add(every("command", command_every), task_command)?;
     exec.add(every("safety", 1), task_safety)?;
     exec.add(every("telemetry", controller_every), task_telemetry)?;
+    exec.add(every("scene", scene_every), task_scene)?;
     Ok(exec)
 }
 
@@ -786,7 +813,7 @@ pub fn run(
     limits.ack_timeout_ticks = limits.ack_timeout_ticks.max(ack_timeout_ticks);
     let conditioner = cfg.conditioner(1.0 / dt_s);
     let adapt = adaptive(cfg, &link, strategy, ctrl_dt_s);
-    let lp = ForceLoop {
+    let mut lp = ForceLoop {
         strategy,
         link_latency_s: link.latency_s,
         adapt,
@@ -814,8 +841,11 @@ pub fn run(
         faults_logged: 0,
         overruns: 0,
         skipped: 0,
+        scene_bodies: 0,
     };
-    let mut exec = executive(cfg.schedule.controller_every, command_every)?;
+    let scene_every = (crate::record::SCENE_PERIOD_NS / period_ns).clamp(1, u32::MAX as u64) as u32;
+    let mut exec = executive(cfg.schedule.controller_every, command_every, scene_every)?;
+    lp.scene_bodies = send_scene(cell, sink);
     let mut ctx = Ctx {
         lp,
         cell,

@@ -11,7 +11,7 @@ use sha2::{Digest as _, Sha256};
 
 pub mod proto;
 
-use crate::cell::Pose;
+use crate::cell::{BodyRole, Pose, Scene, Solid};
 use crate::safety::{Fault, FaultCause};
 
 /// The loop's operating mode.
@@ -186,7 +186,30 @@ pub enum Record {
         /// What.
         event: Event,
     },
+    /// Where body `body` of the cell's [`Scene`] is (world frame), every [`SCENE_PERIOD_NS`].
+    Body {
+        /// Time.
+        t_ns: u64,
+        /// Index into the scene's bodies.
+        body: u16,
+        /// Pose in the scene's world frame.
+        pose: Pose,
+    },
 }
+
+/// How often the loop records the scene's body poses and the log shows the contact-force arrow:
+/// 50 Hz, a view's frame rate; the numbers are on the 1 kHz channels.
+pub const SCENE_PERIOD_NS: u64 = 20_000_000;
+
+/// Length of the contact-force arrow per newton (m/N): 10 mm per N, so the paper's 5 N setpoint
+/// is a 5 cm arrow.
+pub const ARROW_M_PER_N: f64 = 0.01;
+
+/// The arrow's longest (m): a hard impact still fits the view.
+pub const ARROW_MAX_M: f64 = 0.3;
+
+/// Below this contact force (N) no arrow is drawn (the tare's noise).
+pub const ARROW_MIN_N: f64 = 0.2;
 
 /// Which TCP pose a [`Record::Tcp`] carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -208,6 +231,10 @@ enum SchemaSource {
     PoseInFrame,
     /// `foxglove.FrameTransform`, from the Foxglove SDK.
     FrameTransform,
+    /// `foxglove.FrameTransforms`, from the Foxglove SDK.
+    FrameTransforms,
+    /// `foxglove.SceneUpdate`, from the Foxglove SDK.
+    SceneUpdate,
     /// The events' JSON schema.
     EventJson,
 }
@@ -236,14 +263,17 @@ impl Channel {
             source: SchemaSource::Cellctl,
         }
     }
-    const fn pose(topic: &'static str) -> Channel {
+    const fn sdk(topic: &'static str, schema_name: &'static str, source: SchemaSource) -> Channel {
         Channel {
             topic,
-            schema_name: "foxglove.PoseInFrame",
+            schema_name,
             schema_encoding: "protobuf",
             message_encoding: "protobuf",
-            source: SchemaSource::PoseInFrame,
+            source,
         }
+    }
+    const fn pose(topic: &'static str) -> Channel {
+        Channel::sdk(topic, "foxglove.PoseInFrame", SchemaSource::PoseInFrame)
     }
 
     /// The schema's bytes: a serialised `FileDescriptorSet` for protobuf channels, a JSON schema
@@ -255,6 +285,8 @@ impl Channel {
             SchemaSource::Cellctl => proto::descriptor_set(),
             SchemaSource::PoseInFrame => sdk(foxglove::messages::PoseInFrame::get_schema()),
             SchemaSource::FrameTransform => sdk(foxglove::messages::FrameTransform::get_schema()),
+            SchemaSource::FrameTransforms => sdk(foxglove::messages::FrameTransforms::get_schema()),
+            SchemaSource::SceneUpdate => sdk(foxglove::messages::SceneUpdate::get_schema()),
             SchemaSource::EventJson => EVENT_SCHEMA.as_bytes().to_vec(),
         }
     }
@@ -280,11 +312,18 @@ pub const SCHEDULER: usize = 7;
 pub const EVENTS: usize = 8;
 /// Index of `/tf`.
 pub const TF: usize = 9;
+/// Index of `/scene`.
+pub const SCENE: usize = 10;
+/// Index of `/scene/tf`.
+pub const SCENE_TF: usize = 11;
+/// Index of `/scene/contact`.
+pub const CONTACT: usize = 12;
 
 /// The channels of a run log, in the order [`LogEncoder`] numbers them. Every one is protobuf
-/// except `/events` (rare, and a tagged union: JSON with a JSON schema). The TCP poses and
-/// `/tf` are Foxglove's well-known schemas, so its 3D panel shows the measured TCP moving.
-pub const CHANNELS: [Channel; 10] = [
+/// except `/events` (rare, and a tagged union: JSON with a JSON schema). The TCP poses, `/tf`
+/// and the scene's channels are Foxglove's well-known schemas, so its 3D panel shows the cell,
+/// the measured TCP moving and the contact force.
+pub const CHANNELS: [Channel; 13] = [
     Channel::cellctl("/wrench/raw", "cellctl.WrenchBatch"),
     Channel::cellctl("/wrench/filtered", "cellctl.Wrench"),
     Channel::cellctl("/setpoint", "cellctl.Setpoint"),
@@ -300,13 +339,22 @@ pub const CHANNELS: [Channel; 10] = [
         message_encoding: "json",
         source: SchemaSource::EventJson,
     },
-    Channel {
-        topic: "/tf",
-        schema_name: "foxglove.FrameTransform",
-        schema_encoding: "protobuf",
-        message_encoding: "protobuf",
-        source: SchemaSource::FrameTransform,
-    },
+    Channel::sdk(
+        "/tf",
+        "foxglove.FrameTransform",
+        SchemaSource::FrameTransform,
+    ),
+    Channel::sdk("/scene", "foxglove.SceneUpdate", SchemaSource::SceneUpdate),
+    Channel::sdk(
+        "/scene/tf",
+        "foxglove.FrameTransforms",
+        SchemaSource::FrameTransforms,
+    ),
+    Channel::sdk(
+        "/scene/contact",
+        "foxglove.SceneUpdate",
+        SchemaSource::SceneUpdate,
+    ),
 ];
 
 /// Raw samples per `/wrench/raw` message in a recorded log: one control tick's worth at 8 kHz
@@ -354,7 +402,8 @@ impl Record {
             | Record::Controller { t_ns, .. }
             | Record::Tcp { t_ns, .. }
             | Record::Scheduler { t_ns, .. }
-            | Record::Event { t_ns, .. } => t_ns,
+            | Record::Event { t_ns, .. }
+            | Record::Body { t_ns, .. } => t_ns,
         }
     }
 }
@@ -411,6 +460,106 @@ pub struct LogEncoder {
     controller: proto::Controller,
     pose: foxglove::messages::PoseInFrame,
     tf: foxglove::messages::FrameTransform,
+    /// world → base, then world → each body of the scene.
+    scene_tf: foxglove::messages::FrameTransforms,
+    bodies: usize,
+    contact: foxglove::messages::SceneUpdate,
+    next_arrow_ns: u64,
+}
+
+/// The run log's root frame when the cell has a scene: the scene's world.
+pub const WORLD_FRAME: &str = "world";
+/// The robot base frame, the frame of every TCP pose.
+pub const BASE_FRAME: &str = "base";
+/// The measured TCP's frame.
+pub const TCP_FRAME: &str = "tcp";
+
+/// The frame of the scene's body `name`.
+pub fn body_frame(name: &str) -> String {
+    format!("body/{name}")
+}
+
+fn role_color(role: BodyRole) -> Option<foxglove::messages::Color> {
+    let (r, g, b, a) = match role {
+        BodyRole::Fixed => (0.6, 0.6, 0.62, 1.0),
+        BodyRole::Tool => (0.3, 0.3, 0.32, 1.0),
+        BodyRole::Part => (0.95, 0.55, 0.15, 0.9),
+        BodyRole::Obstacle => (0.7, 0.2, 0.15, 1.0),
+    };
+    Some(foxglove::messages::Color { r, g, b, a })
+}
+
+/// The scene's first message: one entity per body, in the body's frame, its solids as cubes and
+/// cylinders.
+fn scene_update(scene: &Scene) -> foxglove::messages::SceneUpdate {
+    use foxglove::messages::{CubePrimitive, CylinderPrimitive, SceneEntity, Vector3};
+    let mut update = foxglove::messages::SceneUpdate::default();
+    for b in &scene.bodies {
+        let mut e = SceneEntity {
+            timestamp: Some(fg_time(0)),
+            frame_id: body_frame(&b.name),
+            id: body_frame(&b.name),
+            frame_locked: true,
+            ..Default::default()
+        };
+        let color = role_color(b.role);
+        for (solid, at) in &b.solids {
+            let pose = Some(fg_pose(at));
+            match *solid {
+                Solid::Box { size_m: [x, y, z] } => e.cubes.push(CubePrimitive {
+                    pose,
+                    size: Some(Vector3 { x, y, z }),
+                    color,
+                }),
+                Solid::Cylinder { radius_m, height_m } => e.cylinders.push(CylinderPrimitive {
+                    pose,
+                    size: Some(Vector3 {
+                        x: 2.0 * radius_m,
+                        y: 2.0 * radius_m,
+                        z: height_m,
+                    }),
+                    bottom_scale: 1.0,
+                    top_scale: 1.0,
+                    color,
+                }),
+            }
+        }
+        update.entities.push(e);
+    }
+    update
+}
+
+/// The contact force `f` (N, sensor frame = the tool's axes) as an arrow from the TCP, or no
+/// arrow below [`ARROW_MIN_N`].
+fn fill_arrow(e: &mut foxglove::messages::SceneEntity, f: [f64; 3]) {
+    use nalgebra::{UnitQuaternion, Vector3};
+    e.arrows.clear();
+    let v = Vector3::from(f);
+    let n = v.norm();
+    if !(n >= ARROW_MIN_N && n.is_finite()) {
+        return;
+    }
+    let len = (n * ARROW_M_PER_N).min(ARROW_MAX_M);
+    // Foxglove's arrow points along its pose's +X.
+    let rot = UnitQuaternion::rotation_between(&Vector3::x(), &v).unwrap_or_else(|| {
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
+    });
+    e.arrows.push(foxglove::messages::ArrowPrimitive {
+        pose: Some(fg_pose(&Pose::from_parts(
+            nalgebra::Translation3::identity(),
+            rot,
+        ))),
+        shaft_length: 0.75 * len,
+        shaft_diameter: 0.006,
+        head_length: 0.25 * len,
+        head_diameter: 0.016,
+        color: Some(foxglove::messages::Color {
+            r: 0.9,
+            g: 0.1,
+            b: 0.6,
+            a: 1.0,
+        }),
+    });
 }
 
 impl LogEncoder {
@@ -427,11 +576,53 @@ impl LogEncoder {
                 ..Default::default()
             },
             tf: foxglove::messages::FrameTransform {
-                parent_frame_id: "base".into(),
-                child_frame_id: "tcp".into(),
+                parent_frame_id: BASE_FRAME.into(),
+                child_frame_id: TCP_FRAME.into(),
                 ..Default::default()
             },
+            scene_tf: foxglove::messages::FrameTransforms::default(),
+            bodies: 0,
+            contact: foxglove::messages::SceneUpdate {
+                deletions: Vec::new(),
+                entities: vec![foxglove::messages::SceneEntity {
+                    frame_id: TCP_FRAME.into(),
+                    id: "contact-force".into(),
+                    frame_locked: true,
+                    ..Default::default()
+                }],
+            },
+            next_arrow_ns: 0,
         }
+    }
+
+    /// Logs the cell's scene at run time 0 on `/scene` (one entity per body, in its frame) and
+    /// sets up `/scene/tf`, which [`Record::Body`] records then fill: world → base, world → each
+    /// body, one message per round of bodies.
+    pub fn scene<E>(
+        &mut self,
+        scene: &Scene,
+        mut emit: impl FnMut(usize, u64, &[u8]) -> std::result::Result<(), E>,
+    ) -> std::result::Result<(), E> {
+        use prost::Message as _;
+        let frame = |child: String, p: &Pose| {
+            let fp = fg_pose(p);
+            foxglove::messages::FrameTransform {
+                timestamp: Some(fg_time(0)),
+                parent_frame_id: WORLD_FRAME.into(),
+                child_frame_id: child,
+                translation: fp.position,
+                rotation: fp.orientation,
+            }
+        };
+        let mut transforms = vec![frame(BASE_FRAME.into(), &scene.robot_base)];
+        for b in &scene.bodies {
+            transforms.push(frame(body_frame(&b.name), &Pose::identity()));
+        }
+        self.scene_tf.transforms = transforms;
+        self.bodies = scene.bodies.len();
+        self.buf.clear();
+        scene_update(scene).encode_raw(&mut self.buf);
+        emit(SCENE, 0, &self.buf)
     }
 
     /// The messages of `r`, in log order: none while a raw batch fills, else its channel's
@@ -447,6 +638,12 @@ impl LogEncoder {
         let t_ns = r.t_ns();
         let ts = Some(proto::Timestamp::from_ns(t_ns));
         let ch = match r {
+            Record::Body { body, pose, .. } => {
+                if !self.body(*body, pose, t_ns) {
+                    return Ok(());
+                }
+                SCENE_TF
+            }
             Record::RawWrench { t_ns, seq, wrench } => {
                 self.raw.push(*t_ns, *seq, wrench);
                 if self.raw.len() < self.raw_batch {
@@ -476,15 +673,7 @@ impl LogEncoder {
                 SETPOINT
             }
             Record::Controller { mode, steps, .. } => {
-                let m = &mut self.controller;
-                m.timestamp = ts;
-                m.mode.clear();
-                m.mode.push_str(mode_name(*mode));
-                proto::refill(&mut m.e, &steps.map(|s| s.e));
-                proto::refill(&mut m.de, &steps.map(|s| s.de));
-                proto::refill(&mut m.du, &steps.map(|s| s.du));
-                proto::refill(&mut m.u, &steps.map(|s| s.u));
-                m.encode_raw(&mut self.buf);
+                self.controller(ts, *mode, steps);
                 CONTROLLER
             }
             Record::Tcp { which, pose, .. } => {
@@ -525,21 +714,79 @@ impl LogEncoder {
             }
         };
         emit(ch, t_ns, &self.buf)?;
+        if let Record::FilteredWrench { wrench: w, .. } = r {
+            if t_ns >= self.next_arrow_ns {
+                self.arrow(t_ns, w);
+                emit(CONTACT, t_ns, &self.buf)?;
+            }
+        }
         if let Record::Tcp {
             which: TcpKind::Measured,
             pose,
             ..
         } = r
         {
-            let p = fg_pose(pose);
-            self.tf.timestamp = Some(fg_time(t_ns));
-            self.tf.translation = p.position;
-            self.tf.rotation = p.orientation;
-            self.buf.clear();
-            self.tf.encode_raw(&mut self.buf);
+            self.tcp_tf(t_ns, pose);
             emit(TF, t_ns, &self.buf)?;
         }
         Ok(())
+    }
+
+    /// Puts the `/controller` message in the buffer.
+    fn controller(&mut self, ts: Option<proto::Timestamp>, mode: Mode, steps: &[Step; 6]) {
+        use prost::Message as _;
+        let m = &mut self.controller;
+        m.timestamp = ts;
+        m.mode.clear();
+        m.mode.push_str(mode_name(mode));
+        proto::refill(&mut m.e, &steps.map(|s| s.e));
+        proto::refill(&mut m.de, &steps.map(|s| s.de));
+        proto::refill(&mut m.du, &steps.map(|s| s.du));
+        proto::refill(&mut m.u, &steps.map(|s| s.u));
+        m.encode_raw(&mut self.buf);
+    }
+
+    /// Puts the measured TCP's `/tf` message in the buffer.
+    fn tcp_tf(&mut self, t_ns: u64, pose: &Pose) {
+        use prost::Message as _;
+        let p = fg_pose(pose);
+        self.tf.timestamp = Some(fg_time(t_ns));
+        self.tf.translation = p.position;
+        self.tf.rotation = p.orientation;
+        self.buf.clear();
+        self.tf.encode_raw(&mut self.buf);
+    }
+
+    /// Takes body `body`'s pose; true (and the message in the buffer) when it completes a round.
+    fn body(&mut self, body: u16, pose: &Pose, t_ns: u64) -> bool {
+        use prost::Message as _;
+        let i = body as usize + 1;
+        let Some(tf) = self.scene_tf.transforms.get_mut(i) else {
+            return false; // no scene, or not one of its bodies
+        };
+        let p = fg_pose(pose);
+        tf.timestamp = Some(fg_time(t_ns));
+        tf.translation = p.position;
+        tf.rotation = p.orientation;
+        if i < self.bodies {
+            return false;
+        }
+        // The round is complete: the base (it does not move) stamped with it, so a view that
+        // starts here has every frame.
+        self.scene_tf.transforms[0].timestamp = Some(fg_time(t_ns));
+        self.scene_tf.encode_raw(&mut self.buf);
+        true
+    }
+
+    /// Puts the contact-force arrow for `w` at `t_ns` in the buffer.
+    fn arrow(&mut self, t_ns: u64, w: &[f64; 6]) {
+        use prost::Message as _;
+        self.next_arrow_ns = (t_ns / SCENE_PERIOD_NS + 1) * SCENE_PERIOD_NS;
+        let e = &mut self.contact.entities[0];
+        e.timestamp = Some(fg_time(t_ns));
+        fill_arrow(e, [w[0], w[1], w[2]]);
+        self.buf.clear();
+        self.contact.encode_raw(&mut self.buf);
     }
 
     /// Logs the raw samples of a batch not yet full (the end of a run); nothing if there are none.
@@ -668,6 +915,11 @@ impl StreamDigest {
 pub trait RecordSink {
     /// Takes one record.
     fn record(&mut self, r: &Record);
+    /// Takes the cell's scene, once, before the run's first record (a sink that shows or logs
+    /// the cell keeps it; [`Record::Body`] records index its bodies).
+    fn scene(&mut self, scene: &Scene) {
+        let _ = scene;
+    }
     /// Records dropped because the sink could not keep up.
     fn dropped(&self) -> u64 {
         0
@@ -730,6 +982,12 @@ pub fn topic(ch: usize) -> &'static str {
 }
 
 impl RecordSink for MemoryLog {
+    fn scene(&mut self, scene: &Scene) {
+        let d = &mut self.digest;
+        let _ = self
+            .encoder
+            .scene(scene, |ch, t_ns, data| digest_into(d, ch, t_ns, data));
+    }
     fn record(&mut self, r: &Record) {
         let d = &mut self.digest;
         let _ = self
@@ -749,6 +1007,10 @@ impl RecordSink for Tee<'_> {
         self.0.record(r);
         self.1.record(r);
     }
+    fn scene(&mut self, scene: &Scene) {
+        self.0.scene(scene);
+        self.1.scene(scene);
+    }
     fn dropped(&self) -> u64 {
         self.0.dropped() + self.1.dropped()
     }
@@ -759,6 +1021,11 @@ impl<S: RecordSink> RecordSink for Option<S> {
     fn record(&mut self, r: &Record) {
         if let Some(s) = self {
             s.record(r);
+        }
+    }
+    fn scene(&mut self, scene: &Scene) {
+        if let Some(s) = self {
+            s.scene(scene);
         }
     }
     fn dropped(&self) -> u64 {

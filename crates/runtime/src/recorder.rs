@@ -23,7 +23,15 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
 use std::sync::Arc;
 use std::thread::JoinHandle;
 
+use crate::cell::Scene;
 use crate::record::{topic, LogEncoder, Record, RecordSink, StreamDigest, CHANNELS, RAW_BATCH};
+
+/// What the control task hands the writer thread.
+enum Item {
+    Record(Record),
+    /// The cell's scene (once, before the records).
+    Scene(Box<Scene>),
+}
 use crate::{Error, Result};
 
 /// What to do when the writer falls behind.
@@ -65,7 +73,7 @@ pub struct RecorderSummary {
 
 /// A running MCAP recorder.
 pub struct McapRecorder {
-    tx: Option<SyncSender<Record>>,
+    tx: Option<SyncSender<Item>>,
     mode: Backpressure,
     dropped: Arc<AtomicU64>,
     thread: Option<JoinHandle<Result<(u64, String)>>>,
@@ -104,7 +112,7 @@ impl McapRecorder {
                     .map_err(mcap_err)?,
             );
         }
-        let (tx, rx) = sync_channel::<Record>(QUEUE);
+        let (tx, rx) = sync_channel::<Item>(QUEUE);
         let p = path.to_path_buf();
         let thread = std::thread::Builder::new()
             .name("cellctl-recorder".into())
@@ -155,11 +163,17 @@ impl Drop for McapRecorder {
 }
 
 impl RecordSink for McapRecorder {
+    fn scene(&mut self, scene: &Scene) {
+        // Once, before the run: worth waiting for in either mode.
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(Item::Scene(Box::new(scene.clone())));
+        }
+    }
     fn record(&mut self, r: &Record) {
         let Some(tx) = &self.tx else { return };
         let ok = match self.mode {
-            Backpressure::Lossless => tx.send(*r).is_ok(),
-            Backpressure::Drop => match tx.try_send(*r) {
+            Backpressure::Lossless => tx.send(Item::Record(*r)).is_ok(),
+            Backpressure::Drop => match tx.try_send(Item::Record(*r)) {
                 Ok(()) => true,
                 Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => false,
             },
@@ -174,7 +188,7 @@ impl RecordSink for McapRecorder {
 }
 
 fn write_loop(
-    rx: Receiver<Record>,
+    rx: Receiver<Item>,
     mut writer: mcap::Writer<BufWriter<File>>,
     ids: Vec<u16>,
     path: &Path,
@@ -206,8 +220,12 @@ fn write_loop(
             )
             .map_err(err)
     };
-    for r in rx {
-        encoder.push(&r, |ch, t, data| put(&mut writer, &mut digest, ch, t, data))?;
+    for item in rx {
+        let mut emit = |ch, t, data: &[u8]| put(&mut writer, &mut digest, ch, t, data);
+        match item {
+            Item::Record(r) => encoder.push(&r, emit)?,
+            Item::Scene(s) => encoder.scene(&s, &mut emit)?,
+        }
     }
     encoder.flush(|ch, t, data| put(&mut writer, &mut digest, ch, t, data))?;
     writer.finish().map_err(err)?;

@@ -70,6 +70,7 @@ struct Grasp {
 pub struct Plant {
     cfg: PlantConfig,
     world: PhysicsWorld,
+    table: RigidBodyHandle,
     flange: RigidBodyHandle,
     tool: RigidBodyHandle,
     cups: Vec<RigidBodyHandle>,
@@ -192,7 +193,7 @@ impl Plant {
         p.static_contact_softness = soft;
 
         let t = &cfg.table;
-        world.insert(
+        let (table, _) = world.insert(
             RigidBodyBuilder::fixed().translation(Vector::new(
                 t.top_centre_m[0],
                 t.top_centre_m[1],
@@ -368,6 +369,7 @@ impl Plant {
         let rng = SplitMix64::new(cfg.sensor.seed);
         Ok(Plant {
             world,
+            table,
             flange,
             tool,
             cups,
@@ -626,6 +628,124 @@ impl Plant {
     pub fn steps(&self) -> u64 {
         self.steps
     }
+
+    /// The plant's bodies in a fixed order (the table, the gripper, the cups, the obstacles), each
+    /// with the solids of its colliders: what the physics simulates, read back from rapier, so a
+    /// view of the cell shows the shapes that collide.
+    pub fn bodies(&self) -> Vec<BodyView> {
+        let mut out = Vec::with_capacity(2 + self.cups.len() + self.obstacles.len());
+        out.push(self.body_view("table", BodyKind::Fixed, self.table));
+        out.push(self.body_view("gripper", BodyKind::Tool, self.tool));
+        for (c, h) in self.cfg.cups.iter().zip(&self.cups) {
+            out.push(self.body_view(&c.name, BodyKind::Part, *h));
+        }
+        for (o, s) in self.cfg.obstacles.iter().zip(&self.obstacles) {
+            let kind = match o.mount {
+                Mount::Fixed => BodyKind::Fixed,
+                Mount::Spring { .. } => BodyKind::Obstacle,
+            };
+            out.push(self.body_view(&o.name, kind, s.body));
+        }
+        out
+    }
+
+    /// The world pose of body `i` in [`Plant::bodies`]' order.
+    pub fn body_pose(&self, i: usize) -> Option<Pose> {
+        let n_cups = self.cups.len();
+        let h = match i {
+            0 => self.table,
+            1 => self.tool,
+            i if i < 2 + n_cups => self.cups[i - 2],
+            i => self.obstacles.get(i - 2 - n_cups)?.body,
+        };
+        Some(from_rapier(self.world.bodies[h].position()))
+    }
+
+    fn body_view(&self, name: &str, kind: BodyKind, h: RigidBodyHandle) -> BodyView {
+        let mut solids = Vec::new();
+        for c in self.world.bodies[h].colliders() {
+            let c = &self.world.colliders[*c];
+            let at = c
+                .position_wrt_parent()
+                .map_or_else(Pose::identity, from_rapier);
+            push_solids(&mut solids, c.shape(), &at);
+        }
+        BodyView {
+            name: name.to_string(),
+            kind,
+            solids,
+        }
+    }
+}
+
+/// The solids of `shape` at `at` (in the body's frame); shapes the plant does not build are left
+/// out.
+fn push_solids(out: &mut Vec<(Solid, Pose)>, shape: &dyn rapier3d::parry::shape::Shape, at: &Pose) {
+    if let Some(b) = shape.as_cuboid() {
+        let h = nvec(b.half_extents);
+        out.push((
+            Solid::Box {
+                size_m: [2.0 * h.x, 2.0 * h.y, 2.0 * h.z],
+            },
+            *at,
+        ));
+    } else if let Some(c) = shape.as_cylinder() {
+        // parry's cylinder is along its local Y; a solid's is along Z.
+        let z_to_y =
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::FRAC_PI_2);
+        out.push((
+            Solid::Cylinder {
+                radius_m: c.radius,
+                height_m: 2.0 * c.half_height,
+            },
+            at * z_to_y,
+        ));
+    } else if let Some(compound) = shape.as_compound() {
+        for (p, s) in compound.shapes() {
+            push_solids(out, s.as_ref(), &(at * from_rapier(p)));
+        }
+    }
+}
+
+/// What a body of the plant is, for a view of the cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyKind {
+    /// Does not move (the table, a welded obstacle).
+    Fixed,
+    /// The gripper below the sensor.
+    Tool,
+    /// A part the gripper handles (a cup).
+    Part,
+    /// An obstacle on its spring mount.
+    Obstacle,
+}
+
+/// A solid, centred on its pose; a cylinder's axis is its local Z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Solid {
+    /// A box of these edge lengths (m).
+    Box {
+        /// x, y, z edge lengths.
+        size_m: [f64; 3],
+    },
+    /// A cylinder.
+    Cylinder {
+        /// Radius (m).
+        radius_m: f64,
+        /// Height (m).
+        height_m: f64,
+    },
+}
+
+/// A body of the plant: its name, kind and solids (each with its pose in the body's frame).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyView {
+    /// The name in the plant's configuration (`table`, `gripper`, a cup's or an obstacle's).
+    pub name: String,
+    /// What it is.
+    pub kind: BodyKind,
+    /// Its solids.
+    pub solids: Vec<(Solid, Pose)>,
 }
 
 impl std::fmt::Debug for Plant {
