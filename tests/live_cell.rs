@@ -163,7 +163,7 @@ fn the_three_process_cell_holds_the_contact_force() {
             code == Some(0) || code == Some(force_fault),
             "exit {code:?}: {summary}"
         );
-        complete(&record);
+        assert_planned_scene(&complete(&record));
         return;
     }
     assert_eq!(out.status.code(), Some(0), "{summary}");
@@ -191,6 +191,28 @@ fn the_three_process_cell_holds_the_contact_force() {
             && String::from_utf8_lossy(&m.data).contains("\"fault\"")),
         "no fault event in the log"
     );
+    assert_planned_scene(&log);
+}
+
+/// A real run's log shows the cell as the scenario plans it: one `/scene` with the table, the
+/// tray, the hammer and the gripper (no cup: a real cell does not say where its parts are), their
+/// frames on `/scene/tf`, and the force arrow.
+fn assert_planned_scene(log: &[cellctl_runtime::recorder::LoggedMessage]) {
+    let scenes: Vec<_> = log.iter().filter(|m| m.topic == "/scene").collect();
+    assert_eq!(scenes.len(), 1);
+    let text = String::from_utf8_lossy(&scenes[0].data);
+    for body in ["body/table", "body/gripper", "body/tray", "body/hammer"] {
+        assert!(text.contains(body), "{body} in the scene");
+    }
+    assert!(!text.contains("body/cup"), "no part in a real cell's scene");
+    let frames = log.iter().filter(|m| m.topic == "/scene/tf").count();
+    let ticks = log.iter().filter(|m| m.topic == "/controller").count();
+    // 50 Hz against the 1 kHz ticks, less what the drop-and-count recorder lost on a busy host.
+    assert!(
+        frames * 20 <= ticks + 20 && frames * 40 >= ticks,
+        "{frames} frames, {ticks} ticks"
+    );
+    assert!(log.iter().any(|m| m.topic == "/scene/contact"));
 }
 
 #[test]

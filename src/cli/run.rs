@@ -90,7 +90,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
     }
     let stop = StopFlag::on_signals()?;
     let base = LoopConfig::load(a.config.as_deref(), Shipped::Tuned)?;
-    let (cfg, _) = build(&a, &base, None)?;
+    let (cfg, _, _) = build(&a, &base, None)?;
 
     let rt = a.rt.then(|| {
         let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -144,7 +144,11 @@ fn build(
     a: &RunArgs,
     base: &LoopConfig,
     link: Option<cellctl_runtime::cell::LinkInfo>,
-) -> anyhow::Result<(LoopConfig, cellctl_runtime::path::Waypoints)> {
+) -> anyhow::Result<(
+    LoopConfig,
+    cellctl_runtime::path::Waypoints,
+    cellctl_runtime::cell::PlannedScene,
+)> {
     let k = a.scenario.default_stiffness_n_per_m();
     let variant = cellctl_lab::scenarios::Variant {
         assumed_link: link,
@@ -163,7 +167,8 @@ fn build(
     cfg.safety.sensor_timeout_ms = a.sensor_timeout_ms;
     cfg.contact.axes = a.contact_axes;
     cfg.validate()?;
-    Ok((cfg, built.path))
+    let scene = cellctl_lab::simcell::planned_scene(&built.plant)?;
+    Ok((cfg, built.path, scene))
 }
 
 fn run_path_and_print(
@@ -192,7 +197,7 @@ fn run_path_and_print(
             (p.link, Some(p))
         }
     };
-    let (cfg, path) = build(a, base, Some(link))?;
+    let (cfg, path, scene) = build(a, base, Some(link))?;
     let run = PathRun {
         cfg: &cfg,
         path: &path,
@@ -203,6 +208,7 @@ fn run_path_and_print(
         stop,
         rt,
         link,
+        scene: Some(scene),
     };
     let Some(mut s) = run_path(robot, run)? else {
         return Ok(exit::INTERRUPTED);

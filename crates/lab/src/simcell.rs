@@ -3,7 +3,8 @@
 use cellsim::Plant;
 
 use cellctl_runtime::cell::{
-    BodyRole, Cell, LinkInfo, MoveSemantics, Pose, Scene, SceneBody, Solid, WrenchSample,
+    BodyRole, Cell, LinkInfo, MoveSemantics, PlannedScene, Pose, Scene, SceneBody, Solid,
+    WrenchSample,
 };
 use cellctl_runtime::force_loop::VACUUM_OUTPUT;
 use cellctl_runtime::{Error, Result};
@@ -35,6 +36,62 @@ impl SimCell {
     pub fn plant(&self) -> &Plant {
         &self.plant
     }
+}
+
+/// The plant's bodies as a scene (the shapes rapier simulates).
+pub fn scene_of(plant: &Plant) -> Scene {
+    let bodies = plant.bodies().into_iter().map(|b| SceneBody {
+        name: b.name,
+        role: match b.kind {
+            cellsim::BodyKind::Fixed => BodyRole::Fixed,
+            cellsim::BodyKind::Tool => BodyRole::Tool,
+            cellsim::BodyKind::Part => BodyRole::Part,
+            cellsim::BodyKind::Obstacle => BodyRole::Obstacle,
+        },
+        solids: b
+            .solids
+            .into_iter()
+            .map(|(s, at)| {
+                let s = match s {
+                    cellsim::Solid::Box { size_m } => Solid::Box { size_m },
+                    cellsim::Solid::Cylinder { radius_m, height_m } => {
+                        Solid::Cylinder { radius_m, height_m }
+                    }
+                };
+                (s, at)
+            })
+            .collect(),
+    });
+    Scene {
+        robot_base: plant.config().robot_base,
+        bodies: bodies.collect(),
+    }
+}
+
+/// The cell a real run expects, from the scenario's plant: the fixed bodies and obstacles where
+/// the plan has them and the tool on the measured TCP; no parts (where a part really is, a real
+/// cell does not tell).
+pub fn planned_scene(cfg: &cellsim::PlantConfig) -> crate::Result<PlannedScene> {
+    let plant = Plant::new(cfg.clone())?;
+    let all = scene_of(&plant);
+    let mut scene = Scene {
+        robot_base: all.robot_base,
+        bodies: Vec::new(),
+    };
+    let (mut poses, mut tool) = (Vec::new(), None);
+    for (i, b) in all.bodies.into_iter().enumerate() {
+        if b.role == BodyRole::Part {
+            continue;
+        }
+        if b.role == BodyRole::Tool {
+            // The tool body's frame is the flange: the tool's length behind the TCP.
+            let in_tcp = Pose::translation(0.0, 0.0, -cfg.tool.length_m);
+            tool = Some((scene.bodies.len(), in_tcp));
+        }
+        poses.push(plant.body_pose(i).unwrap_or_else(Pose::identity));
+        scene.bodies.push(b);
+    }
+    Ok(PlannedScene { scene, poses, tool })
 }
 
 /// What the plant's servo is, as the loop sees it.
@@ -120,32 +177,7 @@ impl Cell for SimCell {
     }
 
     fn scene(&self) -> Option<Scene> {
-        let bodies = self.plant.bodies().into_iter().map(|b| SceneBody {
-            name: b.name,
-            role: match b.kind {
-                cellsim::BodyKind::Fixed => BodyRole::Fixed,
-                cellsim::BodyKind::Tool => BodyRole::Tool,
-                cellsim::BodyKind::Part => BodyRole::Part,
-                cellsim::BodyKind::Obstacle => BodyRole::Obstacle,
-            },
-            solids: b
-                .solids
-                .into_iter()
-                .map(|(s, at)| {
-                    let s = match s {
-                        cellsim::Solid::Box { size_m } => Solid::Box { size_m },
-                        cellsim::Solid::Cylinder { radius_m, height_m } => {
-                            Solid::Cylinder { radius_m, height_m }
-                        }
-                    };
-                    (s, at)
-                })
-                .collect(),
-        });
-        Some(Scene {
-            robot_base: self.plant.config().robot_base,
-            bodies: bodies.collect(),
-        })
+        Some(scene_of(&self.plant))
     }
 
     fn body_pose(&self, i: usize) -> Option<Pose> {

@@ -15,7 +15,9 @@ use nx100::pose::pose_from_mm_deg;
 use crate::link::{LinkError, RobotLink};
 use crate::signals::StopFlag;
 use crate::stream::{FtSubscriber, StreamStats};
-use cellctl_runtime::cell::{Cell, LinkInfo, MoveSemantics, Pose, WrenchSample};
+use cellctl_runtime::cell::{
+    Cell, LinkInfo, MoveSemantics, PlannedScene, Pose, Scene, WrenchSample,
+};
 use cellctl_runtime::force_loop::VACUUM_OUTPUT;
 use cellctl_runtime::{Error, Result};
 
@@ -39,6 +41,8 @@ pub struct LiveCell {
     polled: Option<std::time::Instant>,
     /// Moves sent.
     pub moves: u64,
+    /// The cell as planned, shown in the run's log and live view.
+    scene: Option<PlannedScene>,
 }
 
 /// What the live cell tells the loop about its link: streaming, every move replacing the one in
@@ -88,12 +92,19 @@ impl LiveCell {
             running: false,
             polled: None,
             moves: 0,
+            scene: None,
         })
     }
 
     /// The link the loop will command by (measured with [`crate::probe::probe`], or assumed).
     pub fn with_link(mut self, link: LinkInfo) -> LiveCell {
         self.link = link;
+        self
+    }
+
+    /// The cell as planned, for the log's 3D scene (a real cell does not see its bodies).
+    pub fn with_scene(mut self, scene: Option<PlannedScene>) -> LiveCell {
+        self.scene = scene;
         self
     }
 
@@ -115,6 +126,14 @@ impl Cell for LiveCell {
 
     fn robot_running(&self) -> bool {
         self.running
+    }
+
+    fn scene(&self) -> Option<Scene> {
+        self.scene.as_ref().map(|s| s.scene.clone())
+    }
+
+    fn body_pose(&self, i: usize) -> Option<Pose> {
+        self.scene.as_ref()?.body_pose(i, &self.measured)
     }
 
     fn tick(&mut self, _tick: u64, _dt_s: f64) -> Result<()> {

@@ -146,6 +146,8 @@ pub struct PathRun<'a> {
     pub rt: Option<RtReport>,
     /// The robot link the loop commands by (measured with [`crate::probe::probe`], or assumed).
     pub link: cellctl_runtime::cell::LinkInfo,
+    /// The cell as planned, for the log's 3D scene.
+    pub scene: Option<cellctl_runtime::cell::PlannedScene>,
 }
 
 /// What a live force-loop run did (the JSON of `cellctl run --json`).
@@ -233,7 +235,9 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
     }
     let link = r.link;
     let sensor = subscribe_live(r.sensor)?;
-    let mut cell = LiveCell::new(robot, sensor, r.move_speed_mm_s, r.stop.clone())?.with_link(link);
+    let mut cell = LiveCell::new(robot, sensor, r.move_speed_mm_s, r.stop.clone())?
+        .with_link(link)
+        .with_scene(r.scene);
     let mut clock = RealClock::new(r.cfg.schedule.tick_us as u64 * 1000);
     let mut memory = MemoryLog::new(false);
     eprintln!(

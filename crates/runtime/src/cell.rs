@@ -110,6 +110,28 @@ pub struct Scene {
     pub bodies: Vec<SceneBody>,
 }
 
+/// A cell's scene as planned, for a cell that cannot see its bodies (a real one): each body at
+/// its planned pose, the tool following the measured TCP.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PlannedScene {
+    /// The scene.
+    pub scene: Scene,
+    /// Each body's planned pose (world frame), in the scene's order.
+    pub poses: Vec<Pose>,
+    /// The tool body, if the scene has one: its index and its pose in the TCP frame.
+    pub tool: Option<(usize, Pose)>,
+}
+
+impl PlannedScene {
+    /// Where body `i` is shown with the robot at `measured_tcp` (base frame).
+    pub fn body_pose(&self, i: usize, measured_tcp: &Pose) -> Option<Pose> {
+        match self.tool {
+            Some((t, in_tcp)) if t == i => Some(self.scene.robot_base * measured_tcp * in_tcp),
+            _ => self.poses.get(i).copied(),
+        }
+    }
+}
+
 /// What the runtime drives each base tick.
 pub trait Cell {
     /// Advances the cell to base tick `tick` (a simulated plant integrates `dt_s`; hardware polls).
