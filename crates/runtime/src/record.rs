@@ -857,24 +857,25 @@ pub fn decode(topic: &str, data: &[u8]) -> std::result::Result<Decoded, String> 
     use prost::Message as _;
     let pb =
         |e: prost::DecodeError| format!("not a protobuf message of this channel's schema ({e})");
-    Ok(match topic {
-        "/wrench/raw" => {
+    let channel = CHANNELS.iter().position(|c| c.topic == topic);
+    Ok(match channel {
+        Some(RAW) => {
             let b = proto::WrenchBatch::decode(data).map_err(pb)?;
             Decoded::Raw(b.samples().ok_or("columns of different lengths")?)
         }
-        "/wrench/filtered" => Decoded::Filtered(proto::Wrench::decode(data).map_err(pb)?.wrench()),
-        "/setpoint" => {
+        Some(FILTERED) => Decoded::Filtered(proto::Wrench::decode(data).map_err(pb)?.wrench()),
+        Some(SETPOINT) => {
             let s = proto::Setpoint::decode(data).map_err(pb)?;
             Decoded::Setpoint(
                 six("setpoint", &s.setpoint)?,
                 six("selection", &s.selection)?,
             )
         }
-        "/controller" => {
+        Some(CONTROLLER) => {
             let c = proto::Controller::decode(data).map_err(pb)?;
             Decoded::Correction(six("u", &c.u)?)
         }
-        "/events" => {
+        Some(EVENTS) => {
             let e: EventMsg = serde_json::from_slice(data).map_err(|e| e.to_string())?;
             Decoded::Event(e.event)
         }

@@ -306,8 +306,9 @@ pub struct PlantConfig {
     /// halve the step's cost, but not the dynamics: an impact on a stiff block through the
     /// `hses-step` link with the surface 8 mm above the CAD peaked at 7.98 N with two iterations
     /// and 5.85 N with four (the contact benchmark's worst peak ratio went from 1.22 to 1.33), so
-    /// the accuracy of impacts, which the static oracles do not test, sets the count. With 1 the
-    /// held weight is 7.9 % off. (Dropping rapier's stabilisation pass saves a quarter of the
+    /// the accuracy of impacts, which the static oracles do not test, sets the count; the impact
+    /// oracle in `tests/physics.rs` (a cup dropped on a sprung block against momentum and
+    /// energy) fails with two. With 1 the held weight is 7.9 % off. (Dropping rapier's stabilisation pass saves a quarter of the
     /// step but lets a released cup sink into the table.)
     pub solver_iterations: usize,
     /// Natural frequency of rapier's contact constraints (Hz). Default 2000: contacts stiffer than

@@ -215,3 +215,63 @@ fn same_scene_same_readings() {
     };
     assert_eq!(run(), run());
 }
+
+/// A cup dropped from `drop_m` onto a spring-mounted block (no damping): the block's deepest
+/// deflection (m), and the closed form's. The contact does not bounce (restitution 0), so the
+/// impact is perfectly inelastic: momentum gives the common speed v' = m·v / (m + M), then the
+/// pair is a mass m + M on the spring k with the cup's weight on it (the mount carries the
+/// block's): x_max = m·g/k + √((m·g/k)² + (m + M)·v'²/k).
+fn drop_on_spring(k: f64, drop_m: f64) -> (f64, f64) {
+    let (m_block, top) = (0.2, 0.05);
+    let mut cfg = PlantConfig::default();
+    cfg.obstacles.push(ObstacleSpec {
+        name: "block".into(),
+        shape: ObstacleShape::Box {
+            half_extents_m: [0.05, 0.05, 0.025],
+        },
+        pose: cellsim::Pose::translation(0.45, 0.0, top - 0.025),
+        mass_kg: m_block,
+        mount: Mount::Spring {
+            axis: [0.0, 0.0, -1.0],
+            stiffness_n_per_m: k,
+            damping_n_s_per_m: 0.0,
+        },
+    });
+    let cup = CupSpec::at("cup1", [0.45, 0.0, top + drop_m]);
+    let m_cup = cup.mass_kg;
+    cfg.cups.push(cup);
+    // The tool well away, above and to the side.
+    cfg.start_tcp = tcp_at(0.2, 0.3, 0.4);
+    let mut p = Plant::new(cfg).unwrap();
+    let dt = p.config().physics_dt_s;
+    let mut deepest: f64 = 0.0;
+    // The fall (√(2h/g) ≈ 0.1 s for 5 cm) and a quarter period of the pair on the spring.
+    let t_end = (2.0 * drop_m / G).sqrt() + 0.05;
+    for _ in 0..(t_end / dt) as usize {
+        p.step().unwrap();
+        deepest = deepest.max(p.obstacle_deflection_m(0).unwrap());
+    }
+    let v = (2.0 * G * drop_m).sqrt();
+    let v_common = m_cup * v / (m_cup + m_block);
+    let w = m_cup * G / k;
+    let closed = w + (w * w + (m_cup + m_block) * v_common * v_common / k).sqrt();
+    (deepest, closed)
+}
+
+#[test]
+fn an_impact_deflects_the_mount_as_momentum_and_energy_say() {
+    // Soft to stiff mounts, a 5 cm drop: the peak of a dynamic event, which the static oracles
+    // above do not test (the solver's iteration count changed impacts and not statics). Measured
+    // (2026-12-17, ITER set by a temporary edit): four iterations −0.3 / −0.7 / −1.3 %, two
+    // −0.5 / −1.3 / −3.2 % (fails at 2·10⁵ N/m), one −6.9 % at 2·10⁵, eight 0.0 %: the error is
+    // the solver's and shrinks with its iterations.
+    for k in [2e3, 2e4, 2e5] {
+        let (sim, closed) = drop_on_spring(k, 0.05);
+        let err = (sim - closed) / closed;
+        assert!(
+            err.abs() < 0.03,
+            "k {k:e} N/m: peak deflection {sim:.4e} m, closed form {closed:.4e} m ({:+.1} %)",
+            100.0 * err
+        );
+    }
+}
