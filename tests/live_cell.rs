@@ -205,13 +205,17 @@ fn assert_planned_scene(log: &[cellctl_runtime::recorder::LoggedMessage]) {
         assert!(text.contains(body), "{body} in the scene");
     }
     assert!(!text.contains("body/cup"), "no part in a real cell's scene");
-    let frames = log.iter().filter(|m| m.topic == "/scene/tf").count();
-    let ticks = log.iter().filter(|m| m.topic == "/controller").count();
-    // 50 Hz against the 1 kHz ticks, less what the drop-and-count recorder lost on a busy host.
-    assert!(
-        frames * 20 <= ticks + 20 && frames * 40 >= ticks,
-        "{frames} frames, {ticks} ticks"
-    );
+    // Every 20 ms of run time at most: a starved host skips late ticks (one CI run executed 21 %
+    // of them), so how many rounds there are depends on the host; when they are, not.
+    let times: Vec<u64> = log
+        .iter()
+        .filter(|m| m.topic == "/scene/tf")
+        .map(|m| m.log_time_ns)
+        .collect();
+    let period = cellctl_runtime::record::SCENE_PERIOD_NS;
+    assert!(times.len() >= 10, "{} rounds of body frames", times.len());
+    assert!(times.iter().all(|t| t % period == 0), "{times:?}");
+    assert!(times.windows(2).all(|w| w[1] > w[0]), "{times:?}");
     assert!(log.iter().any(|m| m.topic == "/scene/contact"));
 }
 
