@@ -147,7 +147,7 @@ fn build(
 ) -> anyhow::Result<(
     LoopConfig,
     cellctl_runtime::path::Waypoints,
-    cellctl_runtime::cell::PlannedScene,
+    cellsim::PlantConfig,
 )> {
     let k = a.scenario.default_stiffness_n_per_m();
     let variant = cellctl_lab::scenarios::Variant {
@@ -167,8 +167,7 @@ fn build(
     cfg.safety.sensor_timeout_ms = a.sensor_timeout_ms;
     cfg.contact.axes = a.contact_axes;
     cfg.validate()?;
-    let scene = cellctl_lab::simcell::planned_scene(&built.plant)?;
-    Ok((cfg, built.path, scene))
+    Ok((cfg, built.path, built.plant))
 }
 
 fn run_path_and_print(
@@ -197,7 +196,8 @@ fn run_path_and_print(
             (p.link, Some(p))
         }
     };
-    let (cfg, path, scene) = build(a, base, Some(link))?;
+    let (cfg, path, plant) = build(a, base, Some(link))?;
+    let scene = cellctl_lab::simcell::planned_scene(&plant)?;
     let run = PathRun {
         cfg: &cfg,
         path: &path,

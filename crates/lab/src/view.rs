@@ -17,10 +17,12 @@ use cadpath::kinematics::Kinematics;
 use cadpath::plan::{Plan, Shape};
 use cadpath::trajectory::TrajPoint;
 use cadpath::visual::Geometry;
+use cellctl_runtime::cell::Solid as SolidPrimitive;
+use cellctl_runtime::record::{fg_pose, push_solid};
 use foxglove::messages::{
-    line_primitive, ArrowPrimitive, Color, CubePrimitive, CylinderPrimitive, FrameTransform,
-    FrameTransforms, LinePrimitive, ModelPrimitive, Point3, Pose as FgPose, Quaternion,
-    SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, Vector3,
+    line_primitive, ArrowPrimitive, Color, CylinderPrimitive, FrameTransform, FrameTransforms,
+    LinePrimitive, ModelPrimitive, Point3, Pose as FgPose, SceneEntity, SceneUpdate,
+    SpherePrimitive, Timestamp, Vector3,
 };
 use foxglove::Encode;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3 as V3};
@@ -73,24 +75,6 @@ fn stamp(t_s: f64) -> Timestamp {
     Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
 
-fn fg_pose(p: &Pose) -> FgPose {
-    let t = p.translation.vector;
-    let q = p.rotation.quaternion();
-    FgPose {
-        position: Some(Vector3 {
-            x: t.x,
-            y: t.y,
-            z: t.z,
-        }),
-        orientation: Some(Quaternion {
-            x: q.i,
-            y: q.j,
-            z: q.k,
-            w: q.w,
-        }),
-    }
-}
-
 fn transform(t_s: f64, parent: &str, child: &str, p: &Pose) -> FrameTransform {
     let FgPose {
         position,
@@ -121,35 +105,19 @@ fn entity(t_s: f64, frame: &str, id: String) -> SceneEntity {
 
 /// A solid (pose = its bottom centre) as a primitive of `e`, at `at` in `e`'s frame.
 fn add_solid(e: &mut SceneEntity, shape: &Shape, at: &Pose, rgba: Option<Color>) {
-    let h = match shape {
-        Shape::Box { size_m } => size_m[2],
-        Shape::Cylinder { height_m, .. } => *height_m,
+    let (solid, h) = match *shape {
+        Shape::Box { size_m } => (SolidPrimitive::Box { size_m }, size_m[2]),
+        Shape::Cylinder { radius_m, height_m } => {
+            (SolidPrimitive::Cylinder { radius_m, height_m }, height_m)
+        }
         Shape::Frame => return,
     };
-    let centre = at * Translation3::new(0.0, 0.0, h / 2.0);
-    match shape {
-        Shape::Box { size_m } => e.cubes.push(CubePrimitive {
-            pose: Some(fg_pose(&centre)),
-            size: Some(Vector3 {
-                x: size_m[0],
-                y: size_m[1],
-                z: size_m[2],
-            }),
-            color: rgba,
-        }),
-        Shape::Cylinder { radius_m, height_m } => e.cylinders.push(CylinderPrimitive {
-            pose: Some(fg_pose(&centre)),
-            size: Some(Vector3 {
-                x: 2.0 * radius_m,
-                y: 2.0 * radius_m,
-                z: *height_m,
-            }),
-            bottom_scale: 1.0,
-            top_scale: 1.0,
-            color: rgba,
-        }),
-        Shape::Frame => {}
-    }
+    push_solid(
+        e,
+        &solid,
+        &(at * Translation3::new(0.0, 0.0, h / 2.0)),
+        rgba,
+    );
 }
 
 /// A cylinder from the frame's origin to `to` (in that frame), or nothing if `to` is the origin.
@@ -343,24 +311,9 @@ fn chain_frame(kin: &Kinematics, joint: Option<usize>) -> &str {
 fn robot_entities(kin: &Kinematics) -> Result<(Vec<SceneEntity>, RobotLook)> {
     let robot = &kin.robot;
     let mut unresolved = Vec::new();
-    for l in &robot.links {
-        for v in &l.visuals {
-            if let Geometry::Mesh { uri, file, .. } = &v.geometry {
-                if file
-                    .as_deref()
-                    .and_then(cadpath::visual::media_type)
-                    .is_none()
-                {
-                    unresolved.push(uri.clone());
-                }
-            }
-        }
-    }
-    if robot.links.is_empty() || !unresolved.is_empty() {
-        return Ok((link_cylinders(kin), RobotLook::Cylinders { unresolved }));
-    }
     let (mut meshes, mut primitives) = (0, 0);
     let mut out = Vec::with_capacity(robot.links.len());
+    let color = Some(LINK_COLOR);
     for l in &robot.links {
         let mut e = entity(
             0.0,
@@ -368,14 +321,18 @@ fn robot_entities(kin: &Kinematics) -> Result<(Vec<SceneEntity>, RobotLook)> {
             format!("robot/link/{}", l.link),
         );
         for v in &l.visuals {
-            let pose = Some(fg_pose(&v.origin));
-            let color = Some(LINK_COLOR);
-            match &v.geometry {
-                Geometry::Mesh { file, scale, .. } => {
-                    let Some(file) = file else { continue };
+            let solid = match &v.geometry {
+                Geometry::Mesh { uri, file, scale } => {
+                    let drawable = file
+                        .as_deref()
+                        .and_then(|f| Some((f, cadpath::visual::media_type(f)?)));
+                    let Some((file, media_type)) = drawable else {
+                        unresolved.push(uri.clone());
+                        continue;
+                    };
                     let data = std::fs::read(file).map_err(|e| Error::io(file, e))?;
                     e.models.push(ModelPrimitive {
-                        pose,
+                        pose: Some(fg_pose(&v.origin)),
                         scale: Some(Vector3 {
                             x: scale[0],
                             y: scale[1],
@@ -384,49 +341,35 @@ fn robot_entities(kin: &Kinematics) -> Result<(Vec<SceneEntity>, RobotLook)> {
                         color,
                         override_color: true,
                         url: String::new(),
-                        media_type: cadpath::visual::media_type(file).unwrap_or_default().into(),
+                        media_type: media_type.into(),
                         data: data.into(),
                     });
                     meshes += 1;
-                }
-                Geometry::Box { size_m: [x, y, z] } => {
-                    e.cubes.push(CubePrimitive {
-                        pose,
-                        size: Some(Vector3 {
-                            x: *x,
-                            y: *y,
-                            z: *z,
-                        }),
-                        color,
-                    });
-                    primitives += 1;
-                }
-                Geometry::Cylinder { radius_m, length_m } => {
-                    e.cylinders.push(CylinderPrimitive {
-                        pose,
-                        size: Some(Vector3 {
-                            x: 2.0 * radius_m,
-                            y: 2.0 * radius_m,
-                            z: *length_m,
-                        }),
-                        bottom_scale: 1.0,
-                        top_scale: 1.0,
-                        color,
-                    });
-                    primitives += 1;
+                    continue;
                 }
                 Geometry::Sphere { radius_m } => {
                     let d = 2.0 * radius_m;
                     e.spheres.push(SpherePrimitive {
-                        pose,
+                        pose: Some(fg_pose(&v.origin)),
                         size: Some(Vector3 { x: d, y: d, z: d }),
                         color,
                     });
                     primitives += 1;
+                    continue;
                 }
-            }
+                Geometry::Box { size_m } => SolidPrimitive::Box { size_m: *size_m },
+                Geometry::Cylinder { radius_m, length_m } => SolidPrimitive::Cylinder {
+                    radius_m: *radius_m,
+                    height_m: *length_m,
+                },
+            };
+            push_solid(&mut e, &solid, &v.origin, color);
+            primitives += 1;
         }
         out.push(e);
+    }
+    if out.is_empty() || !unresolved.is_empty() {
+        return Ok((link_cylinders(kin), RobotLook::Cylinders { unresolved }));
     }
     Ok((out, RobotLook::Visuals { meshes, primitives }))
 }

@@ -422,7 +422,8 @@ fn fg_time(t_ns: u64) -> foxglove::messages::Timestamp {
     foxglove::messages::Timestamp::new((t_ns / 1_000_000_000) as u32, (t_ns % 1_000_000_000) as u32)
 }
 
-fn fg_pose(p: &Pose) -> foxglove::messages::Pose {
+/// A pose as Foxglove's message.
+pub fn fg_pose(p: &Pose) -> foxglove::messages::Pose {
     let t = p.translation.vector;
     let q = p.rotation.quaternion();
     foxglove::messages::Pose {
@@ -462,7 +463,6 @@ pub struct LogEncoder {
     tf: foxglove::messages::FrameTransform,
     /// world → base, then world → each body of the scene.
     scene_tf: foxglove::messages::FrameTransforms,
-    bodies: usize,
     contact: foxglove::messages::SceneUpdate,
     next_arrow_ns: u64,
 }
@@ -489,10 +489,39 @@ fn role_color(role: BodyRole) -> Option<foxglove::messages::Color> {
     Some(foxglove::messages::Color { r, g, b, a })
 }
 
+/// Adds `solid`, centred on `at` (in `e`'s frame), to `e` as a cube or a cylinder primitive.
+pub fn push_solid(
+    e: &mut foxglove::messages::SceneEntity,
+    solid: &Solid,
+    at: &Pose,
+    color: Option<foxglove::messages::Color>,
+) {
+    use foxglove::messages::{CubePrimitive, CylinderPrimitive, Vector3};
+    let pose = Some(fg_pose(at));
+    match *solid {
+        Solid::Box { size_m: [x, y, z] } => e.cubes.push(CubePrimitive {
+            pose,
+            size: Some(Vector3 { x, y, z }),
+            color,
+        }),
+        Solid::Cylinder { radius_m, height_m } => e.cylinders.push(CylinderPrimitive {
+            pose,
+            size: Some(Vector3 {
+                x: 2.0 * radius_m,
+                y: 2.0 * radius_m,
+                z: height_m,
+            }),
+            bottom_scale: 1.0,
+            top_scale: 1.0,
+            color,
+        }),
+    }
+}
+
 /// The scene's first message: one entity per body, in the body's frame, its solids as cubes and
 /// cylinders.
 fn scene_update(scene: &Scene) -> foxglove::messages::SceneUpdate {
-    use foxglove::messages::{CubePrimitive, CylinderPrimitive, SceneEntity, Vector3};
+    use foxglove::messages::SceneEntity;
     let mut update = foxglove::messages::SceneUpdate::default();
     for b in &scene.bodies {
         let mut e = SceneEntity {
@@ -504,25 +533,7 @@ fn scene_update(scene: &Scene) -> foxglove::messages::SceneUpdate {
         };
         let color = role_color(b.role);
         for (solid, at) in &b.solids {
-            let pose = Some(fg_pose(at));
-            match *solid {
-                Solid::Box { size_m: [x, y, z] } => e.cubes.push(CubePrimitive {
-                    pose,
-                    size: Some(Vector3 { x, y, z }),
-                    color,
-                }),
-                Solid::Cylinder { radius_m, height_m } => e.cylinders.push(CylinderPrimitive {
-                    pose,
-                    size: Some(Vector3 {
-                        x: 2.0 * radius_m,
-                        y: 2.0 * radius_m,
-                        z: height_m,
-                    }),
-                    bottom_scale: 1.0,
-                    top_scale: 1.0,
-                    color,
-                }),
-            }
+            push_solid(&mut e, solid, at, color);
         }
         update.entities.push(e);
     }
@@ -581,7 +592,6 @@ impl LogEncoder {
                 ..Default::default()
             },
             scene_tf: foxglove::messages::FrameTransforms::default(),
-            bodies: 0,
             contact: foxglove::messages::SceneUpdate {
                 deletions: Vec::new(),
                 entities: vec![foxglove::messages::SceneEntity {
@@ -619,7 +629,6 @@ impl LogEncoder {
             transforms.push(frame(body_frame(&b.name), &Pose::identity()));
         }
         self.scene_tf.transforms = transforms;
-        self.bodies = scene.bodies.len();
         self.buf.clear();
         scene_update(scene).encode_raw(&mut self.buf);
         emit(SCENE, 0, &self.buf)
@@ -768,8 +777,8 @@ impl LogEncoder {
         tf.timestamp = Some(fg_time(t_ns));
         tf.translation = p.position;
         tf.rotation = p.orientation;
-        if i < self.bodies {
-            return false;
+        if i + 1 < self.scene_tf.transforms.len() {
+            return false; // not the round's last body
         }
         // The round is complete: the base (it does not move) stamped with it, so a view that
         // starts here has every frame.

@@ -633,32 +633,34 @@ impl Plant {
     /// with the solids of its colliders: what the physics simulates, read back from rapier, so a
     /// view of the cell shows the shapes that collide.
     pub fn bodies(&self) -> Vec<BodyView> {
-        let mut out = Vec::with_capacity(2 + self.cups.len() + self.obstacles.len());
-        out.push(self.body_view("table", BodyKind::Fixed, self.table));
-        out.push(self.body_view("gripper", BodyKind::Tool, self.tool));
-        for (c, h) in self.cfg.cups.iter().zip(&self.cups) {
-            out.push(self.body_view(&c.name, BodyKind::Part, *h));
-        }
-        for (o, s) in self.cfg.obstacles.iter().zip(&self.obstacles) {
-            let kind = match o.mount {
-                Mount::Fixed => BodyKind::Fixed,
-                Mount::Spring { .. } => BodyKind::Obstacle,
-            };
-            out.push(self.body_view(&o.name, kind, s.body));
-        }
-        out
+        self.body_handles()
+            .map(|(name, kind, h)| self.body_view(name, kind, h))
+            .collect()
     }
 
     /// The world pose of body `i` in [`Plant::bodies`]' order.
     pub fn body_pose(&self, i: usize) -> Option<Pose> {
-        let n_cups = self.cups.len();
-        let h = match i {
-            0 => self.table,
-            1 => self.tool,
-            i if i < 2 + n_cups => self.cups[i - 2],
-            i => self.obstacles.get(i - 2 - n_cups)?.body,
-        };
+        let (_, _, h) = self.body_handles().nth(i)?;
         Some(from_rapier(self.world.bodies[h].position()))
+    }
+
+    /// The bodies in [`Plant::bodies`]' order: name, kind, rapier handle.
+    fn body_handles(&self) -> impl Iterator<Item = (&str, BodyKind, RigidBodyHandle)> {
+        let cups = self.cfg.cups.iter().zip(&self.cups);
+        let obstacles = self.cfg.obstacles.iter().zip(&self.obstacles);
+        [
+            ("table", BodyKind::Fixed, self.table),
+            ("gripper", BodyKind::Tool, self.tool),
+        ]
+        .into_iter()
+        .chain(cups.map(|(c, h)| (c.name.as_str(), BodyKind::Part, *h)))
+        .chain(obstacles.map(|(o, s)| {
+            let kind = match o.mount {
+                Mount::Fixed => BodyKind::Fixed,
+                Mount::Spring { .. } => BodyKind::Obstacle,
+            };
+            (o.name.as_str(), kind, s.body)
+        }))
     }
 
     fn body_view(&self, name: &str, kind: BodyKind, h: RigidBodyHandle) -> BodyView {
