@@ -36,7 +36,10 @@ pub struct ContactCell {
     pub first_touch_s: Option<f64>,
     /// Peak force on the controlled axis from first touch (N).
     pub peak_force_n: f64,
-    /// The setpoint plus the impact excess k_eff·v_touch·τ (N).
+    /// What the physics alone adds to the setpoint at this touch speed (N): the force rising at
+    /// k_chain·v for the reaction time τ, k_chain the environment in series with the tool, the
+    /// grasp and the sensor, plus the swing of the environment's and the part's mass on the
+    /// chain's compliance ([`impact_bound_n`]).
     pub bound_n: f64,
     /// peak / bound.
     pub peak_ratio: f64,
@@ -52,6 +55,9 @@ pub struct ContactCell {
     pub faults: Vec<&'static str>,
     /// The force fell below 10 % of the setpoint after first touch.
     pub lost_contact: bool,
+    /// The largest bellows compression (mm; `None` for a rigid tool): at most the stroke plus
+    /// the solver's tolerance, or the run is refused.
+    pub max_bellows_compression_mm: Option<f64>,
     /// Log digest.
     pub digest: String,
 }
@@ -147,7 +153,17 @@ pub fn contact_trial(spec: &ExperimentSpec) -> Result<ContactCell> {
     let link_info = crate::simcell::link_of(&link.servo());
     let v = cellctl_runtime::approach::guarded_speed_m_s(cfg, &link_info);
     let setpoint = 5.0;
-    let bound_n = cellctl_runtime::approach::force_bound_n(cfg, &link_info, setpoint, k, v);
+    let built = crate::scenarios::build_with(
+        spec.scenario,
+        k,
+        spec.offset_mm,
+        spec.base_error_mm,
+        spec.seed,
+        cfg,
+        &spec.variant,
+    )?;
+    let tau = cellctl_runtime::approach::reaction_s(cfg, &link_info);
+    let bound_n = setpoint + impact_bound_n(&built.plant, k, v, tau);
     let axis = r.axes.first();
     let approach = r.series.approach_time_s;
     let touch = axis.map(|a| a.first_touch_s);
@@ -178,8 +194,40 @@ pub fn contact_trial(spec: &ExperimentSpec) -> Result<ContactCell> {
         rms_error_n: axis.map(|a| a.rms_error),
         faults: r.faults.clone(),
         lost_contact,
+        max_bellows_compression_mm: r.max_bellows_compression_mm,
         digest: r.digest,
     })
+}
+
+/// The force a touch at `v_m_s` adds before the robot reacts `tau_s` later, from the plant's
+/// chain (N): the flange keeps pressing the sensor, the grasp (the bellows, or the rigid suction
+/// grasp), and the environment in series, k_chain·v·τ; and the environment's mass (with the
+/// part's, which hits it at `v_m_s` and moves on with it) swings on the tool side's compliance
+/// k_c, undamped, about the drift at v·k_c/(k_c + k): k_c·|v_drift − v·m_part/m|/ω with
+/// ω = √((k_c + k)/m). The second term is what the 0.5 kg block adds on soft mounts; the series
+/// compliance is what makes a rigid tool on a stiff block softer than the block.
+pub fn impact_bound_n(plant: &cellsim::PlantConfig, k_env: f64, v_m_s: f64, tau_s: f64) -> f64 {
+    let series = |ks: &[f64]| 1.0 / ks.iter().map(|k| 1.0 / k).sum::<f64>();
+    let grasp = plant
+        .bellows
+        .map_or(plant.suction.stiffness_n_per_m, |b| b.stiffness_n_per_m);
+    let k_c = series(&[plant.sensor.stiffness_n_per_m, grasp]);
+    let k_chain = series(&[k_c, k_env]);
+    let m_part = plant.cups.first().map_or(0.0, |c| c.mass_kg);
+    let m_env = plant
+        .obstacles
+        .iter()
+        .find(|o| matches!(o.mount, cellsim::Mount::Spring { .. }))
+        .map_or(0.0, |o| o.mass_kg);
+    let m = m_part + m_env;
+    let swing = if m > 0.0 {
+        let omega = ((k_c + k_env) / m).sqrt();
+        let drift = v_m_s * k_c / (k_c + k_env);
+        k_c * (drift - v_m_s * m_part / m).abs() / omega
+    } else {
+        0.0
+    };
+    k_chain * v_m_s * tau_s + swing
 }
 
 /// Runs `cells` × `controllers` on `threads` threads; the result is in matrix order whatever the

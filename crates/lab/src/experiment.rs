@@ -112,6 +112,10 @@ pub struct ExperimentResult {
     pub digest: String,
     /// Metrics of every selected axis.
     pub axes: Vec<AxisMetrics>,
+    /// The largest compression of the suction cup's bellows in the run (mm; `None` without a
+    /// bellows or a simulated plant). The plant refuses to go on past its stroke plus
+    /// [`cellsim::STROKE_TOLERANCE_M`].
+    pub max_bellows_compression_mm: Option<f64>,
     /// The controller-rate time series (not in the CLI JSON).
     #[serde(skip)]
     pub series: LogSeries,
@@ -183,6 +187,7 @@ pub fn summarise(
         },
         digest: log.digest(),
         axes,
+        max_bellows_compression_mm: None,
         series,
         outcome: Some(outcome),
     }
@@ -241,7 +246,13 @@ pub fn run_experiment(spec: &ExperimentSpec, record: Option<&Path>) -> Result<Ex
                 && built
                     .place_check
                     .is_some_and(|target| cup_rests_at(cell.plant(), target));
-            Ok(summarise(spec, outcome, &log, wall, placed))
+            let mut result = summarise(spec, outcome, &log, wall, placed);
+            result.max_bellows_compression_mm = cell
+                .plant()
+                .config()
+                .bellows
+                .map(|_| cell.plant().max_bellows_compression_m() * 1e3);
+            Ok(result)
         }
     }
 }

@@ -32,7 +32,7 @@ mod scene;
 mod servo;
 
 pub use error::SimError;
-pub use plant::{BodyKind, BodyView, Plant, Solid, SplitMix64, WrenchReading};
+pub use plant::{BodyKind, BodyView, Plant, Solid, SplitMix64, WrenchReading, STROKE_TOLERANCE_M};
 pub use scene::{
     Bellows, CupSpec, Mount, MoveProfile, ObstacleShape, ObstacleSpec, PlantConfig, SensorConfig,
     ServoConfig, ServoMotion, SuctionConfig, TableSpec, ToolSpec,

@@ -88,6 +88,8 @@ pub struct Plant {
     sensor_delta: [f64; 6],
     sensor_rate: [f64; 6],
     sensor_damping: [f64; 2],
+    /// The largest bellows compression so far (m).
+    max_compression_m: f64,
 }
 
 /// Obstacles do not touch the table: their mount *is* their support (its spring is the
@@ -103,6 +105,22 @@ const OBSTACLE_GROUPS: InteractionGroups = InteractionGroups::new(
     Group::ALL.difference(Group::GROUP_1),
     InteractionTestMode::And,
 );
+/// The gripper body's solver group, and the solver groups of a grasped cup: the grasp joint alone
+/// couples the two (with the bellows' stroke as its limit), so their contact never carries force,
+/// whichever step rapier created the contact pair in (a pair created before the grasp joint keeps
+/// being solved after the joint disables contacts; one created after it is filtered out).
+const TOOL_SOLVER_GROUPS: InteractionGroups =
+    InteractionGroups::new(Group::GROUP_3, Group::ALL, InteractionTestMode::And);
+const GRASPED_SOLVER_GROUPS: InteractionGroups = InteractionGroups::new(
+    Group::ALL,
+    Group::ALL.difference(Group::GROUP_3),
+    InteractionTestMode::And,
+);
+
+/// How far the bellows may be compressed past its stroke before the plant refuses to go on (m):
+/// the joint limit that ends the stroke is a stiff constraint, not a rigid one, and yields by
+/// micrometres under the largest loads of the contact benchmark.
+pub const STROKE_TOLERANCE_M: f64 = 2e-4;
 
 /// Rotation taking local Y (parry's cylinder axis) to local Z.
 fn y_to_z() -> Rotation {
@@ -238,7 +256,8 @@ impl Plant {
                     y_to_z(),
                 ))
                 .mass(cfg.tool.mass_kg)
-                .friction(0.6),
+                .friction(0.6)
+                .solver_groups(TOOL_SOLVER_GROUPS),
         );
         // Sensor damping from the damping ratio and the gripper's own mass / inertia.
         let inertia = cfg.tool.mass_kg * (tool_len * tool_len / 3.0);
@@ -386,6 +405,7 @@ impl Plant {
             sensor_delta: [0.0; 6],
             sensor_rate: [0.0; 6],
             sensor_damping: [c_lin, c_ang],
+            max_compression_m: 0.0,
             cfg,
         })
     }
@@ -500,14 +520,19 @@ impl Plant {
                 );
                 if let Some(b) = self.cfg.bellows {
                     // The bellows yields along the tool Z only; the cup's lip holds it sideways.
+                    // Its stroke is a limit of that axis: the part pressed towards the flange
+                    // (tool -Z) stops `stroke_m` from where it was grasped. The upper limit is
+                    // far beyond the pull that breaks the grasp.
                     j.set_motor_position(
                         JointAxis::LinZ,
                         0.0,
                         b.stiffness_n_per_m,
                         b.damping_n_s_per_m,
                     );
+                    j.set_limits(JointAxis::LinZ, [-b.stroke_m, 1.0]);
                 }
                 let joint = self.world.insert_impulse_joint(self.tool, *h, j);
+                self.set_grasped_solver_groups(*h, GRASPED_SOLVER_GROUPS);
                 self.grasp = Some(Grasp {
                     cup: i,
                     joint,
@@ -522,7 +547,30 @@ impl Plant {
     fn release(&mut self) {
         if let Some(g) = self.grasp.take() {
             self.world.remove_impulse_joint(g.joint);
+            let h = self.cups[g.cup];
+            self.set_grasped_solver_groups(h, InteractionGroups::all());
         }
+    }
+
+    fn set_grasped_solver_groups(&mut self, cup: RigidBodyHandle, groups: InteractionGroups) {
+        for c in self.world.bodies[cup].colliders().to_vec() {
+            self.world.colliders[c].set_solver_groups(groups);
+        }
+    }
+
+    /// How far the grasped part is pressed into the bellows towards the flange (m, along the tool
+    /// Z; negative when it is pulled away); `None` without a grasp or without a bellows.
+    pub fn bellows_compression_m(&self) -> Option<f64> {
+        self.cfg.bellows?;
+        let g = self.grasp?;
+        let tool = from_rapier(self.world.bodies[self.tool].position());
+        let cup = from_rapier(self.world.bodies[self.cups[g.cup]].position());
+        Some(-delta(&(tool * g.frame_tool), &(cup * g.frame_cup))[2])
+    }
+
+    /// The largest bellows compression of the run so far (m; 0 before any).
+    pub fn max_bellows_compression_m(&self) -> f64 {
+        self.max_compression_m
     }
 
     /// Pull, shear (N) and peel (N·m) the grasp currently transmits.
@@ -563,6 +611,17 @@ impl Plant {
                 self.release();
                 self.grasp_breaks += 1;
                 self.seal_lost = true;
+            }
+        }
+        if let (Some(c), Some(b)) = (self.bellows_compression_m(), self.cfg.bellows) {
+            self.max_compression_m = self.max_compression_m.max(c);
+            if c > b.stroke_m + STROKE_TOLERANCE_M {
+                return Err(SimError::StrokeExceeded {
+                    time_s: self.t_s,
+                    compression_m: c,
+                    stroke_m: b.stroke_m,
+                    tolerance_m: STROKE_TOLERANCE_M,
+                });
             }
         }
         let tool = from_rapier(self.world.bodies[self.tool].position());
