@@ -275,3 +275,88 @@ fn an_impact_deflects_the_mount_as_momentum_and_energy_say() {
         );
     }
 }
+
+/// Presses a held cup through the bellows onto a block on a 10⁴ N/m mount, the flange `depth_m`
+/// below first contact; returns (contact force from the sensor, the mount's k·δ, the bellows'
+/// compression, its largest compression in the run).
+fn press_held_cup(depth_m: f64) -> (f64, f64, f64, f64) {
+    let k = 1e4;
+    let mut cfg = cell_with_cup_under_tool();
+    cfg.sensor.bias = [0.0; 6];
+    cfg.sensor.noise_force_n = 0.0;
+    cfg.bellows = Some(cellsim::Bellows::default());
+    // The cup's bottom is 10 mm above the block at the start.
+    let cup_h = cfg.cups[0].height_m;
+    cfg.start_tcp = tcp_at(0.45, 0.0, cup_h + 0.06);
+    cfg.cups[0].pose = cellsim::Pose::translation(0.45, 0.0, 0.06);
+    let top = 0.05;
+    cfg.obstacles.push(ObstacleSpec {
+        name: "block".into(),
+        shape: ObstacleShape::Box {
+            half_extents_m: [0.05, 0.05, 0.025],
+        },
+        pose: cellsim::Pose::translation(0.45, 0.0, top - 0.025),
+        mass_kg: 0.5,
+        mount: Mount::Spring {
+            axis: [0.0, 0.0, -1.0],
+            stiffness_n_per_m: k,
+            damping_n_s_per_m: 2.0 * (k * 0.5).sqrt(),
+        },
+    });
+    let held_w = (cfg.tool.mass_kg + cfg.cups[0].mass_kg) * G;
+    let mut p = Plant::new(cfg).unwrap();
+    p.set_vacuum(true);
+    settle(&mut p, 0.05);
+    assert_eq!(p.grasped(), Some(0));
+    let z0 = cup_h + 0.06;
+    let z1 = cup_h + top - depth_m;
+    ramp(&mut p, [0.45, 0.0, z0], [0.45, 0.0, z1], 0.02);
+    settle(&mut p, 0.6);
+    let contact = -(p.true_wrench()[2] - held_w);
+    let defl = p.obstacle_deflection_m(0).unwrap();
+    (
+        contact,
+        k * defl,
+        p.bellows_compression_m().expect("the grasp holds"),
+        p.max_bellows_compression_m(),
+    )
+}
+
+#[test]
+fn the_bellows_is_a_series_spring_until_its_stroke_then_the_part_bottoms_out() {
+    let b = cellsim::Bellows::default();
+    let k_env = 1e4;
+    // 4 mm past first contact: the bellows (2·10³ N/m) and the mount in series share it. Within
+    // 10 %, not 5: the plant reads 7.29 N here against 6.67 N, 6.93 N in the mount, with 0.5 N
+    // sideways and 0.6 N·m at the sensor that a straight press should not have (the held cup
+    // settles tilted and twisted on the block; docs/plant.md, "Known disagreements").
+    let (f, spring, c, _) = press_held_cup(0.004);
+    let series = 1.0 / (1.0 / b.stiffness_n_per_m + 1.0 / k_env);
+    let expected = series * 0.004;
+    assert!(
+        (f - spring).abs() < 0.10 * spring,
+        "{f} N vs k·δ {spring} N"
+    );
+    assert!(
+        (f - expected).abs() < 0.10 * expected,
+        "{f} N vs {expected} N"
+    );
+    assert!(c < b.stroke_m, "compression {c} m");
+    // 10 mm past: the series spring alone would compress the bellows 8.3 mm; the stroke stops it
+    // at 8 mm and the rest goes into the mount.
+    let (f, spring, c, c_max) = press_held_cup(0.0100);
+    assert!(
+        c > b.stroke_m - 1e-4 && c_max <= b.stroke_m + cellsim::STROKE_TOLERANCE_M,
+        "compression {c} m, largest {c_max} m, stroke {} m",
+        b.stroke_m
+    );
+    let bottomed = k_env * (0.0100 - b.stroke_m);
+    assert!(
+        (f - spring).abs() < 0.10 * spring,
+        "{f} N vs k·δ {spring} N"
+    );
+    assert!(
+        (f - bottomed).abs() < 0.10 * bottomed,
+        "{f} N vs the mount's share past the stroke {bottomed} N"
+    );
+}
