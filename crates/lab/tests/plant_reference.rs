@@ -635,20 +635,12 @@ fn trial_38_bottoms_out_the_bellows_in_both_models() {
 /// docs/plant.md, "Checked against a lumped reference"). The test fails when one of them starts
 /// to agree, so the list stays true: a fix removes its entries.
 const KNOWN_DISAGREEMENTS: &[&str] = &[
-    // A ~90 Hz oscillation of the plant's cup on the 10³ N/m block under the loop (6.4 N peak,
-    // the reference 4.9 N), with moments at the sensor the 1-D chain cannot have.
+    // On the 10³ N/m block the plant's sensor reading swings at about 90 Hz under the loop
+    // (±0.75 N raw, filtered peaks 6.4–7.1 N against the reference's 4.9–6.1 N) while its bellows
+    // compression and the block move smoothly; not explained yet.
     "stream-1khz k=1e3 cad+0 mm bellows",
     "stream-1khz k=1e3 cad+15 mm bellows",
     "hses-step k=1e3 cad+15 mm bellows",
-    // A rigid tool on the stiff block: the plant's cup builds up sideways forces and moments that
-    // grow with the axial load (an open-loop press shows it too), so its peaks run higher.
-    "stream-1khz k=1e6 cad+0 mm rigid",
-    "rt-4ms k=1e6 cad+0 mm rigid",
-    "hses-step k=1e6 cad+0 mm rigid",
-    "rt-4ms k=1e6 cad+15 mm rigid",
-    "hses-step k=1e5 cad+15 mm rigid",
-    "hses-step k=1e6 cad+15 mm rigid",
-    "slow-150ms k=1e6 cad+15 mm rigid",
 ];
 
 fn grid(links: &[LinkProfile]) {

@@ -204,6 +204,7 @@ impl Plant {
         let p = &mut world.integration_parameters;
         p.dt = cfg.physics_dt_s;
         p.num_solver_iterations = cfg.solver_iterations.max(1);
+        p.friction_in_bias_pass = cfg.friction_in_bias_pass;
         // length_unit is 1 (metres), so the normalised distance is in metres.
         p.normalized_prediction_distance = cfg.contact_prediction_m;
         let soft = SpringCoefficients::new(cfg.contact_natural_frequency_hz, 1.0);

@@ -321,6 +321,15 @@ pub struct PlantConfig {
     /// peak force 1 mN different, the oracles' margins the same. A body closing faster than this per physics step (4 m/s at
     /// 8 kHz) could pass through the margin in one step.
     pub contact_prediction_m: f64,
+    /// Whether rapier solves friction in its position-correcting (bias) pass too, not only in the
+    /// relaxation pass. Default true: with friction only in the relaxation pass (rapier's
+    /// default), a held cup pressed straight down onto a block builds up sideways forces and
+    /// moments that grow with the load — a rigid tool pressed 0.45 mm into a 10⁶ N/m block read
+    /// 105 N sideways, 15 N·m and −231 N axially, against 0.003 N, 0.0005 N·m and −111.8 N (the
+    /// same as with friction off) with it; in the loop, the bellows on a 10³ N/m block oscillated
+    /// at about 90 Hz and peaked at 6.4 N against the lumped reference's 4.9 N.
+    /// (`crates/lab/tests/plant_reference.rs`; docs/plant.md.)
+    pub friction_in_bias_pass: bool,
     /// Where the robot base really is in the world (a calibration error moves it).
     pub robot_base: Pose,
     /// Initial TCP pose in the robot base frame.
@@ -357,6 +366,7 @@ impl Default for PlantConfig {
             contact_natural_frequency_hz: 2000.0,
             contact_prediction_m: 0.0005,
             solver_iterations: 4,
+            friction_in_bias_pass: true,
             robot_base: Pose::identity(),
             start_tcp: Pose::from_parts(Translation3::new(0.45, 0.0, 0.2), tool_down()),
             servo: ServoConfig::default(),

@@ -327,9 +327,9 @@ fn the_bellows_is_a_series_spring_until_its_stroke_then_the_part_bottoms_out() {
     let b = cellsim::Bellows::default();
     let k_env = 1e4;
     // 4 mm past first contact: the bellows (2·10³ N/m) and the mount in series share it. Within
-    // 10 %, not 5: the plant reads 7.29 N here against 6.67 N, 6.93 N in the mount, with 0.5 N
-    // sideways and 0.6 N·m at the sensor that a straight press should not have (the held cup
-    // settles tilted and twisted on the block; docs/plant.md, "Known disagreements").
+    // 10 %, not 5: measured 7.27 N at the sensor, 6.91 N in the mount, 6.67 N by the series
+    // spring (2026-12-18); the sensor and the mount differ by 5 % as in the bare-tool press
+    // above.
     let (f, spring, c, _) = press_held_cup(0.004);
     let series = 1.0 / (1.0 / b.stiffness_n_per_m + 1.0 / k_env);
     let expected = series * 0.004;
