@@ -118,8 +118,11 @@ fn a_robot_base_calibration_error_is_absorbed_by_force_control() {
 // values of the old and new logs were compared: see the session note), contact prediction 0.5 mm
 // instead of 2 cm. Changed with the run-log scene (`/scene`, `/scene/tf`, `/scene/contact` added;
 // the other channels' messages unchanged, which `the_scene_adds_channels_and_changes_no_other`
-// checks for the fuzzy-PI run).
-const HAMMER_PI_SEED1: &str = "a27c3e6ec9375d8b091652a7b7c5d6b2501b5ce4af4d12f16a15d8279b6aa882";
+// checks for the fuzzy-PI run). Changed with the plant issue: friction solved in rapier's bias pass
+// too (`PlantConfig::friction_in_bias_pass`; peak 5.498 → 5.616 N, settling 0.186 → 0.187 s,
+// steady-state error unchanged to 0.1 mN). The bellows' stroke as a joint limit and the grasped cup
+// out of the gripper's contact solver changed no bit of this run.
+const HAMMER_PI_SEED1: &str = "d91f11e2ea2137c292f827ac4bc29665c3fb01b4bf44a83662c8168fc725cb73";
 
 #[test]
 fn hammer_digest_is_pinned() {
@@ -129,14 +132,14 @@ fn hammer_digest_is_pinned() {
 
 /// The same for the fuzzy-PI controller, pinned before the fast fuzzy step (speed issue) so that
 /// the step's rewrite is shown to change no recorded value. Moved with `HAMMER_PI_SEED1` (the
-/// log encoding, contact prediction, the scene).
+/// log encoding, contact prediction, the scene, friction in the bias pass: peak 5.053 → 5.049 N).
 const HAMMER_FUZZY_PI_SEED1: &str =
-    "640a0810a9a8b988ae3cc2239dd031f66cb57b62ee6f9c4bed16ef77d41939ac";
+    "b4aed89cbf9843953ff56175c76a9221c77ebc79b054ab24d4ddf77b6ea035e3";
 
 /// The same run's digest over every channel but the scene's: the value pinned before the scene
-/// channels existed.
+/// channels existed, moved since only with the plant's friction (as the two pins above).
 const HAMMER_FUZZY_PI_SEED1_WITHOUT_SCENE: &str =
-    "c1e1bce5e0ddd707605215a73223c3a807663633bb4119bc9b8fd4fa631d895e";
+    "5a6a1fae3f997b6cc60eb68a2ad8ad4f748a482827cee987a3001e1348a48110";
 
 #[test]
 fn hammer_fuzzy_pi_digest_is_pinned() {
