@@ -13,17 +13,22 @@
 use cellsim::{MoveProfile, ServoConfig, ServoMotion};
 
 /// A named link profile.
+// Serialised under the names the CLI and the study specs accept (serde's kebab-case would write
+// `stream1-khz`, `rt4-ms`, `slow150-ms`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
 pub enum LinkProfile {
     /// 1 kHz streaming, 6 ms delay, 8 ms lag, replace.
     #[default]
+    #[serde(rename = "stream-1khz")]
     Stream1Khz,
     /// 4 ms streaming, 4 ms delay, 8 ms lag, replace.
+    #[serde(rename = "rt-4ms")]
     Rt4Ms,
     /// Move-and-wait at the controller's acceleration.
+    #[serde(rename = "hses-step")]
     HsesStep,
     /// 20 Hz streaming, 150 ms command-to-feedback.
+    #[serde(rename = "slow-150ms")]
     Slow150Ms,
 }
 

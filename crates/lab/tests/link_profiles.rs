@@ -98,3 +98,19 @@ fn hses_step_runs_one_move_at_a_time_and_refuses_the_next_while_running() {
     // Idle again: the next move is taken.
     assert!(p.command_tcp(start));
 }
+
+/// A link written to JSON (the benchmark's and the studies' rows) is named as the CLI and the
+/// study specs accept it, and reads back as itself.
+#[test]
+fn a_link_is_written_under_the_name_it_is_parsed_by() {
+    for link in [
+        LinkProfile::Stream1Khz,
+        LinkProfile::Rt4Ms,
+        LinkProfile::HsesStep,
+        LinkProfile::Slow150Ms,
+    ] {
+        let json = serde_json::to_value(link).unwrap();
+        assert_eq!(json.as_str(), Some(link.name()));
+        assert_eq!(link.name().parse::<LinkProfile>().unwrap(), link);
+    }
+}
