@@ -34,17 +34,16 @@ pub fn for_scenario(
 ) -> crate::Result<PlantRobot> {
     let k = k.unwrap_or(scenario.default_stiffness_n_per_m());
     let cfg = cellctl_runtime::config::LoopConfig::default();
-    // The plant keeps the rigid grasp the live-cell runs are measured against (with the bellows,
-    // a job driven into the hammer bottoms it out with a 228 N transient). The emulator's robot
-    // model interpolates each move itself and streams it into the plant: a move-and-wait link is
-    // the controller's refusal of a move while one runs (`--moves wait`), over a streaming servo.
+    // The plant carries the tool the in-process plant and the loop's defaults assume: the
+    // scenario's (the bellows for every vertical placement). The emulator's robot model
+    // interpolates each move itself and streams it into the plant: a move-and-wait link is the
+    // controller's refusal of a move while one runs (`--moves wait`), over a streaming servo.
     let servo_link = match link {
         crate::link::LinkProfile::HsesStep => crate::link::LinkProfile::Stream1Khz,
         other => other,
     };
     let variant = crate::scenarios::Variant {
         link: servo_link,
-        bellows: Some(false),
         ..Default::default()
     };
     let built = match cell {
