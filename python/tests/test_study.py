@@ -246,3 +246,20 @@ def test_every_uncertain_input_reaches_the_simulation():
         assert r["digest"] != nominal["digest"], k
     # The delay changes the run but not the promised bound (planned for the profile's delay).
     assert out["delay_scale"]["bound_n"] == nominal["bound_n"]
+
+
+def test_a_trial_that_meets_the_surface_at_transfer_speed_bottoms_out_the_bellows():
+    """The example study's trial 38: the surface 13.15 mm above the CAD under a ±4.98 mm band, met
+    during the 100 mm/s transfer. An independent lumped model of the chain (crates/lab/tests/
+    plant_reference.rs) says the bellows reaches its 8 mm stroke and the force limit latches; the
+    plant must say so too, with the compression at the stroke and not past it."""
+    from cellctl.study import contact_trial
+
+    r = contact_trial({
+        "cad_error_mm": 13.149794369879258, "stiffness_n_per_m": 146277.09390099483,
+        "link": "rt-4ms", "delay_scale": 1.41, "base_error_z_mm": -1.24, "payload_mass_kg": 0.025,
+        "config.approach.uncertainty_mm": 4.98, "config.approach.max_excess_n": 2.49, "seed": 1,
+    })
+    assert r["faults"] == ["force-limit"], r
+    assert r["peak_force_n"] > 60.0, r
+    assert 7.9 < r["max_bellows_compression_mm"] <= 8.2, r

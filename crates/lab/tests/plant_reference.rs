@@ -691,3 +691,65 @@ fn the_plant_agrees_with_the_lumped_chain_on_streaming_links() {
 fn the_plant_agrees_with_the_lumped_chain_on_slow_and_move_and_wait_links() {
     grid(&[LinkProfile::HsesStep, LinkProfile::Slow150Ms]);
 }
+
+/// The solver's options measured against the reference: for each setting, how many grid cells
+/// agree and the worst peak error. Run by hand (it takes minutes in release):
+/// `cargo test --release -p cellctl-lab --test plant_reference -- --ignored --nocapture`.
+#[test]
+#[ignore = "a measurement, run by hand; its output is in docs/plant.md"]
+fn solver_settings_against_the_reference() {
+    type Setting = (&'static str, fn(&mut PlantConfig));
+    let settings: &[Setting] = &[
+        ("as shipped", |_| {}),
+        ("friction in the relax pass only", |p| {
+            p.friction_in_bias_pass = false;
+        }),
+        ("prediction 2 cm", |p| p.contact_prediction_m = 0.02),
+        ("2 solver iterations", |p| p.solver_iterations = 2),
+        ("8 solver iterations", |p| p.solver_iterations = 8),
+        ("contacts at 1000 Hz", |p| {
+            p.contact_natural_frequency_hz = 1000.0
+        }),
+        ("contacts at 4000 Hz", |p| {
+            p.contact_natural_frequency_hz = 4000.0
+        }),
+    ];
+    let mut cases = Vec::new();
+    for link in [
+        LinkProfile::Stream1Khz,
+        LinkProfile::Rt4Ms,
+        LinkProfile::HsesStep,
+        LinkProfile::Slow150Ms,
+    ] {
+        for k in [1e3, 1e4, 1e5, 1e6] {
+            for cad_error_mm in [0.0, 15.0] {
+                for bellows in [true, false] {
+                    let mut spec = contact_spec(k, link, cad_error_mm, bellows);
+                    if !bellows && cad_error_mm == 0.0 {
+                        spec.variant.cad_error_mm = spec.config.approach.uncertainty_mm - 0.05;
+                    }
+                    cases.push(spec);
+                }
+            }
+        }
+    }
+    let references: Vec<Outcome> = cases.iter().map(reference).collect();
+    for (name, setting) in settings {
+        let mut agree = 0;
+        let mut worst = 0.0f64;
+        let mut verdicts = 0;
+        for (spec, b) in cases.iter().zip(&references) {
+            let a = plant_with(spec, setting);
+            let err = (a.peak_n - b.peak_n).abs() / b.peak_n.max(0.25);
+            worst = worst.max(err);
+            verdicts += usize::from(a.faults.is_empty() == b.faults.is_empty());
+            agree += usize::from(err <= 0.10);
+        }
+        println!(
+            "{name}: {agree}/{} peaks within 10 %, worst {:.0} %, {verdicts}/{} fault verdicts the same",
+            cases.len(),
+            worst * 100.0,
+            cases.len()
+        );
+    }
+}

@@ -82,8 +82,8 @@ def native_args(inputs: Dict[str, Any]) -> Dict[str, Any]:
 def contact_trial(inputs: Dict[str, Any]) -> Dict[str, Any]:
     """Runs one contact trial (the GIL released while it runs) and returns its metrics:
     ``contact``, ``first_touch_s``, ``peak_force_n``, ``bound_n``, ``peak_ratio``, ``settled``,
-    ``settling_s``, ``time_to_settled_s``, ``rms_error_n``, ``faults``, ``lost_contact``, ``digest``,
-    ``wall_time_s``."""
+    ``settling_s``, ``time_to_settled_s``, ``rms_error_n``, ``faults``, ``lost_contact``,
+    ``max_bellows_compression_mm`` (``None`` for a rigid tool), ``digest``, ``wall_time_s``."""
     out = _contact_trial(**native_args(inputs))
     # The echo of the inputs is already in the trial's row.
     for k in ("controller", "link", "stiffness_n_per_m", "cad_error_mm"):
