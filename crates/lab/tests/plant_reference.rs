@@ -376,22 +376,11 @@ impl Cell for LumpedCell {
         }
         // The tool points down: sensor z is world −z, and the sensor's spring load on the gripper
         // (up) reads as +Fz, the gripper's weight at rest.
-        let w = [0.0, 0.0, load, 0.0, 0.0, 0.0];
-        let s = &self.sensor;
-        let mut out = [0.0; 6];
-        for i in 0..6 {
-            let (sigma, res) = if i < 3 {
-                (s.noise_force_n, s.resolution_n)
-            } else {
-                (s.noise_torque_nm, s.resolution_nm)
-            };
-            let v = w[i] + s.bias[i] + sigma * self.rng.gaussian();
-            out[i] = if res > 0.0 {
-                (v / res).round() * res
-            } else {
-                v
-            };
-        }
+        // The measurement (bias, noise, resolution) is the sensor's description, shared with the
+        // plant; the load is this model's.
+        let out = self
+            .sensor
+            .measure(&[0.0, 0.0, load, 0.0, 0.0, 0.0], &mut self.rng);
         self.seq += 1;
         self.sample = Some(WrenchSample {
             seq: self.seq,

@@ -657,25 +657,10 @@ impl Plant {
 
     /// One sensor sample now: true load + bias + Gaussian noise, quantised.
     pub fn read_sensor(&mut self) -> WrenchReading {
-        let s = self.cfg.sensor;
         let w = self.true_wrench();
-        let mut out = [0.0; 6];
-        for i in 0..6 {
-            let (sigma, res) = if i < 3 {
-                (s.noise_force_n, s.resolution_n)
-            } else {
-                (s.noise_torque_nm, s.resolution_nm)
-            };
-            let v = w[i] + s.bias[i] + sigma * self.rng.gaussian();
-            out[i] = if res > 0.0 {
-                (v / res).round() * res
-            } else {
-                v
-            };
-        }
         WrenchReading {
             t_s: self.t_s,
-            wrench: out,
+            wrench: self.cfg.sensor.measure(&w, &mut self.rng),
         }
     }
 

@@ -104,6 +104,27 @@ pub struct SensorConfig {
     pub seed: u64,
 }
 
+impl SensorConfig {
+    /// What the sensor reports for the true load `w` (external-load convention, sensor frame):
+    /// plus the bias and Gaussian noise drawn from `rng` (one draw per axis, Fx to Mz), rounded to
+    /// the resolution.
+    pub fn measure(&self, w: &[f64; 6], rng: &mut crate::SplitMix64) -> [f64; 6] {
+        std::array::from_fn(|i| {
+            let (sigma, res) = if i < 3 {
+                (self.noise_force_n, self.resolution_n)
+            } else {
+                (self.noise_torque_nm, self.resolution_nm)
+            };
+            let v = w[i] + self.bias[i] + sigma * rng.gaussian();
+            if res > 0.0 {
+                (v / res).round() * res
+            } else {
+                v
+            }
+        })
+    }
+}
+
 impl Default for SensorConfig {
     fn default() -> Self {
         SensorConfig {

@@ -134,14 +134,10 @@ fn a_grasp_breaks_above_its_pull_limit() {
     assert!(p.grasp_breaks() >= 1);
 }
 
-/// Presses the bare tool onto a box on a vertical spring mount: at equilibrium, the sensor's contact
-/// force equals stiffness × the obstacle's deflection.
-fn press(stiffness: f64, depth_m: f64) -> (f64, f64) {
-    let mut cfg = PlantConfig::default();
-    cfg.sensor.bias = [0.0; 6];
-    cfg.sensor.noise_force_n = 0.0;
-    let top = 0.05;
-    cfg.obstacles.push(ObstacleSpec {
+/// A 0.5 kg box under x = 0.45 m, its top at `top` (m), on a vertical spring mount of stiffness `k`,
+/// critically damped.
+fn block_on_spring(top: f64, k: f64) -> ObstacleSpec {
+    ObstacleSpec {
         name: "block".into(),
         shape: ObstacleShape::Box {
             half_extents_m: [0.05, 0.05, 0.025],
@@ -150,10 +146,20 @@ fn press(stiffness: f64, depth_m: f64) -> (f64, f64) {
         mass_kg: 0.5,
         mount: Mount::Spring {
             axis: [0.0, 0.0, -1.0],
-            stiffness_n_per_m: stiffness,
-            damping_n_s_per_m: 2.0 * (stiffness * 0.5).sqrt(),
+            stiffness_n_per_m: k,
+            damping_n_s_per_m: 2.0 * (k * 0.5).sqrt(),
         },
-    });
+    }
+}
+
+/// Presses the bare tool onto a box on a vertical spring mount: at equilibrium, the sensor's contact
+/// force equals stiffness × the obstacle's deflection.
+fn press(stiffness: f64, depth_m: f64) -> (f64, f64) {
+    let mut cfg = PlantConfig::default();
+    cfg.sensor.bias = [0.0; 6];
+    cfg.sensor.noise_force_n = 0.0;
+    let top = 0.05;
+    cfg.obstacles.push(block_on_spring(top, stiffness));
     cfg.start_tcp = tcp_at(0.45, 0.0, top + 0.01);
     let tool_w = cfg.tool.mass_kg * G;
     let mut p = Plant::new(cfg).unwrap();
@@ -290,19 +296,7 @@ fn press_held_cup(depth_m: f64) -> (f64, f64, f64, f64) {
     cfg.start_tcp = tcp_at(0.45, 0.0, cup_h + 0.06);
     cfg.cups[0].pose = cellsim::Pose::translation(0.45, 0.0, 0.06);
     let top = 0.05;
-    cfg.obstacles.push(ObstacleSpec {
-        name: "block".into(),
-        shape: ObstacleShape::Box {
-            half_extents_m: [0.05, 0.05, 0.025],
-        },
-        pose: cellsim::Pose::translation(0.45, 0.0, top - 0.025),
-        mass_kg: 0.5,
-        mount: Mount::Spring {
-            axis: [0.0, 0.0, -1.0],
-            stiffness_n_per_m: k,
-            damping_n_s_per_m: 2.0 * (k * 0.5).sqrt(),
-        },
-    });
+    cfg.obstacles.push(block_on_spring(top, k));
     let held_w = (cfg.tool.mass_kg + cfg.cups[0].mass_kg) * G;
     let mut p = Plant::new(cfg).unwrap();
     p.set_vacuum(true);
