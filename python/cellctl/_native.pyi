@@ -79,7 +79,7 @@ def contact_trial(controller: str = "fuzzy-pi", link: str = "stream-1khz", stiff
                   delay_scale: Optional[float] = None, payload_mass_kg: Optional[float] = None,
                   sensor_noise_n: Optional[float] = None,
                   sensor_bias_n: Optional[Tuple[float, float, float]] = None, seed: int = 1,
-                  config: Optional[str] = None) -> dict:
+                  config: Optional[str] = None, plant: str = "full") -> dict:
     """One cell of the contact benchmark with these uncertain inputs (GIL released): its metrics."""
 
 def plan(cell: str, rate_hz: float = 100.0, robot: Optional[str] = None) -> dict: ...

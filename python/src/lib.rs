@@ -495,7 +495,7 @@ fn sweep(
 #[pyo3(signature = (
     controller="fuzzy-pi", link="stream-1khz", stiffness=1e5, cad_error_mm=0.0,
     base_error_mm=(0.0, 0.0, 0.0), delay_scale=None, payload_mass_kg=None, sensor_noise_n=None,
-    sensor_bias_n=None, seed=1, config=None,
+    sensor_bias_n=None, seed=1, config=None, plant="full",
 ))]
 #[allow(clippy::too_many_arguments)]
 fn contact_trial<'py>(
@@ -511,6 +511,7 @@ fn contact_trial<'py>(
     sensor_bias_n: Option<(f64, f64, f64)>,
     seed: u64,
     config: Option<&str>,
+    plant: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = [base_error_mm.0, base_error_mm.1, base_error_mm.2];
     if base.iter().any(|v| !v.is_finite()) {
@@ -537,6 +538,7 @@ fn contact_trial<'py>(
         payload_mass_kg,
         sensor_noise_n,
         sensor_bias_n: sensor_bias_n.map(|b| [b.0, b.1, b.2]),
+        plant: named("plant", plant)?,
         ..Default::default()
     };
     spec.variant.validate().map_err(value_err)?;
@@ -546,6 +548,7 @@ fn contact_trial<'py>(
         .map_err(|e| SimError::new_err(e.to_string()))?;
     let d = PyDict::new(py);
     d.set_item("controller", c.controller)?;
+    d.set_item("plant", c.plant.name())?;
     d.set_item("link", c.link.name())?;
     d.set_item("stiffness_n_per_m", c.stiffness_n_per_m)?;
     d.set_item("cad_error_mm", c.cad_error_mm)?;

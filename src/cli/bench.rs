@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use cellctl_lab::bench::{
     all_cells, approach_tradeoff, contact_bench, heatmaps, markdown, quick_cells,
 };
+use cellctl_lab::fastplant::PlantKind;
 use cellctl_runtime::config::ControllerKind;
 use clap::{Args, Subcommand};
 
@@ -28,6 +29,10 @@ pub struct ContactArgs {
     /// Also write `contact.md`, `contact.json` and PNG heat maps here.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// The plant that judges the cells: `full` (rapier) or `fast` (the contact chain along the
+    /// tool axis).
+    #[arg(long, value_parser = crate::cli::named::<PlantKind>(), default_value_t = PlantKind::Full)]
+    plant: PlantKind,
 }
 
 pub fn run(c: BenchCmd) -> anyhow::Result<i32> {
@@ -39,7 +44,7 @@ pub fn run(c: BenchCmd) -> anyhow::Result<i32> {
     };
     let cells = if a.quick { quick_cells() } else { all_cells() };
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let b = contact_bench(&cells, &controllers, threads)?;
+    let b = contact_bench(&cells, &controllers, a.plant, threads)?;
     let json = serde_json::to_string(&b)?;
     let md = markdown(&b);
     if let Some(dir) = &a.out {

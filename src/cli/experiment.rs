@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use cellctl_lab::experiment::{run_experiment, ExperimentResult, ExperimentSpec, Scenario};
+use cellctl_lab::fastplant::PlantKind;
 use cellctl_lab::link::LinkProfile;
 use cellctl_lab::scenarios::Variant;
 use cellctl_runtime::config::{ControllerKind, LoopConfig};
@@ -52,6 +53,10 @@ pub struct ExperimentArgs {
     /// The contact surface is this much higher than the CAD says (mm; scenario `contact`).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     cad_error_mm: f64,
+    /// The plant that judges the run: `full` (rapier) or `fast` (the contact chain along the tool
+    /// axis; scenario `contact` only).
+    #[arg(long, value_parser = crate::cli::named::<PlantKind>(), default_value_t = PlantKind::Full)]
+    plant: PlantKind,
     #[command(flatten)]
     live: crate::cli::LiveViewArgs,
 }
@@ -110,6 +115,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
                 _ => None,
             },
             cad_error_mm: a.cad_error_mm,
+            plant: a.plant,
             ..Default::default()
         },
         live_view: a.live.spec()?,

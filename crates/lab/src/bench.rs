@@ -32,6 +32,8 @@ pub struct ContactCell {
     pub cad_error_mm: f64,
     /// Controller.
     pub controller: &'static str,
+    /// The plant that judged the run.
+    pub plant: crate::fastplant::PlantKind,
     /// First touch, from the start of the guarded approach (s).
     pub first_touch_s: Option<f64>,
     /// Peak force on the controlled axis from first touch (N).
@@ -120,6 +122,7 @@ fn run_cell(
     link: LinkProfile,
     cad_error_mm: f64,
     controller: ControllerKind,
+    plant: crate::fastplant::PlantKind,
 ) -> Result<ContactCell> {
     let mut spec = ExperimentSpec::new(Scenario::Contact, controller);
     spec.stiffness_n_per_m = Some(k);
@@ -127,6 +130,7 @@ fn run_cell(
     spec.variant = Variant {
         link,
         cad_error_mm,
+        plant,
         ..Default::default()
     };
     contact_trial(&spec)
@@ -181,6 +185,7 @@ pub fn contact_trial(spec: &ExperimentSpec) -> Result<ContactCell> {
         link,
         cad_error_mm,
         controller: controller.name(),
+        plant: spec.variant.plant,
         first_touch_s: touch.zip(approach).map(|(t, a)| t - a),
         peak_force_n: peak,
         bound_n,
@@ -230,11 +235,12 @@ pub fn impact_bound_n(plant: &cellsim::PlantConfig, k_env: f64, v_m_s: f64, tau_
     k_chain * v_m_s * tau_s + swing
 }
 
-/// Runs `cells` × `controllers` on `threads` threads; the result is in matrix order whatever the
-/// threads.
+/// Runs `cells` × `controllers` on `plant` on `threads` threads; the result is in matrix order
+/// whatever the threads.
 pub fn contact_bench(
     cells: &[(f64, LinkProfile, f64)],
     controllers: &[ControllerKind],
+    plant: crate::fastplant::PlantKind,
     threads: usize,
 ) -> Result<ContactBench> {
     let jobs: Vec<(f64, LinkProfile, f64, ControllerKind)> = cells
@@ -251,7 +257,7 @@ pub fn contact_bench(
                 let Some(&(k, l, e, c)) = jobs.get(i) else {
                     break;
                 };
-                let r = run_cell(k, l, e, c);
+                let r = run_cell(k, l, e, c, plant);
                 if let Ok(mut slot) = results[i].lock() {
                     *slot = Some(r);
                 }

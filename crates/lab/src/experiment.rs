@@ -238,6 +238,25 @@ pub fn run_experiment(spec: &ExperimentSpec, record: Option<&Path>) -> Result<Ex
                     &spec.variant,
                 )?,
             };
+            if spec.variant.plant == crate::fastplant::PlantKind::Fast {
+                if scenario != Scenario::Contact {
+                    return Err(crate::Error::Value {
+                        field: "plant",
+                        value: format!("fast, for the {} scenario", scenario.name()),
+                        expected:
+                            "the full plant (the fast plant models the contact scenario only)",
+                    });
+                }
+                let mut cell = crate::fastplant::FastCell::new(&built.plant)?;
+                let (outcome, log, wall) =
+                    run_cell(spec, &built.config, &mut cell, &built.path, record)?;
+                let mut result = summarise(spec, outcome, &log, wall, false);
+                result.max_bellows_compression_mm = built
+                    .plant
+                    .bellows
+                    .map(|_| cell.max_bellows_compression_m() * 1e3);
+                return Ok(result);
+            }
             let plant = cellsim::Plant::new(built.plant)?;
             let mut cell = SimCell::new(plant);
             let (outcome, log, wall) =

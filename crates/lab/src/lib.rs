@@ -10,6 +10,7 @@ pub mod bench;
 pub mod demo;
 pub mod error;
 pub mod experiment;
+pub mod fastplant;
 pub mod fuzzybench;
 pub mod link;
 pub mod paper;

@@ -92,6 +92,8 @@ pub struct Variant {
     pub sensor_noise_n: Option<f64>,
     /// The sensor's force bias (N, sensor frame; `None` = the sensor's default).
     pub sensor_bias_n: Option<[f64; 3]>,
+    /// The plant that judges the run (the fast one models the `contact` scenario only).
+    pub plant: crate::fastplant::PlantKind,
 }
 
 impl Variant {

@@ -17,6 +17,9 @@ A trial's inputs are a flat dict. The names this trial knows:
 ``config.<key>``       any loop configuration key in TOML's dotted form, e.g.
                        ``config.controller.fuzzy_pi.force.kp``, ``config.approach.uncertainty_mm``
 ``seed``               the sensor noise's seed (drawn per trial by the study)
+``plant``              the plant that judges the trial: ``full`` (rapier, the default) or
+                       ``fast`` (the contact chain along the tool axis, validated against the
+                       full plant on the benchmark's cells; docs/plant.md)
 =====================  ==================================================================
 """
 
@@ -31,7 +34,7 @@ from .._native import contact_trial as _contact_trial
 KNOWN = (
     "controller", "link", "delay_scale", "stiffness_n_per_m", "cad_error_mm",
     "base_error_x_mm", "base_error_y_mm", "base_error_z_mm", "payload_mass_kg", "sensor_noise_n",
-    "sensor_bias_x_n", "sensor_bias_y_n", "sensor_bias_z_n", "seed",
+    "sensor_bias_x_n", "sensor_bias_y_n", "sensor_bias_z_n", "seed", "plant",
 )
 
 
@@ -66,6 +69,7 @@ def native_args(inputs: Dict[str, Any]) -> Dict[str, Any]:
         "payload_mass_kg": g("payload_mass_kg"),
         "sensor_noise_n": g("sensor_noise_n"),
         "seed": int(g("seed", 1)),
+        "plant": g("plant", "full"),
     }
     if any(f"sensor_bias_{a}_n" in inputs for a in "xyz"):
         # The sensor's default bias on the axes not given.
