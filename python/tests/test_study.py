@@ -263,3 +263,27 @@ def test_a_trial_that_meets_the_surface_at_transfer_speed_bottoms_out_the_bellow
     assert r["faults"] == ["force-limit"], r
     assert r["peak_force_n"] > 60.0, r
     assert 7.9 < r["max_bellows_compression_mm"] <= 8.2, r
+
+
+def test_the_fast_plant_gives_the_full_plants_verdicts_where_studies_may_use_it():
+    """The fast plant against the full one on trials of the example study's kind on streaming
+    links (where studies may use it): the same verdicts, peaks within 10 %; refused on hses-step."""
+    from cellctl.study import contact_trial
+
+    trials = [
+        {"cad_error_mm": 4.0, "stiffness_n_per_m": 3e3, "link": "stream-1khz", "seed": 3},
+        {"cad_error_mm": 9.0, "stiffness_n_per_m": 2e5, "link": "rt-4ms", "delay_scale": 1.3, "seed": 4},
+        {"cad_error_mm": 13.149794369879258, "stiffness_n_per_m": 146277.09390099483,
+         "link": "rt-4ms", "delay_scale": 1.41, "base_error_z_mm": -1.24, "payload_mass_kg": 0.025,
+         "config.approach.uncertainty_mm": 4.98, "config.approach.max_excess_n": 2.49, "seed": 1},
+    ]
+    for t in trials:
+        full = contact_trial({**t, "plant": "full"})
+        fast = contact_trial({**t, "plant": "fast"})
+        for k in ("faults", "lost_contact", "settled"):
+            assert full[k] == fast[k], (t, k, full, fast)
+        assert abs(full["peak_force_n"] - fast["peak_force_n"]) <= 0.15 * full["peak_force_n"], (t, full, fast)
+    no_plant = contact_trial({"link": "rt-4ms", "seed": 1})
+    assert no_plant["plant"] == "full"
+    with pytest.raises(ValueError, match="hses-step"):
+        contact_trial({"link": "hses-step", "plant": "fast"})

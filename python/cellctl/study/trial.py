@@ -77,6 +77,14 @@ def native_args(inputs: Dict[str, Any]) -> Dict[str, Any]:
         args["sensor_bias_n"] = tuple(
             float(g(f"sensor_bias_{a}_n", d)) for a, d in zip("xyz", default)
         )
+    if args["plant"] == "fast" and args["link"] == "hses-step":
+        # Validated on every benchmark cell, but over 200 study trials the hses-step ones differed.
+        raise ValueError(
+            "plant='fast' with link='hses-step': the fast plant is not validated for studies on "
+            "move-and-wait links (over 200 study trials, 4 hses-step trials differed from the full "
+            "plant in the lost-contact verdict and 3 in peak force by more than 10 %; "
+            "docs/plant.md); use plant='full' there"
+        )
     config = [f"{k[len('config.'):]} = {_toml_value(k, v)}" for k, v in sorted(inputs.items()) if k.startswith("config.")]
     if config:
         args["config"] = "\n".join(config) + "\n"
@@ -87,11 +95,14 @@ def contact_trial(inputs: Dict[str, Any]) -> Dict[str, Any]:
     """Runs one contact trial (the GIL released while it runs) and returns its metrics:
     ``contact``, ``first_touch_s``, ``peak_force_n``, ``bound_n``, ``peak_ratio``, ``settled``,
     ``settling_s``, ``time_to_settled_s``, ``rms_error_n``, ``faults``, ``lost_contact``,
-    ``max_bellows_compression_mm`` (``None`` for a rigid tool), ``digest``, ``wall_time_s``."""
+    ``max_bellows_compression_mm`` (``None`` for a rigid tool), ``plant`` (which plant judged it,
+    unless it is an input), ``digest``, ``wall_time_s``."""
     out = _contact_trial(**native_args(inputs))
     # The echo of the inputs is already in the trial's row.
     for k in ("controller", "link", "stiffness_n_per_m", "cad_error_mm"):
         out.pop(k, None)
+    if "plant" in inputs:
+        out.pop("plant")
     return out
 
 
