@@ -28,6 +28,9 @@ enum Cmd {
     /// Benchmarks on the simulated cell: `bench contact`.
     #[command(subcommand)]
     Bench(cli::bench::BenchCmd),
+    /// Calibrations on the simulated cell: `calibrate tool` (the tool's compliance from a press).
+    #[command(subcommand)]
+    Calibrate(cli::calibrate::CalibrateCmd),
     /// Run one closed-loop experiment and print its metrics.
     Experiment(cli::experiment::ExperimentArgs),
     /// The paper's Figs. 8 and 9: fuzzy-PI and PI on the hammer scenario, figures and a table.
@@ -61,6 +64,7 @@ fn main() {
         Cmd::Fuzzy(c) => cli::fuzzy::run(c),
         Cmd::Demo(a) => cli::demo::run(a),
         Cmd::Bench(c) => cli::bench::run(c),
+        Cmd::Calibrate(c) => cli::calibrate::run(c),
         Cmd::Experiment(a) => cli::experiment::run(a),
         Cmd::Report(a) => cli::report::run(a),
         Cmd::Log(c) => cli::log::run(c),

@@ -126,3 +126,37 @@ fn experiment_json_has_the_documented_keys_and_a_fault_exit_code() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["faults"][0], "force-limit");
 }
+
+#[test]
+fn calibrate_tool_writes_a_loop_configuration_with_the_measured_stiffness() {
+    let out_path = tmp("tool.toml");
+    let out = cellctl(&[
+        "calibrate",
+        "tool",
+        "--bellows-stiffness",
+        "3000",
+        "--out",
+        out_path.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let k = v["stiffness_n_per_m"].as_f64().unwrap();
+    assert!((k - 3000.0).abs() < 0.07 * 3000.0, "{v}");
+    let cfg = cellctl_runtime::config::LoopConfig::load(
+        Some(&out_path),
+        cellctl_runtime::config::Shipped::Default,
+    )
+    .unwrap();
+    assert!(
+        (cfg.approach.tool_stiffness_n_per_m - k).abs() < 0.1,
+        "{cfg:?}"
+    );
+    let bad = cellctl(&["calibrate", "tool", "--stroke-mm", "0"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--stroke-mm"));
+}

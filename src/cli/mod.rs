@@ -1,6 +1,7 @@
 //! The command line: one module per area.
 
 pub mod bench;
+pub mod calibrate;
 pub mod demo;
 pub mod emulate;
 pub mod experiment;
