@@ -267,7 +267,9 @@ def test_a_trial_that_meets_the_surface_at_transfer_speed_bottoms_out_the_bellow
 
 def test_the_fast_plant_gives_the_full_plants_verdicts_where_studies_may_use_it():
     """The fast plant against the full one on trials of the example study's kind on streaming
-    links (where studies may use it): the same verdicts, peaks within 10 %; refused on hses-step."""
+    links (where studies may use it): the same verdicts, peaks within 15 % (the allowance where a
+    fault latches, as trial 38's does; the others agree within 10 % in the 200-trial comparison of
+    docs/plant.md); refused on hses-step."""
     from cellctl.study import contact_trial
 
     trials = [

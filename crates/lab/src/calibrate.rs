@@ -65,12 +65,7 @@ pub fn press(
     command_every: u64,
     p: &Press,
 ) -> crate::Result<Vec<(f64, f64)>> {
-    let cell_err = |e: cellctl_runtime::Error| crate::Error::Value {
-        field: "cell",
-        value: e.to_string(),
-        expected: "a cell that runs the press",
-    };
-    cell.set_output(VACUUM_OUTPUT, true).map_err(cell_err)?;
+    cell.set_output(VACUUM_OUTPUT, true)?;
     let start = cell.measured_tcp();
     let mut tick = 0u64;
     let mut seq = 0u64;
@@ -80,7 +75,7 @@ pub fn press(
     let settle_ticks = (0.5 / dt_s) as u64;
     for _ in 0..settle_ticks {
         tick += 1;
-        cell.tick(tick, dt_s).map_err(cell_err)?;
+        cell.tick(tick, dt_s)?;
         if let Some(w) = cell.latest_wrench() {
             if tick > settle_ticks * 2 / 5 {
                 tare += w.wrench[2];
@@ -100,10 +95,10 @@ pub fn press(
             start.rotation,
         );
         seq += 1;
-        cell.command_tcp(seq, &target).map_err(cell_err)?;
+        cell.command_tcp(seq, &target)?;
         for _ in 0..command_every {
             tick += 1;
-            cell.tick(tick, dt_s).map_err(cell_err)?;
+            cell.tick(tick, dt_s)?;
             if let Some(w) = cell.latest_wrench() {
                 // The tool points down: pressing lowers +Fz (the reaction holds the tool up).
                 force = tare - w.wrench[2];

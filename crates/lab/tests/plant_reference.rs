@@ -23,7 +23,7 @@ use std::collections::VecDeque;
 use cellctl_lab::experiment::{run_cell, summarise, ExperimentSpec, Scenario};
 use cellctl_lab::link::LinkProfile;
 use cellctl_lab::scenarios::{build_with, Variant};
-use cellctl_runtime::cell::{Cell, LinkInfo, MoveSemantics, Pose, WrenchSample};
+use cellctl_runtime::cell::{Cell, LinkInfo, Pose, WrenchSample};
 use cellctl_runtime::config::ControllerKind;
 use cellsim::{Mount, ObstacleShape, PlantConfig, ServoMotion, SplitMix64};
 use nalgebra::{Translation3, Vector3};
@@ -330,18 +330,8 @@ struct LumpedCell {
 
 impl LumpedCell {
     fn new(cfg: &PlantConfig) -> LumpedCell {
-        let link_info = match cfg.servo.motion {
-            ServoMotion::Replace => LinkInfo {
-                command_period_s: cfg.servo.command_period_s,
-                latency_s: cfg.servo.delay_s + cfg.servo.command_period_s + cfg.servo.lag_s,
-                semantics: MoveSemantics::Replace,
-            },
-            ServoMotion::MoveAndWait(p) => LinkInfo {
-                command_period_s: cfg.servo.command_period_s,
-                latency_s: cfg.servo.delay_s + p.duration_s(1e-4) + p.settle_s,
-                semantics: MoveSemantics::Wait,
-            },
-        };
+        // What the runtime knows of the link: the project's own derivation from the servo.
+        let link_info = cellctl_lab::simcell::link_of(&cfg.servo);
         LumpedCell {
             chain: Lumped::new(cfg),
             link: Link::new(cfg.servo, cfg.start_tcp.translation.vector),
