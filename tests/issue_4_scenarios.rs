@@ -121,8 +121,10 @@ fn a_robot_base_calibration_error_is_absorbed_by_force_control() {
 // checks for the fuzzy-PI run). Changed with the plant issue: friction solved in rapier's bias pass
 // too (`PlantConfig::friction_in_bias_pass`; peak 5.498 → 5.616 N, settling 0.186 → 0.187 s,
 // steady-state error unchanged to 0.1 mN). The bellows' stroke as a joint limit and the grasped cup
-// out of the gripper's contact solver changed no bit of this run.
-const HAMMER_PI_SEED1: &str = "d91f11e2ea2137c292f827ac4bc29665c3fb01b4bf44a83662c8168fc725cb73";
+// out of the gripper's contact solver changed no bit of this run. Changed with 8 solver iterations
+// instead of 4 (`PlantConfig::solver_iterations`: with 4 a held contact read 5 % above the load
+// MuJoCo computes for the same flange motion, with 8 1.3 %; peak 5.616 → 5.610 N).
+const HAMMER_PI_SEED1: &str = "d39340bae804d75879c2d6dd3f0de27fe65aefc827c0cdcecd6086ce855d3894";
 
 #[test]
 fn hammer_digest_is_pinned() {
@@ -132,14 +134,16 @@ fn hammer_digest_is_pinned() {
 
 /// The same for the fuzzy-PI controller, pinned before the fast fuzzy step (speed issue) so that
 /// the step's rewrite is shown to change no recorded value. Moved with `HAMMER_PI_SEED1` (the
-/// log encoding, contact prediction, the scene, friction in the bias pass: peak 5.053 → 5.049 N).
+/// log encoding, contact prediction, the scene, friction in the bias pass: peak 5.053 → 5.049 N;
+/// 8 solver iterations: 5.049 → 5.050 N).
 const HAMMER_FUZZY_PI_SEED1: &str =
-    "b4aed89cbf9843953ff56175c76a9221c77ebc79b054ab24d4ddf77b6ea035e3";
+    "228199c395a80b5997726049ec139e51d8f86f849d1bf6a673d76fd4c7bcb083";
 
 /// The same run's digest over every channel but the scene's: the value pinned before the scene
-/// channels existed, moved since only with the plant's friction (as the two pins above).
+/// channels existed, moved since only with the plant's friction and its solver iterations (as the
+/// two pins above).
 const HAMMER_FUZZY_PI_SEED1_WITHOUT_SCENE: &str =
-    "5a6a1fae3f997b6cc60eb68a2ad8ad4f748a482827cee987a3001e1348a48110";
+    "1191b45b5cf089ad9ebff6bdcdb7787c3dc3d097159de0c68f073e035c436c11";
 
 #[test]
 fn hammer_fuzzy_pi_digest_is_pinned() {

@@ -79,8 +79,17 @@ def contact_trial(controller: str = "fuzzy-pi", link: str = "stream-1khz", stiff
                   delay_scale: Optional[float] = None, payload_mass_kg: Optional[float] = None,
                   sensor_noise_n: Optional[float] = None,
                   sensor_bias_n: Optional[Tuple[float, float, float]] = None, seed: int = 1,
-                  config: Optional[str] = None, plant: str = "full") -> dict:
-    """One cell of the contact benchmark with these uncertain inputs (GIL released): its metrics."""
+                  config: Optional[str] = None, plant: str = "full", bellows: Optional[bool] = None,
+                  record: Optional[str] = None) -> dict:
+    """One cell of the contact benchmark with these uncertain inputs (GIL released): its metrics;
+    ``bellows`` overrides the scenario's tool (True: the bellows, False: a rigid grasp);
+    ``record`` writes the run to this MCAP file."""
+
+def contact_chain_json(link: str = "stream-1khz", stiffness: float = 1e5, cad_error_mm: float = 0.0,
+                       base_error_mm: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+                       payload_mass_kg: Optional[float] = None, bellows: Optional[bool] = None,
+                       config: Optional[str] = None) -> str:
+    """The contact cell's chain along the tool axis as its plant configuration describes it (JSON)."""
 
 def plan(cell: str, rate_hz: float = 100.0, robot: Optional[str] = None) -> dict: ...
 def hp6_fk(q: Sequence[float]) -> Tuple[list, list]: ...

@@ -495,7 +495,7 @@ fn sweep(
 #[pyo3(signature = (
     controller="fuzzy-pi", link="stream-1khz", stiffness=1e5, cad_error_mm=0.0,
     base_error_mm=(0.0, 0.0, 0.0), delay_scale=None, payload_mass_kg=None, sensor_noise_n=None,
-    sensor_bias_n=None, seed=1, config=None, plant="full",
+    sensor_bias_n=None, seed=1, config=None, plant="full", bellows=None, record=None,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn contact_trial<'py>(
@@ -512,6 +512,8 @@ fn contact_trial<'py>(
     seed: u64,
     config: Option<&str>,
     plant: &str,
+    bellows: Option<bool>,
+    record: Option<std::path::PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = [base_error_mm.0, base_error_mm.1, base_error_mm.2];
     if base.iter().any(|v| !v.is_finite()) {
@@ -539,12 +541,13 @@ fn contact_trial<'py>(
         sensor_noise_n,
         sensor_bias_n: sensor_bias_n.map(|b| [b.0, b.1, b.2]),
         plant: named("plant", plant)?,
+        bellows,
         ..Default::default()
     };
     spec.variant.validate().map_err(value_err)?;
     let started = std::time::Instant::now();
     let c = py
-        .detach(|| cellctl_lab::bench::contact_trial(&spec))
+        .detach(|| cellctl_lab::bench::contact_trial_recorded(&spec, record.as_deref()))
         .map_err(|e| SimError::new_err(e.to_string()))?;
     let d = PyDict::new(py);
     d.set_item("controller", c.controller)?;
@@ -567,6 +570,55 @@ fn contact_trial<'py>(
     d.set_item("digest", c.digest)?;
     d.set_item("wall_time_s", started.elapsed().as_secs_f64())?;
     Ok(d)
+}
+
+/// The contact chain along the tool axis of the cell `contact_trial` would run with the same
+/// arguments, as the plant's configuration describes it (JSON text; `cellctl.sim.contact_chain`
+/// gives a dict): masses, springs, dampers, the stroke, the geometry along the axis.
+#[pyfunction]
+#[pyo3(signature = (
+    link="stream-1khz", stiffness=1e5, cad_error_mm=0.0, base_error_mm=(0.0, 0.0, 0.0),
+    payload_mass_kg=None, bellows=None, config=None,
+))]
+#[allow(clippy::too_many_arguments)]
+fn contact_chain_json(
+    link: &str,
+    stiffness: f64,
+    cad_error_mm: f64,
+    base_error_mm: (f64, f64, f64),
+    payload_mass_kg: Option<f64>,
+    bellows: Option<bool>,
+    config: Option<&str>,
+) -> PyResult<String> {
+    let mut spec = make_spec(
+        "contact",
+        "fuzzy-pi",
+        Some(stiffness),
+        1,
+        0.0,
+        None,
+        None,
+        None,
+        config,
+    )?;
+    spec.base_error_mm = [base_error_mm.0, base_error_mm.1, base_error_mm.2];
+    if spec.base_error_mm.iter().any(|v| !v.is_finite()) {
+        return Err(value_err(format!(
+            "base_error_mm={:?}: expected three finite errors (mm)",
+            spec.base_error_mm
+        )));
+    }
+    spec.variant = cellctl_lab::scenarios::Variant {
+        link: named("link", link)?,
+        cad_error_mm,
+        payload_mass_kg,
+        bellows,
+        ..Default::default()
+    };
+    spec.variant.validate().map_err(value_err)?;
+    let chain =
+        cellctl_lab::bench::contact_chain(&spec).map_err(|e| SimError::new_err(e.to_string()))?;
+    serde_json::to_string(&chain).map_err(value_err)
 }
 
 /// Plans a cell file (`cell.toml`, `.gltf`, `.glb`): a dict with parts, moves, cycle time, the job
@@ -732,6 +784,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(experiment, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(contact_trial, m)?)?;
+    m.add_function(wrap_pyfunction!(contact_chain_json, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(hp6_fk, m)?)?;
     m.add_function(wrap_pyfunction!(hp6_ik, m)?)?;

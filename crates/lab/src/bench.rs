@@ -136,9 +136,40 @@ fn run_cell(
     contact_trial(&spec)
 }
 
+/// The contact chain of `spec`'s cell along the tool axis, as its plant configuration describes
+/// it: the input of an independent model of the same chain (the scenario must be `contact`).
+pub fn contact_chain(spec: &ExperimentSpec) -> Result<crate::fastplant::ChainSpec> {
+    if spec.scenario != Scenario::Contact {
+        return Err(crate::Error::Value {
+            field: "scenario",
+            value: spec.scenario.name().into(),
+            expected: "contact (the chain is the contact scenario's)",
+        });
+    }
+    let built = crate::scenarios::build_with(
+        spec.scenario,
+        spec.stiffness(),
+        spec.offset_mm,
+        spec.base_error_mm,
+        spec.seed,
+        &spec.config,
+        &spec.variant,
+    )?;
+    crate::fastplant::ChainSpec::of(&built.plant)
+}
+
 /// One contact run of `spec` (its scenario must be [`Scenario::Contact`]) measured as a cell of
 /// the matrix: the unit of work of the matrix and of robustness studies.
 pub fn contact_trial(spec: &ExperimentSpec) -> Result<ContactCell> {
+    contact_trial_recorded(spec, None)
+}
+
+/// [`contact_trial`], recording the run to the MCAP file `record` when given (the same channels
+/// as `cellctl experiment --record`).
+pub fn contact_trial_recorded(
+    spec: &ExperimentSpec,
+    record: Option<&std::path::Path>,
+) -> Result<ContactCell> {
     if spec.scenario != Scenario::Contact {
         return Err(crate::Error::Value {
             field: "scenario",
@@ -152,7 +183,7 @@ pub fn contact_trial(spec: &ExperimentSpec) -> Result<ContactCell> {
         spec.variant.cad_error_mm,
         spec.controller,
     );
-    let r = run_experiment(spec, None)?;
+    let r = run_experiment(spec, record)?;
     let cfg = &spec.config;
     let link_info = crate::simcell::link_of(&link.servo());
     let v = cellctl_runtime::approach::guarded_speed_m_s(cfg, &link_info);

@@ -66,6 +66,109 @@ struct Chain {
     block_top_m: f64,
 }
 
+/// The contact chain along the tool axis as the plant's configuration describes it (SI units,
+/// world z up): what the fast plant integrates, and what an independent model of the same chain
+/// is built from (`cellctl.sim.contact_chain` in Python).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ChainSpec {
+    /// The gripper body below the sensor.
+    pub tool_mass_kg: f64,
+    /// The held part.
+    pub part_mass_kg: f64,
+    /// The block under it, on its spring mount.
+    pub block_mass_kg: f64,
+    /// The sensor's spring and damper between flange and gripper.
+    pub sensor_stiffness_n_per_m: f64,
+    pub sensor_damping_n_s_per_m: f64,
+    /// The grasp: the bellows' spring and damper, or the rigid suction grasp's stiffness (then
+    /// critically damped with the part's mass).
+    pub grasp_stiffness_n_per_m: f64,
+    pub grasp_damping_n_s_per_m: f64,
+    /// The bellows' stroke; `None` for a rigid grasp.
+    pub stroke_m: Option<f64>,
+    /// The block's mount (it yields straight down; no gravity acts along the mount).
+    pub block_stiffness_n_per_m: f64,
+    pub block_damping_n_s_per_m: f64,
+    /// Sensor origin (flange) to suction point.
+    pub tool_length_m: f64,
+    /// The part's height: suction point to its bottom.
+    pub part_height_m: f64,
+    /// The block's top face at rest (world z).
+    pub block_top_m: f64,
+    /// The robot base's height: TCP z in the robot frame + this = world z.
+    pub robot_base_z_m: f64,
+    /// The TCP at the start (world z), the bellows relaxed, the part hanging on it.
+    pub start_tcp_z_m: f64,
+    /// The plant's physics step.
+    pub physics_dt_s: f64,
+    /// Gravity (m/s², down).
+    pub gravity_m_s2: f64,
+}
+
+impl ChainSpec {
+    /// The chain of a `contact` scenario's configuration: the first cup held at the start, the
+    /// obstacle named `tray` on a spring mount under it.
+    pub fn of(cfg: &PlantConfig) -> crate::Result<ChainSpec> {
+        let unsupported = |what: &str| {
+            crate::Error::Value {
+            field: "plant",
+            value: format!("fast, for a scene without {what}"),
+            expected: "the contact scenario's scene (a held part over a box named tray on a spring mount yielding straight down), or the full plant",
+        }
+        };
+        let part = cfg.cups.first().ok_or_else(|| unsupported("a held part"))?;
+        let block = cfg
+            .obstacles
+            .iter()
+            .find(|o| o.name == "tray")
+            .ok_or_else(|| unsupported("a block named tray"))?;
+        let ObstacleShape::Box { half_extents_m } = block.shape else {
+            return Err(unsupported("a box-shaped block"));
+        };
+        let Mount::Spring {
+            axis,
+            stiffness_n_per_m: k_block,
+            damping_n_s_per_m: c_block,
+        } = block.mount
+        else {
+            return Err(unsupported("a block on a spring mount"));
+        };
+        if axis != [0.0, 0.0, -1.0] {
+            return Err(unsupported("a block yielding straight down"));
+        }
+        let k_sensor = cfg.sensor.stiffness_n_per_m;
+        let (k_grasp, c_grasp, stroke_m) = match cfg.bellows {
+            Some(b) => (b.stiffness_n_per_m, b.damping_n_s_per_m, Some(b.stroke_m)),
+            None => {
+                let k = cfg.suction.stiffness_n_per_m;
+                (k, 2.0 * (k * part.mass_kg).sqrt(), None)
+            }
+        };
+        let base_z = cfg.robot_base.translation.z;
+        Ok(ChainSpec {
+            tool_mass_kg: cfg.tool.mass_kg,
+            part_mass_kg: part.mass_kg,
+            block_mass_kg: block.mass_kg,
+            sensor_stiffness_n_per_m: k_sensor,
+            sensor_damping_n_s_per_m: 2.0
+                * cfg.sensor.damping_ratio
+                * (k_sensor * cfg.tool.mass_kg).sqrt(),
+            grasp_stiffness_n_per_m: k_grasp,
+            grasp_damping_n_s_per_m: c_grasp,
+            stroke_m,
+            block_stiffness_n_per_m: k_block,
+            block_damping_n_s_per_m: c_block,
+            tool_length_m: cfg.tool.length_m,
+            part_height_m: part.height_m,
+            block_top_m: block.pose.translation.z + half_extents_m[2],
+            robot_base_z_m: base_z,
+            start_tcp_z_m: cfg.start_tcp.translation.z + base_z,
+            physics_dt_s: cfg.physics_dt_s,
+            gravity_m_s2: G,
+        })
+    }
+}
+
 /// The contact scenario's cell on the fast plant.
 #[derive(Debug)]
 pub struct FastCell {
@@ -94,57 +197,23 @@ impl FastCell {
     /// The fast plant of a `contact` scenario's configuration: the first cup held at the start, the
     /// obstacle named `tray` on a spring mount under it.
     pub fn new(cfg: &PlantConfig) -> crate::Result<FastCell> {
-        let unsupported = |what: &str| {
-            crate::Error::Value {
-            field: "plant",
-            value: format!("fast, for a scene without {what}"),
-            expected: "the contact scenario's scene (a held part over a box named tray on a spring mount yielding straight down), or the full plant",
-        }
-        };
-        let part = cfg.cups.first().ok_or_else(|| unsupported("a held part"))?;
-        let block = cfg
-            .obstacles
-            .iter()
-            .find(|o| o.name == "tray")
-            .ok_or_else(|| unsupported("a block named tray"))?;
-        let ObstacleShape::Box { half_extents_m } = block.shape else {
-            return Err(unsupported("a box-shaped block"));
-        };
-        let Mount::Spring {
-            axis,
-            stiffness_n_per_m: k_block,
-            damping_n_s_per_m: c_block,
-        } = block.mount
-        else {
-            return Err(unsupported("a block on a spring mount"));
-        };
-        if axis != [0.0, 0.0, -1.0] {
-            return Err(unsupported("a block yielding straight down"));
-        }
-        let m = [cfg.tool.mass_kg, part.mass_kg, block.mass_kg];
-        let k_sensor = cfg.sensor.stiffness_n_per_m;
-        let (k_grasp, c_grasp, stroke_m) = match cfg.bellows {
-            Some(b) => (b.stiffness_n_per_m, b.damping_n_s_per_m, Some(b.stroke_m)),
-            None => {
-                let k = cfg.suction.stiffness_n_per_m;
-                (k, 2.0 * (k * part.mass_kg).sqrt(), None)
-            }
-        };
-        let m_contact = part.mass_kg * block.mass_kg / (part.mass_kg + block.mass_kg);
+        let spec = ChainSpec::of(cfg)?;
+        let m_contact =
+            spec.part_mass_kg * spec.block_mass_kg / (spec.part_mass_kg + spec.block_mass_kg);
         let chain = Chain {
-            m,
-            k_sensor,
-            c_sensor: 2.0 * cfg.sensor.damping_ratio * (k_sensor * m[0]).sqrt(),
-            k_grasp,
-            c_grasp,
-            stroke_m,
-            c_stop: 2.0 * (K_HARD * part.mass_kg).sqrt(),
-            k_block,
-            c_block,
+            m: [spec.tool_mass_kg, spec.part_mass_kg, spec.block_mass_kg],
+            k_sensor: spec.sensor_stiffness_n_per_m,
+            c_sensor: spec.sensor_damping_n_s_per_m,
+            k_grasp: spec.grasp_stiffness_n_per_m,
+            c_grasp: spec.grasp_damping_n_s_per_m,
+            stroke_m: spec.stroke_m,
+            c_stop: 2.0 * (K_HARD * spec.part_mass_kg).sqrt(),
+            k_block: spec.block_stiffness_n_per_m,
+            c_block: spec.block_damping_n_s_per_m,
             c_contact: 2.0 * (K_HARD * m_contact).sqrt(),
-            tool_length_m: cfg.tool.length_m,
-            part_height_m: part.height_m,
-            block_top_m: block.pose.translation.z + half_extents_m[2],
+            tool_length_m: spec.tool_length_m,
+            part_height_m: spec.part_height_m,
+            block_top_m: spec.block_top_m,
         };
         let base_z_m = cfg.robot_base.translation.z;
         let tcp_z = cfg.start_tcp.translation.z + base_z_m;

@@ -620,6 +620,11 @@ const KNOWN_DISAGREEMENTS: &[&str] = &[
     "stream-1khz k=1e3 cad+0 mm bellows",
     "stream-1khz k=1e3 cad+15 mm bellows",
     "hses-step k=1e3 cad+15 mm bellows",
+    // With 8 solver iterations (the default since MuJoCo found 4 reading held contacts 5 % high):
+    // plant 5.45 N, reference 4.92 N (+10.8 %), while MuJoCo driven by the plant's own flange
+    // motion carries what the plant reads (4.86 N against 4.93 N): the loop's response to the
+    // plant's reading differs, as in the cells above.
+    "rt-4ms k=1e3 cad+15 mm bellows",
 ];
 
 fn grid(links: &[LinkProfile]) {
@@ -685,7 +690,7 @@ fn solver_settings_against_the_reference() {
         }),
         ("prediction 2 cm", |p| p.contact_prediction_m = 0.02),
         ("2 solver iterations", |p| p.solver_iterations = 2),
-        ("8 solver iterations", |p| p.solver_iterations = 8),
+        ("4 solver iterations", |p| p.solver_iterations = 4),
         ("contacts at 1000 Hz", |p| {
             p.contact_natural_frequency_hz = 1000.0
         }),

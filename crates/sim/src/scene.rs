@@ -321,16 +321,17 @@ pub struct ObstacleSpec {
 pub struct PlantConfig {
     /// Physics step (s). Default 1/8000, one step per sensor sample.
     pub physics_dt_s: f64,
-    /// Solver iterations (substeps) per physics step. Default 4 (rapier's default). Two pass
-    /// every static oracle with margin (`cargo run --release -p cellsim --example
-    /// oracle_margins` prints the margins per count: the held cup's weight +1.7 % against 2 %) and
-    /// halve the step's cost, but not the dynamics: an impact on a stiff block through the
-    /// `hses-step` link with the surface 8 mm above the CAD peaked at 7.98 N with two iterations
-    /// and 5.85 N with four (the contact benchmark's worst peak ratio went from 1.22 to 1.33), so
-    /// the accuracy of impacts, which the static oracles do not test, sets the count; the impact
-    /// oracle in `tests/physics.rs` (a cup dropped on a sprung block against momentum and
-    /// energy) fails with two. With 1 the held weight is 7.9 % off. (Dropping rapier's stabilisation pass saves a quarter of the
-    /// step but lets a released cup sink into the table.)
+    /// Solver iterations (substeps) per physics step. Default 8. The count is set by the force a
+    /// loaded chain carries: with fewer, rapier's iterations leave the soft springs (the bellows,
+    /// the block's mount) short of equilibrium with the stiff sensor spring, so the sensor reads
+    /// more than the springs hold. Against MuJoCo driven by the same flange motion
+    /// (`python/tests/test_mujoco_reference.py`) a held 5 N contact read 5.3 % high with 4
+    /// iterations, 1.3 % with 8 (2.3 % with 6, 0.6 % with 12, 0.3 % with 16; the contact trial costs
+    /// 0.78, 1.12, 0.93, 1.54 and 1.97 s of wall time for those counts, release). Fewer than 4
+    /// also spoil impacts: with two, the impact oracle in `tests/physics.rs` (a cup dropped on a
+    /// sprung block against momentum and energy) fails, and an `hses-step` impact on a stiff
+    /// block peaked at 7.98 N against 5.85 N with four. (Dropping rapier's stabilisation pass
+    /// saves a quarter of the step but lets a released cup sink into the table.)
     pub solver_iterations: usize,
     /// Natural frequency of rapier's contact constraints (Hz). Default 2000: contacts stiffer than
     /// 10⁸ N/m for a kilogram, so the obstacle's mount alone sets the environment stiffness.
@@ -386,7 +387,7 @@ impl Default for PlantConfig {
             physics_dt_s: 1.0 / 8000.0,
             contact_natural_frequency_hz: 2000.0,
             contact_prediction_m: 0.0005,
-            solver_iterations: 4,
+            solver_iterations: 8,
             friction_in_bias_pass: true,
             robot_base: Pose::identity(),
             start_tcp: Pose::from_parts(Translation3::new(0.45, 0.0, 0.2), tool_down()),
