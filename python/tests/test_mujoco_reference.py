@@ -18,6 +18,7 @@ the recorded motion, so the fault verdict is not compared here (the lumped refer
 MuJoCo (``mujoco-core`` on PyPI) needs Python >= 3.11; on older interpreters the module is skipped.
 """
 
+import os
 import sys
 
 import numpy as np
@@ -243,12 +244,16 @@ def check(o, name, transients=True):
 
 
 LINKS = ["stream-1khz", "rt-4ms", "hses-step", "slow-150ms"]
+STIFFNESSES = (1e3, 1e4, 1e5, 1e6)
+# The whole grid on every link with CELLCTL_MUJOCO_FULL=1 (about 10 minutes here); by default every
+# stiffness on `stream-1khz` and the softest and stiffest on the other links (about 6).
+FULL = os.environ.get("CELLCTL_MUJOCO_FULL") == "1"
 
 
 @pytest.mark.parametrize("link", LINKS)
 def test_the_plant_carries_the_load_mujoco_computes_for_the_same_flange_motion(tmp_path, link):
     failures, agree_now = [], []
-    for k in (1e3, 1e4, 1e5, 1e6):
+    for k in STIFFNESSES if link == "stream-1khz" or FULL else (1e3, 1e6):
         for cad_error_mm in (0.0, 15.0):
             for bellows in (True, False):
                 trial = dict(link=link, stiffness=k, cad_error_mm=cad_error_mm, bellows=bellows)

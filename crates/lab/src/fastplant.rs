@@ -77,17 +77,19 @@ pub struct ChainSpec {
     pub part_mass_kg: f64,
     /// The block under it, on its spring mount.
     pub block_mass_kg: f64,
-    /// The sensor's spring and damper between flange and gripper.
+    /// The sensor's spring between flange and gripper.
     pub sensor_stiffness_n_per_m: f64,
+    /// The sensor's damper (its damping ratio with the gripper's mass).
     pub sensor_damping_n_s_per_m: f64,
-    /// The grasp: the bellows' spring and damper, or the rigid suction grasp's stiffness (then
-    /// critically damped with the part's mass).
+    /// The grasp's spring: the bellows', or the rigid suction grasp's stiffness.
     pub grasp_stiffness_n_per_m: f64,
+    /// The grasp's damper: the bellows', or critical damping of the rigid grasp with the part.
     pub grasp_damping_n_s_per_m: f64,
     /// The bellows' stroke; `None` for a rigid grasp.
     pub stroke_m: Option<f64>,
-    /// The block's mount (it yields straight down; no gravity acts along the mount).
+    /// The block mount's spring (it yields straight down; the mount carries the block's weight).
     pub block_stiffness_n_per_m: f64,
+    /// The block mount's damper.
     pub block_damping_n_s_per_m: f64,
     /// Sensor origin (flange) to suction point.
     pub tool_length_m: f64,
