@@ -423,3 +423,84 @@ fn the_cell_holds_the_contact_force_over_the_ethernet_server() {
     assert!(fz.settling_time_s.is_some(), "Fz settled: {fz:?}");
     assert!(fz.steady_state_error.abs() < 0.5, "{fz:?}");
 }
+
+/// `cellctl calibrate tool` on the three-process cell: the emulator's plant (the contact scenario
+/// with its tray as a 10⁷ N/m surface and the scenario's bellows, 2000 N/m and 8 mm), the part held
+/// 3 mm above the surface with `cellctl robot`, then the press over HSES. The fit must recover the
+/// plant's bellows as the simulated calibration does (2026 N/m, 8.16 mm, docs/plant.md), and the
+/// robot must be back where it started. Tolerances for this host's stalls: the press is
+/// quasi-static (1 mm/s), so a stalled tick delays a sample without changing it.
+#[test]
+fn the_live_press_recovers_the_emulated_bellows() {
+    let _serial = serial();
+    let mut procs = Procs(Vec::new());
+    let plant = format!("calibrate-{}", std::process::id());
+    let (robot, file) = common::emulate(
+        &[
+            "--plant",
+            "contact",
+            "--stiffness",
+            "1e7",
+            "--plant-name",
+            &plant,
+            "--duration-s",
+            PROCESS_S,
+        ],
+        &mut procs,
+    );
+    let service = format!("cellctl/ft/{plant}");
+    procs.0.push(
+        bin()
+            .args(["sensor", "--source", "sim", "--plant-name", &plant])
+            .args(["--service", &service, "--duration-s", PROCESS_S])
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start cellctl sensor"),
+    );
+    let addr = format!("127.0.0.1:{robot}");
+    let robot_cmd = |args: &[&str]| {
+        let out = bin()
+            .args(["robot", "--robot", &addr, "--file-port", &file])
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "robot {args:?}: {out:?}");
+    };
+    robot_cmd(&["servo", "on"]);
+    // The vacuum (byte 2701, bit 0) picks up the part under the tool; then over the tray, the
+    // part's bottom 3 mm above its top (tray top 20 mm, part 90 mm).
+    robot_cmd(&["io", "set", "2701", "1"]);
+    robot_cmd(&[
+        "move-cartesian",
+        "--speed",
+        "100",
+        "--",
+        "550",
+        "0",
+        "113",
+        "180",
+        "0",
+        "0",
+    ]);
+    let out = bin()
+        .args(["calibrate", "tool", "--robot", &addr, "--file-port", &file])
+        .args(["--sensor", &service, "--link", "stream", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let c: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let k = c["stiffness_n_per_m"].as_f64().unwrap();
+    let stroke = c["stroke_mm"].as_f64().unwrap();
+    assert!((k - 2000.0).abs() < 0.05 * 2000.0, "{c}");
+    assert!((stroke - 8.15).abs() < 0.3, "{c}");
+    let mut client = nx100::client::Client::connect_ports(
+        "127.0.0.1",
+        robot.parse().unwrap(),
+        file.parse().unwrap(),
+        Default::default(),
+    )
+    .unwrap();
+    let p = client.position(true).unwrap();
+    let z_mm = f64::from(p.axes[2]) / 1000.0;
+    assert!((z_mm - 113.0).abs() < 1.0, "back at z {z_mm} mm: {p:?}");
+}

@@ -6,14 +6,34 @@ use clap::{Args, Subcommand};
 
 #[derive(Debug, Subcommand)]
 pub enum CalibrateCmd {
-    /// Press the held part slowly onto a rigid surface on the simulated cell, fit the series
-    /// stiffness, the free stroke and the bottomed stiffness, and write the stiffness into a loop
-    /// configuration (`approach.tool_stiffness_n_per_m`). A live cell is not wired to it yet.
+    /// Press the held part slowly (1 mm/s) onto a rigid surface, fit the series stiffness, the free
+    /// stroke and the bottomed stiffness, and write the stiffness into a loop configuration
+    /// (`approach.tool_stiffness_n_per_m`). On the simulated cell by default; with `--robot` and
+    /// `--sensor` on a live cell, from where the robot stands (the part held a few millimetres
+    /// above the surface), back there after the press.
     Tool(ToolArgs),
 }
 
 #[derive(Debug, Args)]
 pub struct ToolArgs {
+    /// Press on a live cell: the robot controller, HOST[:PORT] or hses://HOST[:PORT] (HSES), or
+    /// es://HOST[:PORT] (the Ethernet Server).
+    #[arg(long, requires = "sensor", conflicts_with_all = ["bellows_stiffness", "stroke_mm"])]
+    robot: Option<String>,
+    /// HSES file-control port (with `--robot`).
+    #[arg(long, default_value_t = nx100::client::FILE_PORT)]
+    file_port: u16,
+    /// The F/T stream's iceoryx2 service (with `--robot`).
+    #[arg(long, requires = "robot")]
+    sensor: Option<String>,
+    /// How the live robot takes moves: `stream` (each replaces the one in progress, as the
+    /// project's emulator) or `wait` (one at a time, each step of the press after the previous
+    /// move ended: slower, every sample at rest).
+    #[arg(long, default_value = "wait", value_parser = ["stream", "wait"])]
+    link: String,
+    /// Reply timeout of the robot controller (ms).
+    #[arg(long, default_value_t = 500)]
+    timeout_ms: u64,
     /// The simulated bellows' stiffness (N/m); default: the plant's.
     #[arg(long)]
     bellows_stiffness: Option<f64>,
@@ -43,7 +63,10 @@ pub fn run(c: CalibrateCmd) -> anyhow::Result<i32> {
         }
         b.stroke_m = s * 1e-3;
     }
-    let c = cellctl_lab::calibrate::calibrate_simulated(Some(b))?;
+    let c = match &a.robot {
+        Some(url) => live(&a, url)?,
+        None => cellctl_lab::calibrate::calibrate_simulated(Some(b))?,
+    };
     if let Some(path) = &a.out {
         let text = format!(
             "# Written by `cellctl calibrate tool`: a 1 mm/s press onto a rigid surface.\n\
@@ -86,4 +109,37 @@ pub fn run(c: CalibrateCmd) -> anyhow::Result<i32> {
         }
     }
     Ok(0)
+}
+
+/// The press on the live cell at `url`.
+fn live(a: &ToolArgs, url: &str) -> anyhow::Result<cellctl_lab::calibrate::ToolCalibration> {
+    let timeout = std::time::Duration::from_millis(a.timeout_ms.max(1));
+    let (scheme, host, port) = super::robot::parse_url(url)?;
+    let robot: Box<dyn cellctl_live::link::RobotLink> = if scheme == "es" {
+        let port = port.unwrap_or(nx100::es_client::EMULATOR_PORT);
+        Box::new(cellctl_live::run::connect_ready_es(
+            &host,
+            port,
+            timeout.max(std::time::Duration::from_millis(1000)),
+        )?)
+    } else {
+        let hostport = port.map_or(host.clone(), |p| format!("{host}:{p}"));
+        Box::new(cellctl_live::run::connect_ready(
+            &hostport,
+            a.file_port,
+            timeout,
+        )?)
+    };
+    let link = match a.link.as_str() {
+        "stream" => cellctl_live::livecell::STREAMING_LINK,
+        _ => cellctl_runtime::cell::LinkInfo::UNKNOWN,
+    };
+    let stop = cellctl_live::signals::StopFlag::on_signals()?;
+    let sensor = a.sensor.as_deref().unwrap_or_default();
+    let mut cell = cellctl_live::run::press_cell(robot, sensor, link, 50.0, stop)?;
+    // One command every 20 ms: 0.02 mm steps at 1 mm/s.
+    let press = cellctl_lab::calibrate::Press::default();
+    Ok(cellctl_lab::calibrate::calibrate_cell(
+        &mut cell, 0.001, 20, &press,
+    )?)
 }

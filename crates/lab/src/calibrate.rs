@@ -4,8 +4,11 @@
 //! changes) and the bottomed stiffness, and writes the series stiffness into the loop's
 //! configuration (`approach.tool_stiffness_n_per_m`).
 //!
-//! The press runs through any [`Cell`]: on the simulated cell here (tested against the plant's
-//! known bellows); a live cell's run loop is not wired to it yet.
+//! The press runs through any [`Cell`] ([`calibrate_cell`]): the simulated cell here (tested
+//! against the plant's known bellows) or a live cell ticking on the real clock
+//! (`cellctl_live::run::press_cell`, `cellctl calibrate tool --robot … --sensor …`). On a
+//! move-and-wait link each step waits for the previous move to end, so every sample is at rest.
+//! After the press the TCP goes back to where it started.
 
 use nalgebra::Translation3;
 
@@ -88,7 +91,31 @@ pub fn press(
     let step_m = p.speed_m_s * dt_s * command_every as f64;
     let mut depth = 0.0;
     let mut force = 0.0;
-    while depth < p.max_travel_m && force < p.max_force_n {
+    let run = |cell: &mut dyn Cell, tick: &mut u64, force: &mut f64| -> crate::Result<()> {
+        for _ in 0..command_every {
+            *tick += 1;
+            cell.tick(*tick, dt_s)?;
+            if let Some(w) = cell.latest_wrench() {
+                // The tool points down: pressing lowers +Fz (the reaction holds the tool up).
+                *force = tare - w.wrench[2];
+            }
+        }
+        Ok(())
+    };
+    // The force of the previous step: past half the limit the press also stops where two more
+    // steps like the last one would pass it, so a bottomed-out tool behind a slow link does not
+    // overshoot the limit.
+    let mut previous = 0.0;
+    while depth < p.max_travel_m
+        && force < p.max_force_n
+        && !(force > 0.5 * p.max_force_n
+            && force + 2.0 * (force - previous).max(0.0) >= p.max_force_n)
+    {
+        // A move-and-wait link takes the next step once the previous move has ended.
+        if cell.robot_running() {
+            run(cell, &mut tick, &mut force)?;
+            continue;
+        }
         depth += step_m;
         let target = Pose::from_parts(
             Translation3::from(start.translation.vector - nalgebra::Vector3::z() * depth),
@@ -96,17 +123,42 @@ pub fn press(
         );
         seq += 1;
         cell.command_tcp(seq, &target)?;
-        for _ in 0..command_every {
-            tick += 1;
-            cell.tick(tick, dt_s)?;
-            if let Some(w) = cell.latest_wrench() {
-                // The tool points down: pressing lowers +Fz (the reaction holds the tool up).
-                force = tare - w.wrench[2];
-            }
+        previous = force;
+        run(cell, &mut tick, &mut force)?;
+        if !cell.robot_running() {
+            out.push((cell.measured_tcp().translation.z, force));
         }
-        out.push((cell.measured_tcp().translation.z, force));
+    }
+    // Back up to the start at 10 mm/s in the same small steps, off the surface.
+    let back_step_m = RETRACT_M_S * dt_s * command_every as f64;
+    while depth > 0.0 {
+        if !cell.robot_running() {
+            depth = (depth - back_step_m).max(0.0);
+            let target = Pose::from_parts(
+                Translation3::from(start.translation.vector - nalgebra::Vector3::z() * depth),
+                start.rotation,
+            );
+            seq += 1;
+            cell.command_tcp(seq, &target)?;
+        }
+        let mut ignored = 0.0;
+        run(cell, &mut tick, &mut ignored)?;
     }
     Ok(out)
+}
+
+/// The retract's speed (m/s).
+const RETRACT_M_S: f64 = 0.01;
+
+/// Presses through `cell` ([`press`]) and fits the result ([`fit`]).
+pub fn calibrate_cell(
+    cell: &mut dyn Cell,
+    dt_s: f64,
+    command_every: u64,
+    p: &Press,
+) -> crate::Result<ToolCalibration> {
+    let samples = press(cell, dt_s, command_every, p)?;
+    fit(&samples, p.contact_n)
 }
 
 /// Fits the press: contact where the force first exceeds `contact_n`, then two lines, the first

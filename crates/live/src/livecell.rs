@@ -33,6 +33,8 @@ pub struct LiveCell {
     measured: Pose,
     acked: Option<u64>,
     move_speed_mm_s: f64,
+    /// Every move at this speed instead of its distance over the time since the previous one.
+    fixed_speed_mm_s: Option<f64>,
     last_command: Option<(Pose, std::time::Instant)>,
     stop: StopFlag,
     link: LinkInfo,
@@ -86,6 +88,7 @@ impl LiveCell {
             measured,
             acked: None,
             move_speed_mm_s,
+            fixed_speed_mm_s: None,
             last_command: None,
             stop,
             link: STREAMING_LINK,
@@ -99,6 +102,13 @@ impl LiveCell {
     /// The link the loop will command by (measured with [`crate::probe::probe`], or assumed).
     pub fn with_link(mut self, link: LinkInfo) -> LiveCell {
         self.link = link;
+        self
+    }
+
+    /// Every move at `mm_s` (up to the highest move speed): for a slow press in small steps on a
+    /// move-and-wait link, where the time since the previous move includes the wait.
+    pub fn with_fixed_move_speed(mut self, mm_s: f64) -> LiveCell {
+        self.fixed_speed_mm_s = Some(mm_s.clamp(0.1, self.move_speed_mm_s));
         self
     }
 
@@ -185,6 +195,7 @@ impl Cell for LiveCell {
     fn command_tcp(&mut self, seq: u64, pose: &Pose) -> Result<()> {
         let now = std::time::Instant::now();
         let speed = match self.last_command {
+            _ if self.fixed_speed_mm_s.is_some() => self.fixed_speed_mm_s.unwrap_or(0.1),
             Some((last, at)) => {
                 let dist_mm = (pose.translation.vector - last.translation.vector).norm() * 1e3;
                 let dt = now.duration_since(at).as_secs_f64().max(1e-4);
@@ -232,5 +243,68 @@ impl std::fmt::Debug for LiveCell {
             .field("sensor", &self.sensor)
             .field("moves", &self.moves)
             .finish_non_exhaustive()
+    }
+}
+
+/// A cell ticked on the real clock: each [`Cell::tick`] first waits for the next tick of a
+/// [`RealClock`] of the given period, so a loop written for simulated time (a calibration press)
+/// runs at the live cell's pace. Late ticks are not made up.
+pub struct Paced<C: Cell> {
+    cell: C,
+    clock: cellctl_runtime::clock::RealClock,
+}
+
+impl<C: Cell> std::fmt::Debug for Paced<C> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Paced")
+            .field(
+                "period_ns",
+                &cellctl_runtime::clock::Clock::period_ns(&self.clock),
+            )
+            .finish_non_exhaustive()
+    }
+}
+
+impl<C: Cell> Paced<C> {
+    /// `cell` ticked every `period_s`.
+    pub fn new(cell: C, period_s: f64) -> Paced<C> {
+        Paced {
+            cell,
+            clock: cellctl_runtime::clock::RealClock::new((period_s * 1e9).round().max(1.0) as u64),
+        }
+    }
+
+    /// The cell.
+    pub fn inner(&mut self) -> &mut C {
+        &mut self.cell
+    }
+}
+
+impl<C: Cell> Cell for Paced<C> {
+    fn tick(&mut self, tick: u64, dt_s: f64) -> Result<()> {
+        use cellctl_runtime::clock::Clock;
+        self.clock.next_tick();
+        self.cell.tick(tick, dt_s)
+    }
+    fn latest_wrench(&mut self) -> Option<WrenchSample> {
+        self.cell.latest_wrench()
+    }
+    fn measured_tcp(&self) -> Pose {
+        self.cell.measured_tcp()
+    }
+    fn command_tcp(&mut self, seq: u64, pose: &Pose) -> Result<()> {
+        self.cell.command_tcp(seq, pose)
+    }
+    fn acked_seq(&self) -> Option<u64> {
+        self.cell.acked_seq()
+    }
+    fn set_output(&mut self, output: u16, on: bool) -> Result<()> {
+        self.cell.set_output(output, on)
+    }
+    fn link(&self) -> LinkInfo {
+        self.cell.link()
+    }
+    fn robot_running(&self) -> bool {
+        self.cell.robot_running()
     }
 }

@@ -125,6 +125,27 @@ pub fn subscribe_live(service: &str) -> Result<FtSubscriber> {
     Ok(sub)
 }
 
+/// The live cell for a slow calibration press (`cellctl calibrate tool --robot …`): the robot and
+/// the F/T stream ticked every millisecond on the real clock, where the robot stands now (the
+/// operator puts the held part a few millimetres above a rigid surface first). The robot is made
+/// ready (alarms reset, servo on) and HOLD is released.
+pub fn press_cell(
+    mut robot: Box<dyn RobotLink>,
+    sensor: &str,
+    link: cellctl_runtime::cell::LinkInfo,
+    move_speed_mm_s: f64,
+    stop: StopFlag,
+) -> Result<crate::livecell::Paced<LiveCell>> {
+    make_ready(robot.as_mut())?;
+    let sensor = subscribe_live(sensor)?;
+    let mut cell = LiveCell::new(robot, sensor, move_speed_mm_s, stop)?.with_link(link);
+    if link.semantics == cellctl_runtime::cell::MoveSemantics::Wait {
+        // Each small step at 10 mm/s: the press's pace is its steps' cadence, every sample at rest.
+        cell = cell.with_fixed_move_speed(10.0);
+    }
+    Ok(crate::livecell::Paced::new(cell, 0.001))
+}
+
 /// A force-loop run on the live cell.
 #[derive(Debug)]
 pub struct PathRun<'a> {
