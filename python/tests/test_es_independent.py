@@ -90,3 +90,67 @@ def test_an_independent_client_drives_the_emulator(cellctl_bin):
     finally:
         p.kill()
         p.wait()
+
+
+class Strict:
+    """A client that reads the way clients written for real controllers read: one ``recv`` per
+    protocol step (the banner, the ``OK:`` to a header, the answer), keeping nothing between steps:
+    each ``recv`` must hold exactly that step's bytes."""
+
+    def __init__(self, addr, keep_alive):
+        self.s = socket.create_connection(addr, timeout=3)
+        ka = f" Keep-Alive:{keep_alive}" if keep_alive is not None else ""
+        self.s.sendall(f"CONNECT Robot_access{ka}\r\n".encode())
+        self.banner = self.step()
+
+    def step(self):
+        return self.s.recv(4096).decode()
+
+    def command(self, name, data=None):
+        size = 0 if data is None else len(data) + 1
+        self.s.sendall(f"HOSTCTRL_REQUEST {name} {size}\r\n".encode())
+        ok = self.step()
+        assert ok == f"OK: {name}\r\n", f"{name}: the OK step read {ok!r}"
+        if data is not None:
+            self.s.sendall(data.encode() + b"\r")
+        return self.step()
+
+
+def _emulator(cellctl_bin, *extra):
+    p = subprocess.Popen([cellctl_bin, "emulate", "--protocol", "es", "--port", "0", "--file-port", "0",
+                          "--es-port", "0", "--duration-s", "30", *extra],
+                         stdout=subprocess.PIPE, text=True)
+    first = p.stdout.readline()
+    m = re.search(r"es-server (\S+):(\d+)", first)
+    assert m, first
+    return p, (m.group(1), int(m.group(2)))
+
+
+def test_a_strict_one_recv_per_step_client_reads_each_step_whole(cellctl_bin):
+    """The `OK:` line and the answer are separate segments, on a Keep-Alive session and on
+    one-command connections, with the default processing times and with 5 ms. (With 0 ms the
+    answer is still its own write, but it can reach the client's buffer with its `OK:`.)"""
+    for extra in ([], ["--es-delay-ms", "5"]):
+        p, addr = _emulator(cellctl_bin, *extra)
+        try:
+            c = Strict(addr, -1)
+            assert c.banner.startswith("OK: NX Information Server") and c.banner.endswith("\r\n"), c.banner
+            status = c.command("RSTATS")
+            assert re.fullmatch(r"\d+,\d+\r", status), (extra, status)
+            assert c.command("HOLD", "1") == "0000\r\n", extra
+            assert int(c.command("RSTATS").split(",")[1]) & 0x08, extra  # hold by command (data2 bit 3)
+            assert c.command("HOLD", "0") == "0000\r\n", extra
+            assert not int(c.command("RSTATS").split(",")[1]) & 0x08, extra
+            assert c.command("SVON", "1") == "0000\r\n", extra
+            pose = c.command("RPOSC", "0,0")
+            assert pose.endswith("\r") and len(pose.split(",")) == 8, (extra, pose)
+            c.s.close()
+            # Without Keep-Alive: one command per connection, closed after its answer.
+            for _ in range(3):
+                c = Strict(addr, None)
+                assert re.fullmatch(r"\d+,\d+\r", c.command("RSTATS")), extra
+                assert c.s.recv(16) == b"", "the server closes after the one command"
+                c.s.close()
+        finally:
+            p.terminate()
+            p.wait(timeout=10)

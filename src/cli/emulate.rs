@@ -80,9 +80,11 @@ pub struct EmulateArgs {
     /// Product letters of the Ethernet Server banner.
     #[arg(long, default_value = "NX", value_parser = ["NX", "DX", "YR"])]
     es_product: String,
-    /// Processing time of each Ethernet Server command (ms), as a slow NX100 has.
-    #[arg(long, default_value_t = 0)]
-    es_delay_ms: u64,
+    /// Processing time of every Ethernet Server command before its answer (ms; 0 allowed). The
+    /// `OK:` line goes out at once and the answer as its own segment after this time; default:
+    /// each command's own (reads 10 ms, settings and I/O 20 ms, motion and START 30 ms).
+    #[arg(long)]
+    es_delay_ms: Option<u64>,
     /// Write each Ethernet Server answer in pieces of this many bytes (partial writes; 0 = whole).
     #[arg(long, default_value_t = 0)]
     es_chunk: usize,
@@ -233,7 +235,7 @@ fn server_config(a: &EmulateArgs) -> ServerConfig {
             "YR" => "YR",
             _ => "NX",
         },
-        es_delay: Duration::from_millis(a.es_delay_ms),
+        es_delay: a.es_delay_ms.map(Duration::from_millis),
         es_chunk: a.es_chunk,
         es_close_pct: a.es_close_pct,
         busy_poll: a.busy_poll,

@@ -164,8 +164,8 @@ fn a_slow_server_gives_a_clear_timeout_and_the_move_is_not_retried() {
     );
     let mut sc = ServerConfig::loopback(0, 0);
     sc.es = Some(SocketAddr::from(([127, 0, 0, 1], 0)));
-    // Every answer 400 ms late; the client waits 150 ms per line.
-    sc.es_delay = Duration::from_millis(400);
+    // Every answer 400 ms after its command; the client waits 150 ms per line.
+    sc.es_delay = Some(Duration::from_millis(400));
     let e = Emulator::spawn(ctl, sc).unwrap();
     let mut c = EsClient::new(
         "127.0.0.1",
@@ -177,25 +177,31 @@ fn a_slow_server_gives_a_clear_timeout_and_the_move_is_not_retried() {
     )
     .unwrap();
     let t0 = Instant::now();
-    let err = c.move_to(&[450.0, 0.0, 250.0, 180.0, 0.0, 0.0], 50.0, false, 0);
+    let err = c.move_incremental(&[50.0, 0.0, -50.0, 0.0, 0.0, 0.0], 50.0, 0);
     assert!(
         matches!(err, Err(nx100::es_client::EsClientError::Timeout { .. })),
         "{err:?}"
     );
-    // The banner itself comes late: the first read times out within one line timeout.
+    // The banner and the `OK:` come at once, the answer late: the client gives up within one line
+    // timeout of the answer it waits for.
     assert!(
         t0.elapsed() < Duration::from_millis(1000),
         "{:?}",
         t0.elapsed()
     );
-    // A read would be sent again on a fresh session; a move is not: once the late answers have
-    // drained, the robot has not moved.
-    std::thread::sleep(Duration::from_millis(1500));
+    // A read would be sent again on a fresh session; a move is not. The controller ran the move
+    // (its answer was only late): once it has ended, the robot moved once, not twice.
+    let deadline = Instant::now() + Duration::from_secs(10);
+    std::thread::sleep(Duration::from_millis(500));
+    while e.controller().status().running() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(50));
+    }
     let ctl = e.controller();
     assert!(!ctl.status().running());
-    assert_eq!(
-        nx100::emulator::RobotModel::cartesian(ctl.robot()),
-        [400.0, 0.0, 300.0, 180.0, 0.0, 0.0]
+    let p = nx100::emulator::RobotModel::cartesian(ctl.robot());
+    assert!(
+        (p[0] - 450.0).abs() < 1e-6 && p[1].abs() < 1e-6 && (p[2] - 250.0).abs() < 1e-6,
+        "moved once to x 450, z 250: {p:?}"
     );
 }
 

@@ -3,9 +3,13 @@
 //! the same thing and goes through the same preconditions, so RSTATS and 0x72 agree and a refusal
 //! carries the same code (`ERROR: SVON is not successful(2100).` ↔ 0x2100).
 //!
-//! [`EsSession`] is one TCP connection without the socket: feed it the bytes received
-//! ([`EsSession::handle`]) and send what [`EsSession::take_output`] returns; when
-//! [`EsSession::closed`] is true, close the connection.
+//! [`EsSession`] is one TCP connection without the socket or the clock: feed it the bytes
+//! received and the time ([`EsSession::handle`]); send each segment [`EsSession::poll_transmit`]
+//! gives as its own write, waking at [`EsSession::poll_timeout`]; when [`EsSession::closed`] is
+//! true, close the connection. As an NX100 does, the `OK: <CMD>` line to a header goes out at once
+//! and the command's answer (its data, `0000` or `ERROR: …`) as a separate segment after the
+//! command's processing time ([`processing_time`], or the one configured), so a client that
+//! reads one `recv` per protocol step gets exactly one step per `recv`.
 
 use super::*;
 use crate::command::MoveCartesian;
@@ -24,12 +28,39 @@ enum Phase {
     Closed,
 }
 
-/// One Ethernet Server connection, socket-free.
+/// What a queued segment is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Segment {
+    /// The banner, an `OK:` to a header or an `NG:`: the protocol's status lines.
+    Status,
+    /// A command's answer: it has run when this is due.
+    Answer,
+}
+
+/// The emulator's processing time of each command before its answer, when none is configured:
+/// an assumption (no timing of an NX100's Ethernet Server is in this project's sources), chosen
+/// so the answer never rides with the `OK:` line: reads 10 ms, settings and I/O 20 ms, motion
+/// and job start 30 ms.
+pub fn processing_time(command: &str) -> std::time::Duration {
+    let ms = match command {
+        "RSTATS" | "RPOSC" | "RPOSJ" | "RALARM" | "SAVEV" | "IOREAD" | "RJSEQ" => 10,
+        "MOVJ" | "MOVL" | "IMOV" | "PMOVJ" | "PMOVL" | "START" => 30,
+        _ => 20,
+    };
+    std::time::Duration::from_millis(ms)
+}
+
+/// One Ethernet Server connection, socket-free and clock-free.
 #[derive(Debug)]
 pub struct EsSession {
     phase: Phase,
     input: Vec<u8>,
-    output: Vec<u8>,
+    /// Segments to send, each at its time, in order.
+    output: std::collections::VecDeque<(std::time::Instant, Segment, Vec<u8>)>,
+    /// Every command's processing time (`None`: [`processing_time`]).
+    processing: Option<std::time::Duration>,
+    /// The time of the last input handled.
+    now: Option<std::time::Instant>,
     /// Commands left before the server closes (`None`: unlimited).
     left: Option<u32>,
     product: &'static str,
@@ -48,7 +79,9 @@ impl EsSession {
         EsSession {
             phase: Phase::Start,
             input: Vec::new(),
-            output: Vec::new(),
+            output: std::collections::VecDeque::new(),
+            processing: None,
+            now: None,
             left: Some(1),
             product,
             ran: 0,
@@ -60,18 +93,60 @@ impl EsSession {
         self.ran
     }
 
-    /// Whether the server has closed this connection.
+    /// Every command's processing time before its answer (0 allowed: the answer follows its
+    /// `OK:` line at once, still as its own segment).
+    pub fn with_processing_time(mut self, t: std::time::Duration) -> EsSession {
+        self.processing = Some(t);
+        self
+    }
+
+    /// Whether the server has closed this connection: it will take no more input and everything
+    /// it had to say has been sent.
     pub fn closed(&self) -> bool {
+        self.phase == Phase::Closed && self.output.is_empty()
+    }
+
+    /// Whether it takes no more input (it may still have segments to send).
+    pub fn finished(&self) -> bool {
         self.phase == Phase::Closed
     }
 
-    /// The bytes to send now.
+    /// The next segment due by `now`, to be sent as one write: what it is and its bytes.
+    pub fn poll_transmit(&mut self, now: std::time::Instant) -> Option<(Segment, Vec<u8>)> {
+        if self.output.front().is_some_and(|(due, _, _)| *due <= now) {
+            return self.output.pop_front().map(|(_, k, b)| (k, b));
+        }
+        None
+    }
+
+    /// When the next segment is due.
+    pub fn poll_timeout(&self) -> Option<std::time::Instant> {
+        self.output.front().map(|(due, _, _)| *due)
+    }
+
+    /// Every queued segment at once, due or not, concatenated (socket-free tests that do not
+    /// look at the timing).
     pub fn take_output(&mut self) -> Vec<u8> {
-        std::mem::take(&mut self.output)
+        self.output.drain(..).flat_map(|(_, _, b)| b).collect()
+    }
+
+    /// Queues `bytes` `after` the last input's time, and never before a segment already queued.
+    fn queue(&mut self, kind: Segment, bytes: Vec<u8>, after: std::time::Duration) {
+        let now = self.now.unwrap_or_else(std::time::Instant::now);
+        let due = self
+            .output
+            .back()
+            .map_or(now, |(last, _, _)| (*last).max(now))
+            + after;
+        self.output.push_back((due, kind, bytes));
     }
 
     fn say(&mut self, a: &Answer) {
-        self.output.extend_from_slice(a.encode().as_bytes());
+        self.queue(
+            Segment::Status,
+            a.encode().into_bytes(),
+            std::time::Duration::ZERO,
+        );
     }
 
     fn refuse_and_close(&mut self, message: &str) {
@@ -79,9 +154,16 @@ impl EsSession {
         self.phase = Phase::Closed;
     }
 
-    /// Bytes received (`at_end`: the peer closed its side). Complete lines are processed against
-    /// `ctl`; the answers wait in the output.
-    pub fn handle(&mut self, bytes: &[u8], at_end: bool, ctl: &mut Controller) {
+    /// Bytes received at `now` (`at_end`: the peer closed its side). Complete lines are processed
+    /// against `ctl`; the answers are queued for [`EsSession::poll_transmit`].
+    pub fn handle(
+        &mut self,
+        bytes: &[u8],
+        at_end: bool,
+        now: std::time::Instant,
+        ctl: &mut Controller,
+    ) {
+        self.now = Some(now);
         self.input.extend_from_slice(bytes);
         while self.phase != Phase::Closed {
             // A data line ends at its CR (a following LF is swallowed as a blank line, §4).
@@ -112,7 +194,7 @@ impl EsSession {
                         Some(n) => Some(n.max(1) as u32),
                     };
                     let b = es::banner(self.product, "Ver1.00", s.keep_alive);
-                    self.output.extend_from_slice(b.as_bytes());
+                    self.queue(Segment::Status, b.into_bytes(), std::time::Duration::ZERO);
                     self.phase = Phase::Header;
                 }
                 Err(_) => self.refuse_and_close("HTTP Error Response"),
@@ -147,7 +229,8 @@ impl EsSession {
             Ok(c) => ctl.es_command(&c),
             Err(e) => Answer::not_successful(name, e.interpreter_code().unwrap_or(1010)),
         };
-        self.say(&answer);
+        let after = self.processing.unwrap_or_else(|| processing_time(name));
+        self.queue(Segment::Answer, answer.encode().into_bytes(), after);
         self.phase = Phase::Header;
         if let Some(n) = &mut self.left {
             *n = n.saturating_sub(1);

@@ -54,8 +54,10 @@ pub struct ServerConfig {
     pub es: Option<SocketAddr>,
     /// The product letters of the Ethernet Server banner (`NX`, `DX`, `YR`).
     pub es_product: &'static str,
-    /// Processing time of each Ethernet Server command (an NX100 is slow; 0 = none).
-    pub es_delay: Duration,
+    /// Processing time of every Ethernet Server command before its answer (0 allowed); `None`:
+    /// each command's own ([`super::es::processing_time`]). The `OK:` line goes out at once
+    /// either way, and the answer as a separate segment.
+    pub es_delay: Option<Duration>,
     /// Write each Ethernet Server answer in pieces of this many bytes, 1 ms apart (0 = whole):
     /// partial writes, for client tests.
     pub es_chunk: usize,
@@ -80,7 +82,7 @@ impl ServerConfig {
             time_scale: 1.0,
             es: None,
             es_product: "NX",
-            es_delay: Duration::ZERO,
+            es_delay: None,
             es_chunk: 0,
             es_close_pct: 0.0,
             busy_poll: false,
@@ -350,7 +352,7 @@ const ES_IDLE: Duration = Duration::from_secs(30);
 #[derive(Debug, Clone, Copy)]
 struct EsWire {
     product: &'static str,
-    delay: Duration,
+    delay: Option<Duration>,
     chunk: usize,
     close_pct: f64,
     seed: u64,
@@ -425,38 +427,17 @@ fn serve_es(
     let _ = stream.set_read_timeout(Some(Duration::from_millis(20)));
     let _ = stream.set_nodelay(true);
     let mut session = super::es::EsSession::new(product);
+    if let Some(d) = delay {
+        session = session.with_processing_time(d);
+    }
     let mut buf = [0u8; 1024];
     let mut last = Instant::now();
+    let mut peer_done = false;
     while !stop.load(Ordering::Relaxed) && !session.closed() {
-        let (n, eof) = match stream.read(&mut buf) {
-            Ok(0) => (0, true),
-            Ok(n) => (n, false),
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
-                ) =>
-            {
-                if last.elapsed() > ES_IDLE {
-                    return;
-                }
-                continue;
-            }
-            Err(_) => return,
-        };
-        last = Instant::now();
-        let (out, ran) = {
-            let mut g = lock(shared);
-            g.catch_up();
-            let before = session.commands_run();
-            session.handle(&buf[..n], eof, &mut g.ctl);
-            (session.take_output(), session.commands_run() > before)
-        };
-        if !out.is_empty() {
-            if !delay.is_zero() {
-                std::thread::sleep(delay);
-            }
-            if ran && faults.roll(close_pct) {
+        // Send every segment that is due, each as its own write (TCP_NODELAY: its own segment).
+        let now = Instant::now();
+        while let Some((kind, out)) = session.poll_transmit(now) {
+            if kind == super::es::Segment::Answer && faults.roll(close_pct) {
                 // The command ran; its answer never leaves.
                 let _ = stream.shutdown(std::net::Shutdown::Both);
                 return;
@@ -471,8 +452,48 @@ fn serve_es(
                 }
             }
         }
+        if session.closed() {
+            break;
+        }
+        // Wait for input, or until the next answer is due.
+        let wait = session
+            .poll_timeout()
+            .map_or(Duration::from_millis(20), |due| {
+                due.saturating_duration_since(Instant::now())
+                    .clamp(Duration::from_millis(1), Duration::from_millis(20))
+            });
+        if session.finished() || peer_done {
+            std::thread::sleep(wait);
+            continue;
+        }
+        let _ = stream.set_read_timeout(Some(wait));
+        let (n, eof) = match stream.read(&mut buf) {
+            Ok(0) => (0, true),
+            Ok(n) => (n, false),
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                ) =>
+            {
+                if last.elapsed() > ES_IDLE && session.poll_timeout().is_none() {
+                    return;
+                }
+                continue;
+            }
+            Err(_) => return,
+        };
+        last = Instant::now();
+        {
+            let mut g = lock(shared);
+            g.catch_up();
+            session.handle(&buf[..n], eof, Instant::now(), &mut g.ctl);
+        }
         if eof {
-            return;
+            if session.poll_timeout().is_none() {
+                return;
+            }
+            peer_done = true;
         }
     }
     let _ = stream.shutdown(std::net::Shutdown::Both);
