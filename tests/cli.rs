@@ -160,3 +160,67 @@ fn calibrate_tool_writes_a_loop_configuration_with_the_measured_stiffness() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--stroke-mm"));
 }
+
+/// One name per thing, from output to input: the names `bench contact --json` writes for a cell's
+/// link, controller and plant, and `experiment --json` writes for its scenario and controller,
+/// are what `experiment` takes, and the re-run is the same run (same digest).
+#[test]
+fn names_the_outputs_write_are_the_names_the_cli_takes() {
+    let out = cellctl(&["bench", "contact", "--quick", "--plant", "fast", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bench: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cells = bench["cells"].as_array().unwrap();
+    assert!(!cells.is_empty());
+    for cell in cells.iter().take(2) {
+        let name = |k: &str| cell[k].as_str().unwrap().to_string();
+        let k = cell["stiffness_n_per_m"].as_f64().unwrap().to_string();
+        let e = cell["cad_error_mm"].as_f64().unwrap().to_string();
+        let args = [
+            "experiment",
+            "--scenario",
+            "contact",
+            "--link",
+            &name("link"),
+            "--controller",
+            &name("controller"),
+            "--plant",
+            &name("plant"),
+            "--stiffness",
+            &k,
+            "--cad-error-mm",
+            &e,
+            "--json",
+        ];
+        let out = cellctl(&args);
+        assert!(
+            out.status.success() || out.status.code().is_some_and(|c| c >= 10),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(r["digest"], cell["digest"], "{args:?}");
+        // … and the experiment's own names go back in.
+        let again = cellctl(&[
+            "experiment",
+            "--scenario",
+            r["scenario"].as_str().unwrap(),
+            "--controller",
+            r["controller"].as_str().unwrap(),
+            "--link",
+            &name("link"),
+            "--plant",
+            &name("plant"),
+            "--stiffness",
+            &k,
+            "--cad-error-mm",
+            &e,
+            "--json",
+        ]);
+        let r2: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+        assert_eq!(r2["digest"], r["digest"]);
+    }
+}

@@ -73,7 +73,7 @@ pub fn print_result(r: &ExperimentResult, json: bool) {
         r.scenario, r.controller, r.stiffness_n_per_m, r.seed
     );
     println!(
-        "  end: {:?}   contact: {}   placed: {}   faults: {:?}",
+        "  end: {}   contact: {}   placed: {}   faults: {:?}",
         r.end, r.contact, r.placed, r.faults
     );
     println!("  peak force      {:.3} N", r.peak_force_n);

@@ -122,7 +122,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
             println!("{}", serde_json::to_value(&s)?);
         } else {
             println!(
-                "job {}: {:?} (exit {}); peak |F| {:.2} N; faults {:?}{}",
+                "job {}: {} (exit {}); peak |F| {:.2} N; faults {:?}{}",
                 s.job,
                 s.end,
                 s.exit_code,
@@ -224,13 +224,17 @@ fn run_path_and_print(
 
 fn print_summary(s: &cellctl_live::run::PathSummary) {
     println!(
-        "{} run ended: {:?} (exit {}); contact {}; faults {:?}",
+        "{} run ended: {} (exit {}); contact {}; faults {}",
         s.controller,
         s.end,
         s.exit_code,
         s.contact_time_s
             .map_or("none".into(), |t| format!("at {t:.3} s")),
-        s.faults
+        if s.faults.is_empty() {
+            "none".to_string()
+        } else {
+            s.faults.join(", ")
+        }
     );
     for m in &s.axes {
         println!(

@@ -37,6 +37,8 @@ pub enum MoveSemantics {
     Wait,
 }
 
+crate::named_enum!(MoveSemantics, "move semantics", { Replace => "replace", Wait => "wait" });
+
 /// What the runtime knows of the robot link, and so how it commands the robot.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct LinkInfo {

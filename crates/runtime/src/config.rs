@@ -30,6 +30,10 @@ impl ControllerKind {
 
 crate::named_enum!(ControllerKind, "controller", { FuzzyPi => "fuzzy-pi", Pi => "pi" });
 crate::named_enum!(ContactAxes, "contact axes", { All => "all", Selected => "selected" });
+crate::named_enum!(AfterContact, "after contact", {
+    HoldThenEnd => "hold-then-end",
+    HoldThenRelease => "hold-then-release",
+});
 crate::named_enum!(RulesName, "rule base", { Table1 => "table1", MacvicarWhelan => "macvicar-whelan" });
 crate::named_enum!(DefuzzName, "defuzzifier", { Singleton => "singleton", Centroid => "centroid" });
 

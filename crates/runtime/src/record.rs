@@ -109,6 +109,22 @@ pub enum EndReason {
     CellError,
 }
 
+crate::named_enum!(Mode, "mode", {
+    Taring => "taring",
+    FreeMotion => "free-motion",
+    ForceControl => "force-control",
+    Stopping => "stopping",
+});
+
+crate::named_enum!(EndReason, "end", {
+    PathComplete => "path-complete",
+    ContactHeld => "contact-held",
+    Released => "released",
+    Fault => "fault",
+    TimeLimit => "time-limit",
+    CellError => "cell-error",
+});
+
 impl From<Fault> for Event {
     fn from(f: Fault) -> Event {
         Event::Fault {

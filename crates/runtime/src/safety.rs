@@ -38,16 +38,18 @@ impl FaultCause {
 
     /// Kebab-case name, as in logs and JSON.
     pub fn name(self) -> &'static str {
-        match self {
-            FaultCause::ForceLimit => "force-limit",
-            FaultCause::TorqueLimit => "torque-limit",
-            FaultCause::SensorTimeout => "sensor-timeout",
-            FaultCause::SensorNonFinite => "sensor-non-finite",
-            FaultCause::Deviation => "deviation",
-            FaultCause::AckTimeout => "ack-timeout",
-        }
+        crate::named::Named::name(self)
     }
 }
+
+crate::named_enum!(FaultCause, "fault", {
+    ForceLimit => "force-limit",
+    TorqueLimit => "torque-limit",
+    SensorTimeout => "sensor-timeout",
+    SensorNonFinite => "sensor-non-finite",
+    Deviation => "deviation",
+    AckTimeout => "ack-timeout",
+});
 
 /// One latched fault with the evidence that tripped it.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
