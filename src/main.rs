@@ -11,7 +11,8 @@ use clap::{Parser, Subcommand};
     about = "CAD-based robot cell programming with fuzzy-PI force control"
 )]
 struct Cli {
-    /// More log output (repeat for more).
+    /// More output from the libraries underneath: `-v` the shared-memory transport's warnings
+    /// (iceoryx2; without it only its errors), `-vv` its information, `-vvv` its debug output.
     #[arg(short, long, global = true, action = clap::ArgAction::Count)]
     verbose: u8,
     #[command(subcommand)]
@@ -59,7 +60,7 @@ enum Cmd {
 
 fn main() {
     let cli = Cli::parse();
-    let _ = cli.verbose;
+    cellctl_live::stream::set_transport_verbosity(cli.verbose);
     let code = match cli.cmd {
         Cmd::Fuzzy(c) => cli::fuzzy::run(c),
         Cmd::Demo(a) => cli::demo::run(a),
@@ -83,5 +84,169 @@ fn main() {
             eprintln!("error: {e:#}");
             std::process::exit(cellctl_runtime::exit::INPUT_ERROR);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The example commands the documentation gives, as they are written: every `cellctl …` and
+    /// `cargo run --release -- …` in a code span or a shell block of README.md and docs/ without
+    /// placeholders (`[…]`, `<…>`, `a|b`, `…`).
+    fn documented_commands() -> Vec<(String, String)> {
+        let mut out = Vec::new();
+        let mut files = vec![(
+            "README.md".to_string(),
+            include_str!("../README.md").to_string(),
+        )];
+        for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/docs")).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "md") {
+                files.push((
+                    path.display().to_string(),
+                    std::fs::read_to_string(&path).unwrap(),
+                ));
+            }
+        }
+        for (file, text) in files {
+            let mut candidates: Vec<String> = Vec::new();
+            let mut in_block = false;
+            for line in text.lines() {
+                if line.trim_start().starts_with("```") {
+                    in_block = !in_block;
+                    continue;
+                }
+                if in_block {
+                    candidates.push(line.trim().to_string());
+                } else {
+                    candidates.extend(line.split('`').skip(1).step_by(2).map(str::to_string));
+                }
+            }
+            for c in candidates {
+                let c = c.split(" #").next().unwrap_or("").trim().to_string();
+                let rest = c
+                    .strip_prefix("cargo run --release -- ")
+                    .or_else(|| c.strip_prefix("cellctl "));
+                let Some(rest) = rest else { continue };
+                if [
+                    "[", "<", "|", "…", "...", "&&", ">", "$", "X,Y,Z", "(", "/ ",
+                ]
+                .iter()
+                .any(|p| rest.contains(p))
+                {
+                    continue;
+                }
+                out.push((file.clone(), format!("cellctl {rest}")));
+            }
+        }
+        out
+    }
+
+    /// A documented command must parse. A mention that names a command with some of its
+    /// arguments (`cellctl run`, `cellctl run --job JOB.JBI`) is not refused for what it leaves
+    /// out; a value or a flag that the CLI does not take is.
+    #[test]
+    fn every_documented_example_command_parses() {
+        use clap::error::ErrorKind;
+        let commands = documented_commands();
+        let mut parsed = 0;
+        let mut failures = Vec::new();
+        for (file, c) in &commands {
+            let words: Vec<&str> = c.split_whitespace().collect();
+            match Cli::try_parse_from(&words) {
+                Ok(_) => parsed += 1,
+                Err(e) => match e.kind() {
+                    ErrorKind::MissingRequiredArgument
+                    | ErrorKind::MissingSubcommand
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+                    | ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion => {}
+                    ErrorKind::InvalidValue if e.to_string().contains("a value is required") => {}
+                    _ => failures.push(format!(
+                        "{file}: `{c}`: {}",
+                        e.to_string().lines().next().unwrap_or("")
+                    )),
+                },
+            }
+        }
+        assert!(
+            parsed > 20,
+            "only {parsed} documented commands parsed: {commands:?}"
+        );
+        assert!(failures.is_empty(), "{}", failures.join("\n"));
+    }
+
+    /// The README's synopsis names every flag of every command (and the commands its lines
+    /// start with exist): it is tested against the CLI's own definition.
+    #[test]
+    fn the_readme_synopsis_names_every_flag() {
+        use clap::CommandFactory;
+        let readme = include_str!("../README.md");
+        let start = readme
+            .find("```sh\ncellctl fuzzy surface")
+            .expect("the synopsis block");
+        let block = &readme[start + 6..];
+        let block = &block[..block.find("```").unwrap()];
+        // Lines per command: `cellctl NAME …` and its indented continuation lines.
+        let mut text_of: std::collections::BTreeMap<String, String> = Default::default();
+        let mut current = String::new();
+        for line in block.lines() {
+            if let Some(rest) = line.strip_prefix("cellctl ") {
+                current = rest.split_whitespace().next().unwrap_or("").to_string();
+            }
+            let entry = text_of.entry(current.clone()).or_default();
+            entry.push_str(line);
+            entry.push('\n');
+        }
+        let cli = Cli::command();
+        let mut missing = Vec::new();
+        for name in text_of.keys().filter(|k| !k.is_empty()) {
+            if cli.find_subcommand(name).is_none() {
+                missing.push(format!(
+                    "`cellctl {name}` is in the synopsis but not a command"
+                ));
+            }
+        }
+        for sub in cli.get_subcommands() {
+            let name = sub.get_name();
+            let Some(text) = text_of.get(name) else {
+                missing.push(format!("`cellctl {name}` has no synopsis line"));
+                continue;
+            };
+            let mut commands = vec![sub.clone()];
+            commands.extend(sub.get_subcommands().cloned());
+            for c in &commands {
+                for arg in c.get_arguments() {
+                    if arg.is_hide_set() {
+                        continue;
+                    }
+                    if let Some(long) = arg.get_long() {
+                        if ["help", "version", "verbose"].contains(&long) {
+                            continue;
+                        }
+                        let flag = format!("--{long}");
+                        let found = text.match_indices(&flag).any(|(i, _)| {
+                            !text[i + flag.len()..]
+                                .chars()
+                                .next()
+                                .is_some_and(|ch| ch.is_ascii_alphanumeric() || ch == '-')
+                        });
+                        let short = arg.get_short().is_some_and(|ch| {
+                            let f = format!("-{ch} ");
+                            text.contains(&f)
+                        });
+                        if !found && !short {
+                            missing.push(format!("cellctl {name} ({}): {flag}", c.get_name()));
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            missing.is_empty(),
+            "missing from the README's synopsis:\n{}",
+            missing.join("\n")
+        );
     }
 }

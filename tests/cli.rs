@@ -224,3 +224,54 @@ fn names_the_outputs_write_are_the_names_the_cli_takes() {
         assert_eq!(r2["digest"], r["digest"]);
     }
 }
+
+/// `--base-error-mm X,Y,Z` as the README writes it, anywhere on the line, and a clear refusal of
+/// anything else.
+#[test]
+fn the_base_error_takes_the_documented_form() {
+    let out = cellctl(&[
+        "experiment",
+        "--scenario",
+        "contact",
+        "--base-error-mm",
+        "0,0,-1.2",
+        "--plant",
+        "fast",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let with: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let out = cellctl(&[
+        "experiment",
+        "--scenario",
+        "contact",
+        "--plant",
+        "fast",
+        "--json",
+    ]);
+    let without: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_ne!(
+        with["digest"], without["digest"],
+        "the base error reached the run"
+    );
+    for bad in ["1,2", "0,0,x", "0 0 1"] {
+        let out = cellctl(&[
+            "experiment",
+            "--scenario",
+            "contact",
+            "--base-error-mm",
+            bad,
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {err}");
+        assert!(
+            err.contains("--base-error-mm") && err.contains("X,Y,Z")
+                || err.contains("expected three"),
+            "{bad}: {err}"
+        );
+    }
+}

@@ -504,3 +504,29 @@ fn the_live_press_recovers_the_emulated_bellows() {
     let z_mm = f64::from(p.axes[2]) / 1000.0;
     assert!((z_mm - 113.0).abs() < 1.0, "back at z {z_mm} mm: {p:?}");
 }
+
+/// Only cellctl speaks: `cellctl demo --live` (three processes over shared memory) prints no line
+/// of the shared-memory library's own log (`0 [W] "Config::global_config()" …`); `-v` is what
+/// lets its warnings through.
+#[test]
+fn the_live_demo_prints_only_cellctls_output() {
+    let _serial = serial();
+    let out_dir = tmp("demo-live");
+    let out = bin()
+        .args(["demo", "--live", "--out", out_dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let library_line = |l: &str| {
+        let mut w = l.split_whitespace();
+        w.next()
+            .is_some_and(|n| n.chars().all(|c| c.is_ascii_digit()))
+            && w.next()
+                .is_some_and(|t| t.len() == 3 && t.starts_with('[') && t.ends_with(']'))
+    };
+    for stream in [&out.stdout, &out.stderr] {
+        let text = String::from_utf8_lossy(stream);
+        let foreign: Vec<&str> = text.lines().filter(|l| library_line(l)).collect();
+        assert!(foreign.is_empty(), "{foreign:?}");
+    }
+}

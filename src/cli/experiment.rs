@@ -23,9 +23,9 @@ pub struct ExperimentArgs {
     /// Place-target offset for `offset` (mm; negative = lower than in CAD).
     #[arg(long, default_value_t = -10.0, allow_hyphen_values = true)]
     offset_mm: f64,
-    /// Robot-base calibration error x,y,z (mm).
-    #[arg(long, value_delimiter = ',', num_args = 3, allow_hyphen_values = true)]
-    base_error_mm: Option<Vec<f64>>,
+    /// Robot-base calibration error X,Y,Z (mm), one comma-separated value: `0,0,-1.2`.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_xyz_mm, allow_hyphen_values = true)]
+    base_error_mm: Option<[f64; 3]>,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -94,14 +94,14 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
             anyhow::bail!("--stiffness {k}: expected a finite stiffness > 0 N/m");
         }
     }
-    let base = a.base_error_mm.unwrap_or_else(|| vec![0.0; 3]);
+    let base = a.base_error_mm.unwrap_or([0.0; 3]);
     let spec = ExperimentSpec {
         scenario: a.scenario,
         controller: a.controller,
         stiffness_n_per_m: a.stiffness,
         seed: a.seed,
         offset_mm: a.offset_mm,
-        base_error_mm: [base[0], base[1], base[2]],
+        base_error_mm: base,
         config: LoopConfig::load(
             a.config.as_deref(),
             cellctl_runtime::config::Shipped::Default,
@@ -128,4 +128,25 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
         }
     }
     Ok(r.exit_code)
+}
+
+/// `X,Y,Z` in mm: three finite numbers separated by commas.
+fn parse_xyz_mm(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let expected = "three finite numbers in mm separated by commas, e.g. 0,0,-1.2";
+    if parts.len() != 3 {
+        return Err(format!(
+            "`{s}`: {} value(s); expected {expected}",
+            parts.len()
+        ));
+    }
+    let mut v = [0.0; 3];
+    for (slot, p) in v.iter_mut().zip(&parts) {
+        *slot = p
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("`{s}`: `{p}` is not a number; expected {expected}"))?;
+    }
+    Ok(v)
 }

@@ -479,3 +479,16 @@ mod tests {
         assert_eq!(std::mem::align_of::<FtSample>(), 8);
     }
 }
+
+/// How much the shared-memory transport (iceoryx2) may print: 0 errors only (its warnings, such as
+/// running without a configuration file, are not a user's concern), 1 warnings, 2 information,
+/// 3 or more debug. `IOX2_LOG_LEVEL` in the environment overrides it.
+pub fn set_transport_verbosity(verbosity: u8) {
+    let level = match verbosity {
+        0 => LogLevel::Error,
+        1 => LogLevel::Warn,
+        2 => LogLevel::Info,
+        _ => LogLevel::Debug,
+    };
+    set_log_level_from_env_or(level);
+}
