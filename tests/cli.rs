@@ -105,12 +105,31 @@ fn experiment_json_has_the_documented_keys_and_a_fault_exit_code() {
         "rms_error_n",
         "placed",
         "faults",
+        "end",
+        "exit_code",
         "sim_time_s",
         "wall_time_s",
+        "real_time_factor",
         "digest",
+        "axes",
+        "max_bellows_compression_mm",
+        "approach_time_s",
+        "first_touch_after_approach_s",
+        "events",
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
+    // The events in time order, from the tare to the end, each with its time and kind.
+    let events = v["events"].as_array().unwrap();
+    let kinds: Vec<&str> = events.iter().map(|e| e["kind"].as_str().unwrap()).collect();
+    assert!(
+        kinds.contains(&"tare") && kinds.contains(&"contact"),
+        "{kinds:?}"
+    );
+    assert_eq!(kinds.last(), Some(&"end"), "{kinds:?}");
+    assert_eq!(events.last().unwrap()["reason"], v["end"]);
+    let times: Vec<f64> = events.iter().map(|e| e["t_s"].as_f64().unwrap()).collect();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]), "{times:?}");
     // a force limit below the setpoint trips: exit 11
     let cfg = tmp("low-limit.toml");
     std::fs::write(&cfg, "[safety]\nmax_force_n = 3.0\n").unwrap();

@@ -116,12 +116,31 @@ pub struct ExperimentResult {
     /// bellows or a simulated plant). The plant refuses to go on past its stroke plus
     /// [`cellsim::STROKE_TOLERANCE_M`].
     pub max_bellows_compression_mm: Option<f64>,
+    /// When the path entered its guarded approach (s; `None` for a path without one).
+    pub approach_time_s: Option<f64>,
+    /// The first touch on the main controlled axis after the start of the guarded approach (s;
+    /// negative when the surface was met before it), as the contact benchmark reports it.
+    pub first_touch_after_approach_s: Option<f64>,
+    /// The run's events in order with their times (`t_s`, `kind` and the event's fields): the
+    /// tare, mode changes, the guarded approach, first touch, contact, gain schedules, faults,
+    /// the vacuum, the end — the `/events` channel of a recorded run.
+    pub events: Vec<TimedEvent>,
     /// The controller-rate time series (not in the CLI JSON).
     #[serde(skip)]
     pub series: LogSeries,
     /// The loop's outcome (not in the CLI JSON).
     #[serde(skip)]
     pub outcome: Option<RunOutcome>,
+}
+
+/// One event of a run with its time.
+#[derive(Debug, Clone, Serialize)]
+pub struct TimedEvent {
+    /// Run time (s).
+    pub t_s: f64,
+    /// The event (`kind` and its fields).
+    #[serde(flatten)]
+    pub event: cellctl_runtime::record::Event,
 }
 
 /// Runs `cell` along `path` with the simulated clock, recording to memory and optionally MCAP.
@@ -163,6 +182,22 @@ pub fn summarise(
     let series = LogSeries::from_records(&log.records);
     let axes = series.axis_metrics();
     let main = axes.first().copied();
+    let events = log
+        .records
+        .iter()
+        .filter_map(|r| match r {
+            cellctl_runtime::record::Record::Event { t_ns, event } => Some(TimedEvent {
+                t_s: *t_ns as f64 * 1e-9,
+                event: *event,
+            }),
+            _ => None,
+        })
+        .collect();
+    let approach_time_s = series.approach_time_s;
+    let first_touch_after_approach_s = main
+        .map(|m| m.first_touch_s)
+        .zip(approach_time_s)
+        .map(|(t, a)| t - a);
     ExperimentResult {
         controller: spec.controller.name(),
         scenario: spec.scenario.name(),
@@ -188,6 +223,9 @@ pub fn summarise(
         digest: log.digest(),
         axes,
         max_bellows_compression_mm: None,
+        approach_time_s,
+        first_touch_after_approach_s,
+        events,
         series,
         outcome: Some(outcome),
     }
