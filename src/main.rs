@@ -58,6 +58,23 @@ enum Cmd {
     StreamBench(cli::sensor::StreamBenchArgs),
 }
 
+/// The error and its causes, each said once: a cause whose message the text already holds (an
+/// error that prints its source, then the source itself) is not repeated.
+fn error_text(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let m = cause.to_string();
+        if m.is_empty() || out.contains(&m) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&m);
+    }
+    out
+}
+
 fn main() {
     let cli = Cli::parse();
     cellctl_live::stream::set_transport_verbosity(cli.verbose);
@@ -81,7 +98,7 @@ fn main() {
     match code {
         Ok(code) => std::process::exit(code),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_text(&e));
             std::process::exit(cellctl_runtime::exit::INPUT_ERROR);
         }
     }

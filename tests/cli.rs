@@ -51,6 +51,14 @@ fn bad_input_exits_1_and_names_the_file() {
     assert_eq!(out.status.code(), Some(1));
     let out = cellctl(&["fuzzy", "surface", "--grid", "1"]);
     assert_eq!(out.status.code(), Some(2), "usage error");
+    // A cell file that is not valid TOML: the parser's message once, with the file.
+    let bad = tmp("bad-syntax.toml");
+    std::fs::write(&bad, "job = \"X\"\n[motion]\nlinear_mm_s = = 3\n").unwrap();
+    let out = cellctl(&["plan", bad.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.matches("TOML parse error").count(), 1, "{err}");
+    assert_eq!(err.matches(bad.to_str().unwrap()).count(), 1, "{err}");
 }
 
 #[test]

@@ -30,6 +30,18 @@ pub enum CadError {
         #[source]
         source: toml::de::Error,
     },
+    /// A value in a cell file outside what it may be.
+    #[error("{path}: {field} = {value}: expected {expected}")]
+    Field {
+        /// The cell file.
+        path: String,
+        /// The field (`motion.linear_mm_s`, `part[2].xyz_m`).
+        field: String,
+        /// The value given.
+        value: String,
+        /// What is allowed.
+        expected: String,
+    },
     /// The cell's parts, roles or pairs do not make a task.
     #[error("cell: {message}")]
     Cell {

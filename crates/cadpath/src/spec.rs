@@ -81,6 +81,17 @@ pub(crate) fn frame() -> Shape {
     Shape::Frame
 }
 
+/// An output number: an integer, refused with its range when it is not one.
+fn output_number<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u16, D::Error> {
+    let v = i64::deserialize(d)?;
+    u16::try_from(v)
+        .ok()
+        .filter(|n| (1..=4096).contains(n))
+        .ok_or_else(|| {
+            serde::de::Error::custom(format!("{v}: expected an output number OT#(1)-OT#(4096)"))
+        })
+}
+
 /// Roles by name pattern (`*` matches any run of characters).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -135,6 +146,7 @@ pub struct Motion {
     /// Vacuum dwell after switching (s).
     pub dwell_s: f64,
     /// Vacuum output number (OT#).
+    #[serde(deserialize_with = "output_number")]
     pub vacuum_output: u16,
     /// Home joint configuration (degrees).
     pub home_deg: [f64; 6],
@@ -457,11 +469,133 @@ pub(crate) fn read_spec(path: &Path) -> Result<(CellSpec, std::path::PathBuf), C
         path: path.display().to_string(),
         source,
     })?;
-    let spec = toml::from_str(&text).map_err(|source| CadError::Toml {
+    let spec: CellSpec = toml::from_str(&text).map_err(|source| CadError::Toml {
         path: path.display().to_string(),
         source,
     })?;
+    spec.validate(&path.display().to_string())?;
     Ok((spec, dir))
+}
+
+impl CellSpec {
+    /// Checks every value against what it may be, naming the file, the field and the value: a
+    /// bad value is refused where the user wrote it, not later in the job it would make.
+    pub fn validate(&self, path: &str) -> Result<(), CadError> {
+        let bad = |field: &str, value: String, expected: &str| CadError::Field {
+            path: path.to_string(),
+            field: field.to_string(),
+            value,
+            expected: expected.to_string(),
+        };
+        let in_range = |field: &str, v: f64, lo: f64, hi: f64, expected: &str| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(bad(field, format!("{v}"), expected))
+            }
+        };
+        let finite = |field: &str, v: &[f64]| {
+            if v.iter().all(|x| x.is_finite()) {
+                Ok(())
+            } else {
+                Err(bad(field, format!("{v:?}"), "finite numbers"))
+            }
+        };
+        let m = &self.motion;
+        in_range(
+            "motion.approach_mm",
+            m.approach_mm,
+            0.1,
+            1000.0,
+            "0.1-1000 mm, the approach above the part along the tool axis",
+        )?;
+        if let Some(r) = m.retreat_mm {
+            in_range(
+                "motion.retreat_mm",
+                r,
+                0.1,
+                1000.0,
+                "0.1-1000 mm, the retreat after placing",
+            )?;
+        }
+        in_range(
+            "motion.linear_mm_s",
+            m.linear_mm_s,
+            0.1,
+            1500.0,
+            "0.1-1500 mm/s (a job's V= range)",
+        )?;
+        in_range(
+            "motion.joint_pct",
+            m.joint_pct,
+            0.01,
+            100.0,
+            "0.01-100 % of the joints' maximum speed (a job's VJ= range)",
+        )?;
+        in_range(
+            "motion.dwell_s",
+            m.dwell_s,
+            0.01,
+            655.35,
+            "0.01-655.35 s (a job's TIMER range)",
+        )?;
+        if !(1..=4096).contains(&m.vacuum_output) {
+            return Err(bad(
+                "motion.vacuum_output",
+                m.vacuum_output.to_string(),
+                "an output number OT#(1)-OT#(4096)",
+            ));
+        }
+        finite("motion.home_deg", &m.home_deg)?;
+        let r = &self.robot;
+        in_range(
+            "robot.tcp_z_m",
+            r.tcp_z_m,
+            1e-3,
+            1.0,
+            "0.001-1 m: the TCP along the flange's +Z (the tool's length)",
+        )?;
+        in_range(
+            "robot.tool_radius_m",
+            r.tool_radius_m,
+            0.0,
+            0.5,
+            "0-0.5 m, the tool's radius for the collision check",
+        )?;
+        finite("robot.base_xyz_m", &r.base_xyz_m)?;
+        finite("robot.base_rpy_deg", &r.base_rpy_deg)?;
+        for (i, p) in self.part.iter().enumerate() {
+            let field = |f: &str| format!("part[{i}] `{}`.{f}", p.name);
+            finite(&field("xyz_m"), &p.xyz_m)?;
+            finite(&field("rpy_deg"), &p.rpy_deg)?;
+            if let Some(q) = p.quat_xyzw {
+                let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if !(n.is_finite() && n > 1e-9) {
+                    return Err(bad(
+                        &field("quat_xyzw"),
+                        format!("{q:?}"),
+                        "a quaternion x, y, z, w of non-zero length",
+                    ));
+                }
+            }
+            let positive = |f: &str, v: f64| {
+                in_range(&field(f), v, 1e-6, 100.0, "a size > 0 and at most 100 m")
+            };
+            match p.shape {
+                Shape::Cylinder { radius_m, height_m } => {
+                    positive("shape.radius_m", radius_m)?;
+                    positive("shape.height_m", height_m)?;
+                }
+                Shape::Box { size_m } => {
+                    for (k, v) in size_m.iter().enumerate() {
+                        positive(&format!("shape.size_m[{k}]"), *v)?;
+                    }
+                }
+                Shape::Frame => {}
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The parts of a cell file in the robot base frame (assembly, meshes and base pose resolved),
