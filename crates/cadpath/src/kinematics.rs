@@ -20,7 +20,8 @@ pub struct Kinematics {
     pub shoulder_margin_m: f64,
 }
 
-fn describe(p: &Pose) -> String {
+/// A pose as `[x, y, z mm, rx, ry, rz deg]`.
+pub(crate) fn describe(p: &Pose) -> String {
     let t = p.translation.vector * 1000.0;
     let (r, pi, y) = p.rotation.euler_angles();
     format!(
@@ -143,7 +144,9 @@ impl Kinematics {
             return Err(CadError::Unreachable {
                 pose: describe(p),
                 reason: format!(
-                    "wrist centre within {:.0} mm of the base axis (shoulder singularity)",
+                    "the wrist centre is {:.0} mm from the base axis, within the shoulder \
+                     singularity's {:.0} mm margin (move the part or the robot base sideways)",
+                    (c.x * c.x + c.y * c.y).sqrt() * 1e3,
                     self.shoulder_margin_m * 1e3
                 ),
             });
@@ -163,7 +166,101 @@ impl Kinematics {
             })
             .ok_or_else(|| CadError::Unreachable {
                 pose: describe(p),
-                reason: "no solution within the joint limits and singularity margins".into(),
+                reason: self.why_unreachable(p, previous),
             })
+    }
+
+    /// Why the closed-form solver found no valid configuration for flange pose `p`, with what
+    /// would help: out of the arm's reach (by how far), the wrist straight (θ5 against the
+    /// margin), or a joint past its limit (which, where, by how much).
+    pub fn why_unreachable(&self, p: &Pose, hint: &Joints) -> String {
+        let target = p * self.opw.tool.inverse();
+        let o = &self.opw.params;
+        let raw = o.ik(&target, self.opw.to_opw(hint)[3]);
+        if raw.iter().all(Option::is_none) {
+            // The wrist centre against the arm's reach from the shoulder, front and back.
+            let c = target.translation.vector - target.rotation * nalgebra::Vector3::z() * o.c4;
+            let rho = (c.x * c.x + c.y * c.y - o.b * o.b).max(0.0).sqrt();
+            let dz = c.z - o.c1;
+            let k = (o.a2 * o.a2 + o.c3 * o.c3).sqrt();
+            let (near, far) = ((o.c2 - k).abs(), o.c2 + k);
+            let beyond = |s: f64| {
+                if s > far {
+                    s - far
+                } else if s < near {
+                    near - s
+                } else {
+                    0.0
+                }
+            };
+            let front = ((rho - o.a1).powi(2) + dz * dz).sqrt();
+            let back = ((rho + o.a1).powi(2) + dz * dz).sqrt();
+            let (s, by) = [front, back]
+                .into_iter()
+                .map(|s| (s, beyond(s)))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap_or((front, 0.0));
+            let side = if s > far { "beyond" } else { "inside" };
+            return format!(
+                "out of reach: the wrist centre is {:.0} mm from the shoulder, {:.0} mm {side} \
+                 the arm's {:.0}-{:.0} mm (move the part or the robot base, or change the tool length)",
+                s * 1e3,
+                by * 1e3,
+                near * 1e3,
+                far * 1e3
+            );
+        }
+        let margin_deg = self.wrist_margin.asin().to_degrees();
+        let mut singular: Option<f64> = None;
+        // (largest violation in degrees, joint, its angle, lower, upper)
+        let mut best: Option<(f64, usize, f64, f64, f64)> = None;
+        for sol in raw.iter().flatten() {
+            let theta5 = sol[4].sin().abs().asin().to_degrees();
+            if sol[4].sin().abs() < self.wrist_margin {
+                singular = Some(singular.map_or(theta5, |s: f64| s.min(theta5)));
+                continue;
+            }
+            let q = self.opw.from_opw(sol);
+            let mut worst = (0.0, 0usize, 0.0, 0.0, 0.0);
+            for (i, j) in self.robot.joints.iter().enumerate() {
+                let v = (-2..=2)
+                    .map(|k| wrap(q[i]) + f64::from(k) * TAU)
+                    .min_by(|a, b| {
+                        let out = |v: f64| (j.lower - v).max(v - j.upper).max(0.0);
+                        out(*a).total_cmp(&out(*b))
+                    })
+                    .unwrap_or(q[i]);
+                let out = (j.lower - v).max(v - j.upper).max(0.0).to_degrees();
+                if out > worst.0 {
+                    worst = (
+                        out,
+                        i,
+                        v.to_degrees(),
+                        j.lower.to_degrees(),
+                        j.upper.to_degrees(),
+                    );
+                }
+            }
+            if best.is_none_or(|b| worst.0 < b.0) {
+                best = Some(worst);
+            }
+        }
+        let mut parts = Vec::new();
+        if let Some((by, i, v, lo, hi)) = best {
+            parts.push(format!(
+                "joint {} would be at {v:.1} deg, {by:.1} deg past its limits {lo:.1}..{hi:.1} deg \
+                 in the configuration nearest to them (approach the part from another side, or \
+                 move the robot base)",
+                i + 1
+            ));
+        }
+        if let Some(theta5) = singular {
+            parts.push(format!(
+                "the wrist is {theta5:.2} deg from straight (theta5; the margin is {margin_deg:.1} \
+                 deg) in the other configurations: a pose a few degrees off vertical, or the part \
+                 or the base moved sideways, takes the wrist off the singularity"
+            ));
+        }
+        parts.join("; ")
     }
 }

@@ -399,7 +399,11 @@ impl<'a> Planner<'a> {
         let flange = tcp * self.tcp_offset.inverse();
         let next = kin.ik(&flange, &self.q).map_err(|e| match e {
             CadError::Unreachable { pose, reason } => CadError::Unreachable {
-                pose: format!("{label} {pose}"),
+                pose: format!(
+                    "{label}: TCP {} in the controller's robot frame (as `plan --json` reports \
+                     poses; the flange {pose} in the URDF's base frame)",
+                    crate::kinematics::describe(&kin.robot.to_robot_frame(&tcp))
+                ),
                 reason,
             },
             other => other,

@@ -80,6 +80,12 @@ fn unreachable_parts_and_unknown_roles_are_named() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("cup4") && e.contains("unreachable"), "{e}");
+    // … naming the point and the frame it is in, and why.
+    assert!(
+        e.contains("TCP [") && e.contains("controller's robot frame") && e.contains("flange ["),
+        "{e}"
+    );
+    assert!(e.contains("out of reach"), "{e}");
     // A solid that matches no role is an obstacle by default, listed as unmatched…
     let stray = base.replace("name = \"fixture1\"", "name = \"lamp\"");
     let p = plan_file(&write_cell("stray.toml", &stray)).unwrap();
@@ -101,7 +107,11 @@ fn unreachable_parts_and_unknown_roles_are_named() {
     let e = plan_file(&write_cell("nan.toml", &nan))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("cup1") && e.contains("not finite"), "{e}");
+    // … refused where it was written: the file, the part, the field, the value.
+    assert!(
+        e.contains("nan.toml") && e.contains("`cup1`.xyz_m = [NaN") && e.contains("finite"),
+        "{e}"
+    );
     let e = plan_file(Path::new("/nonexistent/cell.toml"))
         .unwrap_err()
         .to_string();
@@ -228,4 +238,51 @@ xyz_m = [0.65, -0.25, 0.3]
     std::fs::write(dir.join("bad.toml"), bad).unwrap();
     let e = plan_file(&dir.join("bad.toml")).unwrap_err().to_string();
     assert!(e.contains("target_9"), "{e}");
+}
+
+/// An unreachable pose says why, with the numbers a person can act on; the numbers here are
+/// computed from the HP6's geometry in the test (the wrist centre 95 mm above a tool-down
+/// flange, the shoulder 150 mm out and 450 mm up, upper arm 570 mm, forearm √(155² + 640²) mm).
+#[test]
+fn unreachable_poses_say_why() {
+    let k = cadpath::hp6().unwrap();
+    let down = nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+    let at = |x: f64, y: f64, z: f64| {
+        cadpath::robot::Pose::from_parts(nalgebra::Translation3::new(x, y, z), down)
+    };
+    let why = |x, y, z| k.ik(&at(x, y, z), &[0.0; 6]).unwrap_err().to_string();
+
+    // Out of reach: the wrist centre's distance from the shoulder against the arm's span.
+    let e = why(-1.2, -1.2, -0.4);
+    let (cx, cy, cz): (f64, f64, f64) = (-1.2, -1.2, -0.4 + 0.095);
+    let rho = (cx * cx + cy * cy).sqrt();
+    let s = ((rho - 0.150).powi(2) + (cz - 0.450).powi(2)).sqrt();
+    let span = 0.570 + (0.155f64.powi(2) + 0.640f64.powi(2)).sqrt();
+    assert!(e.contains("out of reach"), "{e}");
+    assert!(
+        e.contains(&format!("{:.0} mm from the shoulder", s * 1e3)),
+        "{e}"
+    );
+    assert!(
+        e.contains(&format!("{:.0} mm beyond", (s - span) * 1e3)),
+        "{e}"
+    );
+
+    // Joint 1 past its ±170°: the base turns to the wrist centre's azimuth.
+    let e = why(-1.2, -0.2, -0.2);
+    let j1 = (-0.2f64).atan2(-1.2).to_degrees();
+    assert!(
+        e.contains(&format!("joint 1 would be at {j1:.1} deg")),
+        "{e}"
+    );
+    assert!(e.contains("past its limits -170.0..170.0 deg"), "{e}");
+
+    // Near the straight wrist: θ5 against the 2° margin, and what helps. A pose tilted 5° is
+    // reachable where the vertical one is not.
+    let e = why(-0.8, -0.4, -0.3);
+    assert!(
+        e.contains("deg from straight") && e.contains("the margin is 2.0 deg"),
+        "{e}"
+    );
+    assert!(e.contains("off vertical"), "{e}");
 }
