@@ -477,32 +477,46 @@ pub(crate) fn read_spec(path: &Path) -> Result<(CellSpec, std::path::PathBuf), C
     Ok((spec, dir))
 }
 
+/// A value outside what it may be, in cell file `path`.
+fn bad_field(path: &str, field: &str, value: String, expected: &str) -> CadError {
+    CadError::Field {
+        path: path.to_string(),
+        field: field.to_string(),
+        value,
+        expected: expected.to_string(),
+    }
+}
+
+fn in_range(
+    path: &str,
+    field: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    expected: &str,
+) -> Result<(), CadError> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(bad_field(path, field, format!("{v}"), expected))
+    }
+}
+
+fn all_finite(path: &str, field: &str, v: &[f64]) -> Result<(), CadError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(bad_field(path, field, format!("{v:?}"), "finite numbers"))
+    }
+}
+
 impl CellSpec {
     /// Checks every value against what it may be, naming the file, the field and the value: a
     /// bad value is refused where the user wrote it, not later in the job it would make.
     pub fn validate(&self, path: &str) -> Result<(), CadError> {
-        let bad = |field: &str, value: String, expected: &str| CadError::Field {
-            path: path.to_string(),
-            field: field.to_string(),
-            value,
-            expected: expected.to_string(),
-        };
-        let in_range = |field: &str, v: f64, lo: f64, hi: f64, expected: &str| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(bad(field, format!("{v}"), expected))
-            }
-        };
-        let finite = |field: &str, v: &[f64]| {
-            if v.iter().all(|x| x.is_finite()) {
-                Ok(())
-            } else {
-                Err(bad(field, format!("{v:?}"), "finite numbers"))
-            }
-        };
         let m = &self.motion;
         in_range(
+            path,
             "motion.approach_mm",
             m.approach_mm,
             0.1,
@@ -511,6 +525,7 @@ impl CellSpec {
         )?;
         if let Some(r) = m.retreat_mm {
             in_range(
+                path,
                 "motion.retreat_mm",
                 r,
                 0.1,
@@ -519,6 +534,7 @@ impl CellSpec {
             )?;
         }
         in_range(
+            path,
             "motion.linear_mm_s",
             m.linear_mm_s,
             0.1,
@@ -526,6 +542,7 @@ impl CellSpec {
             "0.1-1500 mm/s (a job's V= range)",
         )?;
         in_range(
+            path,
             "motion.joint_pct",
             m.joint_pct,
             0.01,
@@ -533,6 +550,7 @@ impl CellSpec {
             "0.01-100 % of the joints' maximum speed (a job's VJ= range)",
         )?;
         in_range(
+            path,
             "motion.dwell_s",
             m.dwell_s,
             0.01,
@@ -540,15 +558,17 @@ impl CellSpec {
             "0.01-655.35 s (a job's TIMER range)",
         )?;
         if !(1..=4096).contains(&m.vacuum_output) {
-            return Err(bad(
+            return Err(bad_field(
+                path,
                 "motion.vacuum_output",
                 m.vacuum_output.to_string(),
                 "an output number OT#(1)-OT#(4096)",
             ));
         }
-        finite("motion.home_deg", &m.home_deg)?;
+        all_finite(path, "motion.home_deg", &m.home_deg)?;
         let r = &self.robot;
         in_range(
+            path,
             "robot.tcp_z_m",
             r.tcp_z_m,
             1e-3,
@@ -556,22 +576,28 @@ impl CellSpec {
             "0.001-1 m: the TCP along the flange's +Z (the tool's length)",
         )?;
         in_range(
+            path,
             "robot.tool_radius_m",
             r.tool_radius_m,
             0.0,
             0.5,
             "0-0.5 m, the tool's radius for the collision check",
         )?;
-        finite("robot.base_xyz_m", &r.base_xyz_m)?;
-        finite("robot.base_rpy_deg", &r.base_rpy_deg)?;
+        all_finite(path, "robot.base_xyz_m", &r.base_xyz_m)?;
+        all_finite(path, "robot.base_rpy_deg", &r.base_rpy_deg)?;
+        self.validate_parts(path)
+    }
+
+    fn validate_parts(&self, path: &str) -> Result<(), CadError> {
         for (i, p) in self.part.iter().enumerate() {
             let field = |f: &str| format!("part[{i}] `{}`.{f}", p.name);
-            finite(&field("xyz_m"), &p.xyz_m)?;
-            finite(&field("rpy_deg"), &p.rpy_deg)?;
+            all_finite(path, &field("xyz_m"), &p.xyz_m)?;
+            all_finite(path, &field("rpy_deg"), &p.rpy_deg)?;
             if let Some(q) = p.quat_xyzw {
                 let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
                 if !(n.is_finite() && n > 1e-9) {
-                    return Err(bad(
+                    return Err(bad_field(
+                        path,
                         &field("quat_xyzw"),
                         format!("{q:?}"),
                         "a quaternion x, y, z, w of non-zero length",
@@ -579,7 +605,14 @@ impl CellSpec {
                 }
             }
             let positive = |f: &str, v: f64| {
-                in_range(&field(f), v, 1e-6, 100.0, "a size > 0 and at most 100 m")
+                in_range(
+                    path,
+                    &field(f),
+                    v,
+                    1e-6,
+                    100.0,
+                    "a size > 0 and at most 100 m",
+                )
             };
             match p.shape {
                 Shape::Cylinder { radius_m, height_m } => {

@@ -15,9 +15,7 @@ fn cell_with(case: &str, from: &str, to: &str) -> PathBuf {
     assert!(text.contains(from), "{from}");
     let dir = std::env::temp_dir().join(format!("cadpath-checks-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    for f in ["cell.gltf"] {
-        std::fs::copy(example_dir().join(f), dir.join(f)).unwrap();
-    }
+    std::fs::copy(example_dir().join("cell.gltf"), dir.join("cell.gltf")).unwrap();
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/motoman_hp6.urdf");
     let text = text.replace(
         "urdf = \"../robots/motoman_hp6.urdf\"",

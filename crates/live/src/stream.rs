@@ -454,6 +454,19 @@ pub fn bench(rate_hz: f64, duration_s: f64, receive: Receive) -> Result<BenchRep
     })
 }
 
+/// How much the shared-memory transport (iceoryx2) may print: 0 errors only (its warnings, such as
+/// running without a configuration file, are not a user's concern), 1 warnings, 2 information,
+/// 3 or more debug. `IOX2_LOG_LEVEL` in the environment overrides it.
+pub fn set_transport_verbosity(verbosity: u8) {
+    let level = match verbosity {
+        0 => LogLevel::Error,
+        1 => LogLevel::Warn,
+        2 => LogLevel::Info,
+        _ => LogLevel::Debug,
+    };
+    set_log_level_from_env_or(level);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -478,17 +491,4 @@ mod tests {
         assert_eq!(std::mem::size_of::<FtSample>(), 72);
         assert_eq!(std::mem::align_of::<FtSample>(), 8);
     }
-}
-
-/// How much the shared-memory transport (iceoryx2) may print: 0 errors only (its warnings, such as
-/// running without a configuration file, are not a user's concern), 1 warnings, 2 information,
-/// 3 or more debug. `IOX2_LOG_LEVEL` in the environment overrides it.
-pub fn set_transport_verbosity(verbosity: u8) {
-    let level = match verbosity {
-        0 => LogLevel::Error,
-        1 => LogLevel::Warn,
-        2 => LogLevel::Info,
-        _ => LogLevel::Debug,
-    };
-    set_log_level_from_env_or(level);
 }
