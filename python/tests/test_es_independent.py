@@ -3,6 +3,7 @@ library only, none of the project's code) driving `cellctl emulate --protocol es
 request and banner, RSTATS, SVON, RPOSC, MOVL, a refused START with its interpreter message, and
 the close after an unknown command."""
 
+import json
 import re
 import socket
 import subprocess
@@ -151,6 +152,12 @@ def test_a_strict_one_recv_per_step_client_reads_each_step_whole(cellctl_bin):
                 assert re.fullmatch(r"\d+,\d+\r", c.command("RSTATS")), extra
                 assert c.s.recv(16) == b"", "the server closes after the one command"
                 c.s.close()
+            # The project's own client on the same emulator, in the same run.
+            url = f"es://{addr[0]}:{addr[1]}"
+            out = subprocess.run([cellctl_bin, "robot", "--robot", url, "--json", "status"],
+                                 capture_output=True, text=True, timeout=30)
+            assert out.returncode == 0, out.stderr
+            assert json.loads(out.stdout)["servo_on"] is True, out.stdout  # SVON 1 above
         finally:
             p.terminate()
             p.wait(timeout=10)
