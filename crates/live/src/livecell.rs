@@ -49,7 +49,7 @@ pub struct LiveCell {
 
 /// What the live cell tells the loop about its link: streaming, every move replacing the one in
 /// progress, as the project's emulator and plant relay do. Not measured on a real controller (see
-/// the README's "Link profiles").
+/// docs/results.md, "Link profiles").
 pub const STREAMING_LINK: LinkInfo = LinkInfo {
     command_period_s: 0.001,
     latency_s: 0.014,

@@ -69,7 +69,7 @@ pub struct Bellows {
 }
 
 impl Default for Bellows {
-    /// 2 N/mm, 8 N·s/m, 8 mm stroke: see the README's "Tool compliance" for where the figures come
+    /// 2 N/mm, 8 N·s/m, 8 mm stroke: see docs/results.md, "Tool compliance", for where the figures come
     /// from.
     fn default() -> Self {
         Bellows {
