@@ -61,8 +61,16 @@ fn a_target_lower_than_the_guarded_move_reaches_is_not_placed() {
     let r = run(Scenario::Offset, ControllerKind::FuzzyPi, |s| {
         s.offset_mm = -30.0
     });
-    assert_eq!(r.end, EndReason::PathComplete);
+    // No contact within the band is its own outcome: the robot stays at the search's end with
+    // the vacuum on (the part kept), exit 4.
+    assert_eq!(r.end, EndReason::NoContact);
+    assert_eq!(r.exit_code, cellctl_runtime::exit::NO_CONTACT);
     assert!(!r.contact && !r.placed);
+    let last_vacuum = r.events.iter().rev().find_map(|e| match e.event {
+        cellctl_runtime::record::Event::Vacuum { on } => Some(on),
+        _ => None,
+    });
+    assert_eq!(last_vacuum, Some(true), "the part is kept");
 }
 
 #[test]

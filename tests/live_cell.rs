@@ -530,3 +530,53 @@ fn the_live_demo_prints_only_cellctls_output() {
         assert!(foreign.is_empty(), "{foreign:?}");
     }
 }
+
+/// A placement whose expected contact never comes is its own outcome, not a success: the example
+/// cell's plan run against the emulator's hammer plant (a cell that is not that cell) ends
+/// `no-contact` with exit 4, the robot held and the part kept.
+#[test]
+fn a_plan_whose_contact_never_comes_ends_no_contact_with_the_robot_held() {
+    let _serial = serial();
+    let mut procs = Procs(Vec::new());
+    let (robot, file, service) = start_cell("no-contact", &mut procs);
+    let out = bin()
+        .args([
+            "run",
+            "--robot",
+            &format!("127.0.0.1:{robot}"),
+            "--file-port",
+            &file,
+        ])
+        .args([
+            "--sensor",
+            &service,
+            "--plan",
+            "examples/cell/cell.toml",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stderr)));
+    assert_eq!(
+        out.status.code(),
+        Some(cellctl_runtime::exit::NO_CONTACT),
+        "{summary}"
+    );
+    assert_eq!(summary["end"], "no-contact", "{summary}");
+    assert_eq!(summary["contact"], false, "{summary}");
+    assert_held(&robot, &file);
+    // The vacuum (network input byte 2701, bit 0) is still on: the part is kept.
+    let mut c = nx100::client::Client::connect_ports(
+        "127.0.0.1",
+        robot.parse().unwrap(),
+        file.parse().unwrap(),
+        Default::default(),
+    )
+    .unwrap();
+    assert_eq!(
+        c.read_io(2701).unwrap() & 1,
+        1,
+        "vacuum off: the part was dropped"
+    );
+}

@@ -286,8 +286,13 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
     drop(live);
     let outcome: RunOutcome = outcome?;
     let interrupted = r.stop.is_set();
-    if outcome.first_fault.is_some() || outcome.cell_error.is_some() || interrupted {
-        // Stop the robot where the stop sequence left it; the servo stays on.
+    if outcome.first_fault.is_some()
+        || outcome.cell_error.is_some()
+        || interrupted
+        || outcome.end == EndReason::NoContact
+    {
+        // Stop the robot where the stop sequence (or, without contact, the path) left it; the
+        // servo stays on, the part is kept.
         if let Err(e) = cell.robot().hold(true) {
             eprintln!("warning: HOLD ON failed: {e}");
         }

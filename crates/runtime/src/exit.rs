@@ -11,6 +11,9 @@ pub const INPUT_ERROR: i32 = 1;
 pub const USAGE: i32 = 2;
 /// The cell (plant or robot link) reported an error and the run ended.
 pub const CELL_ERROR: i32 = 3;
+/// The expected contact never came: the path (or the supervised job) ended without contact; the
+/// robot is held where the path ended and the part kept.
+pub const NO_CONTACT: i32 = 4;
 /// Stopped by SIGINT/SIGTERM (128 + 2, the shell's convention): robot held, log finished.
 pub const INTERRUPTED: i32 = 130;
 

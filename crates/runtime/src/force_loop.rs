@@ -423,7 +423,10 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
                         a.touch = Some(c.cell.measured_tcp());
                     }
                 }
-                if matches!(c.lp.end, Some((EndReason::PathComplete, _))) {
+                if matches!(
+                    c.lp.end,
+                    Some((EndReason::PathComplete | EndReason::NoContact, _))
+                ) {
                     c.lp.end = None;
                 }
                 c.event(tick, Event::Contact { force_n: mag });
@@ -432,9 +435,16 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
                 c.lp.path_t_s += c.lp.ctrl_dt_s;
                 if c.lp.path_t_s >= c.path.duration_s() {
                     c.lp.path_t_s = c.path.duration_s();
-                    // The robot is still on its way for about three link latencies.
+                    // The robot is still on its way for about three link latencies. A path that
+                    // expected contact and ends without it is its own outcome: the robot stays
+                    // where the path ended, the vacuum as the path left it.
                     let dwell = (3.0 * c.lp.link_latency_s / c.lp.dt_s).ceil() as u64;
-                    c.end_at(EndReason::PathComplete, tick + dwell);
+                    let reason = if c.path.expects_contact() {
+                        EndReason::NoContact
+                    } else {
+                        EndReason::PathComplete
+                    };
+                    c.end_at(reason, tick + dwell);
                 }
             }
         }
@@ -864,9 +874,10 @@ pub fn run(
     }
     let lp = &ctx.lp;
     let first_fault = lp.safety.first_fault();
-    let exit_code = match (first_fault, &lp.cell_error) {
-        (Some(f), _) => exit::for_fault(f.cause),
-        (None, Some(_)) => exit::CELL_ERROR,
+    let exit_code = match (first_fault, &lp.cell_error, reason) {
+        (Some(f), _, _) => exit::for_fault(f.cause),
+        (None, Some(_), _) => exit::CELL_ERROR,
+        (None, None, EndReason::NoContact) => exit::NO_CONTACT,
         _ => exit::OK,
     };
     Ok(RunOutcome {

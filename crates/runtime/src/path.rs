@@ -26,6 +26,11 @@ pub trait NominalPath {
         let _ = t_s;
         true
     }
+    /// Whether the path expects contact (a placement, a search): one that ends without it ends as
+    /// [`EndReason::NoContact`](crate::record::EndReason::NoContact), not as complete.
+    fn expects_contact(&self) -> bool {
+        true
+    }
 }
 
 /// A waypoint of a [`Waypoints`] path.
@@ -57,12 +62,19 @@ pub struct Waypoints {
     points: Vec<Waypoint>,
     /// Contact detection is armed from this time on (0 = the whole path).
     guard_from_s: f64,
+    expects_contact: bool,
 }
 
 impl Waypoints {
     /// The waypoints.
     pub fn points(&self) -> &[Waypoint] {
         &self.points
+    }
+
+    /// A path that expects no contact (free motion): its end without contact is complete.
+    pub fn without_contact(mut self) -> Self {
+        self.expects_contact = false;
+        self
     }
 
     /// Arms contact detection only from `t_s` on: the guarded approach. Before it the motion is a
@@ -111,6 +123,7 @@ impl Waypoints {
         Ok(Waypoints {
             points,
             guard_from_s: 0.0,
+            expects_contact: true,
         })
     }
 
@@ -146,6 +159,7 @@ impl Waypoints {
                 },
             ],
             guard_from_s: 0.0,
+            expects_contact: true,
         }
     }
 }
@@ -161,6 +175,9 @@ impl NominalPath for Waypoints {
     }
     fn guarded(&self, t_s: f64) -> bool {
         t_s >= self.guard_from_s
+    }
+    fn expects_contact(&self) -> bool {
+        self.expects_contact
     }
     fn sample(&self, t_s: f64) -> PathPoint {
         let pts = &self.points;

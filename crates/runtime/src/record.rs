@@ -95,8 +95,11 @@ pub enum Event {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum EndReason {
-    /// The nominal path finished without contact.
+    /// The nominal path finished without contact, on a path that expects none.
     PathComplete,
+    /// The path expected contact and finished without it: the robot held at the path's end, the
+    /// part kept (a surface lower than the CAD band, or a cell that is not the planned one).
+    NoContact,
     /// Contact was held for the configured time.
     ContactHeld,
     /// Contact was held and the part released.
@@ -118,6 +121,7 @@ crate::named_enum!(Mode, "mode", {
 
 crate::named_enum!(EndReason, "end", {
     PathComplete => "path-complete",
+    NoContact => "no-contact",
     ContactHeld => "contact-held",
     Released => "released",
     Fault => "fault",
