@@ -77,9 +77,12 @@ pub fn run(c: BenchCmd) -> anyhow::Result<i32> {
         print!("{md}");
         let s = &b.summary;
         println!(
-            "\n{} cells: {} faulted, {} lost contact, {} not settled; worst peak ratio {:.2}",
-            s.cells, s.faulted, s.lost_contact, s.not_settled, s.worst_peak_ratio
+            "\n{} cells: {} faulted, {} lost contact, {} not settled, {} collisions on the transfer; worst peak ratio {:.2}",
+            s.cells, s.faulted, s.lost_contact, s.not_settled, s.collisions, s.worst_peak_ratio
         );
+        if let Some(r) = s.worst_transfer_residual_n {
+            println!("  largest force beyond the motion's on a transfer: {r:.2} N");
+        }
         for o in &s.over_target {
             println!("  over target: {o}");
         }

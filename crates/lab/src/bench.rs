@@ -60,6 +60,11 @@ pub struct ContactCell {
     /// The largest bellows compression (mm; `None` for a rigid tool): at most the stroke plus
     /// the solver's tolerance, or the run is refused.
     pub max_bellows_compression_mm: Option<f64>,
+    /// The unexpected contact a transfer met, with its reaction (`None`: none; on the benchmark's
+    /// cells, whose surfaces lie within the band, any is a false positive).
+    pub collision: Option<cellctl_runtime::config::CollisionReaction>,
+    /// The largest force beyond what the motion explains on the transfer (N).
+    pub transfer_peak_residual_n: Option<f64>,
     /// Log digest.
     pub digest: String,
 }
@@ -84,6 +89,12 @@ pub struct Summary {
     pub lost_contact: usize,
     /// Cells that did not settle.
     pub not_settled: usize,
+    /// Cells where a transfer declared an unexpected contact (false positives: every surface of the
+    /// matrix lies within the band).
+    pub collisions: usize,
+    /// The largest force beyond what the motion explains on any transfer (N), against
+    /// `collision.margin_n`.
+    pub worst_transfer_residual_n: Option<f64>,
     /// Largest peak ratio.
     pub worst_peak_ratio: f64,
     /// Largest settling time (s).
@@ -231,6 +242,8 @@ pub fn contact_trial_recorded(
         faults: r.faults.clone(),
         lost_contact,
         max_bellows_compression_mm: r.max_bellows_compression_mm,
+        collision: r.collision.map(|c| c.reaction),
+        transfer_peak_residual_n: r.transfer_peak_residual_n,
         digest: r.digest,
     })
 }
@@ -334,6 +347,9 @@ fn summarise(cells: &[ContactCell]) -> Summary {
         if !c.faults.is_empty() {
             why.push(format!("faults {:?}", c.faults));
         }
+        if let Some(r) = c.collision {
+            why.push(format!("collision ({r}) on the transfer"));
+        }
         if c.lost_contact {
             why.push("lost contact".into());
         }
@@ -363,6 +379,11 @@ fn summarise(cells: &[ContactCell]) -> Summary {
         faulted: cells.iter().filter(|c| !c.faults.is_empty()).count(),
         lost_contact: cells.iter().filter(|c| c.lost_contact).count(),
         not_settled: cells.iter().filter(|c| !c.settled).count(),
+        collisions: cells.iter().filter(|c| c.collision.is_some()).count(),
+        worst_transfer_residual_n: cells
+            .iter()
+            .filter_map(|c| c.transfer_peak_residual_n)
+            .reduce(f64::max),
         worst_peak_ratio: cells.iter().map(|c| c.peak_ratio).fold(0.0, f64::max),
         worst_settling_s: cells.iter().filter_map(|c| c.settling_s).reduce(f64::max),
         over_target: over,

@@ -121,6 +121,11 @@ pub struct ExperimentResult {
     /// The first touch on the main controlled axis after the start of the guarded approach (s;
     /// negative when the surface was met before it), as the contact benchmark reports it.
     pub first_touch_after_approach_s: Option<f64>,
+    /// The unexpected contact a transfer met (`None`: none).
+    pub collision: Option<cellctl_runtime::force_loop::CollisionReport>,
+    /// The largest force beyond what the motion explains on the transfers (N): how close free
+    /// motion came to `collision.margin_n`.
+    pub transfer_peak_residual_n: Option<f64>,
     /// The run's events in order with their times (`t_s`, `kind` and the event's fields): the
     /// tare, mode changes, the guarded approach, first touch, contact, gain schedules, faults,
     /// the vacuum, the end — the `/events` channel of a recorded run.
@@ -225,6 +230,8 @@ pub fn summarise(
         max_bellows_compression_mm: None,
         approach_time_s,
         first_touch_after_approach_s,
+        collision: outcome.collision,
+        transfer_peak_residual_n: outcome.transfer_peak_residual_n,
         events,
         series,
         outcome: Some(outcome),

@@ -157,14 +157,23 @@ fn apply_uncertainty(plant: &mut PlantConfig, variant: &Variant) -> Result<()> {
     Ok(())
 }
 
-/// The link, the tool and the guarded speed applied to a built scene; returns the guarded speed
-/// (m/s).
+/// The speeds a path is planned with (m/s).
+#[derive(Debug, Clone, Copy)]
+struct Speeds {
+    /// Through the band ([`cellctl_runtime::approach::guarded_speed_m_s`]).
+    guarded: f64,
+    /// Down to the band from `collision.above_band_mm` above it
+    /// ([`cellctl_runtime::approach::transfer_speed_m_s`]).
+    transfer: f64,
+}
+
+/// The link, the tool and the guarded speed applied to a built scene; returns the speeds.
 fn apply_variant(
     scenario: Scenario,
     plant: &mut PlantConfig,
     config: &mut LoopConfig,
     variant: &Variant,
-) -> f64 {
+) -> Speeds {
     plant.servo = variant.link.servo();
     if variant.bellows.unwrap_or(scenario.default_bellows()) {
         plant.bellows = Some(cellsim::Bellows::default());
@@ -176,7 +185,41 @@ fn apply_variant(
     let link = variant
         .assumed_link
         .unwrap_or_else(|| crate::simcell::link_of(&plant.servo));
-    cellctl_runtime::approach::guarded_speed_m_s(config, &link)
+    Speeds {
+        guarded: cellctl_runtime::approach::guarded_speed_m_s(config, &link),
+        transfer: cellctl_runtime::approach::transfer_speed_m_s(config, &link),
+    }
+}
+
+/// The descent from `from` straight down to `top` (the band's top edge) ending at `t_top`… as
+/// waypoints after a point reached at `t_from`: minimum jerk at `fast` peak speed, and, when the
+/// transfer speed is slower, the last `above_m` at that speed (minimum jerk with that peak), so
+/// a surface up to `above_m` above the band is met slowly enough to stop. Returns the waypoints
+/// and the time the band's top is reached.
+fn descent(
+    from: [f64; 3],
+    t_from: f64,
+    top_z: f64,
+    fast: f64,
+    speeds: Speeds,
+    above_m: f64,
+) -> (Vec<([f64; 3], f64, Interp)>, f64) {
+    let peak = cadpath::trajectory::MIN_JERK_PEAK;
+    let [x, y, z] = from;
+    let slow_from = (top_z + above_m).min(z);
+    if speeds.transfer >= fast * (1.0 - 1e-9) || slow_from <= top_z {
+        let t_top = t_from + peak * (z - top_z).abs() / fast;
+        return (vec![([x, y, top_z], t_top, Interp::MinJerk)], t_top);
+    }
+    let mut out = Vec::new();
+    let mut t = t_from;
+    if slow_from < z {
+        t += peak * (z - slow_from) / fast;
+        out.push(([x, y, slow_from], t, Interp::MinJerk));
+    }
+    t += peak * (slow_from - top_z) / speeds.transfer;
+    out.push(([x, y, top_z], t, Interp::MinJerk));
+    (out, t)
 }
 
 /// CAD place point of the cup's bottom centre (m).
@@ -231,11 +274,11 @@ fn configure(
     cfg: &LoopConfig,
     plant: &mut PlantConfig,
     variant: &Variant,
-) -> Result<(LoopConfig, f64)> {
+) -> Result<(LoopConfig, Speeds)> {
     let mut config = carrying_cup(cfg, plant);
-    let v_guard = apply_variant(scenario, plant, &mut config, variant);
+    let speeds = apply_variant(scenario, plant, &mut config, variant);
     apply_uncertainty(plant, variant)?;
-    Ok((config, v_guard))
+    Ok((config, speeds))
 }
 
 fn spring(axis: [f64; 3], k: f64, mass_kg: f64) -> Mount {
@@ -346,7 +389,8 @@ pub fn build_with(
         .cups
         .push(CupSpec::at("cup1", [t.x, t.y, t.z - CUP_HEIGHT_M]));
 
-    let (mut config, v_guard) = configure(scenario, cfg, &mut plant, variant)?;
+    let (mut config, speeds) = configure(scenario, cfg, &mut plant, variant)?;
+    let v_guard = speeds.guarded;
 
     let place_tcp_z = PLACE_TARGET_M[2] + CUP_HEIGHT_M;
     let (x, y) = (PLACE_TARGET_M[0], PLACE_TARGET_M[1]);
@@ -412,7 +456,7 @@ pub fn build_with(
             selection[2] = true;
             setpoint[2] = 5.0;
             config.contact.after = AfterContact::HoldThenEnd;
-            guarded_approach(&config, hover, place_tcp_z, v_guard)?
+            guarded_approach(&config, hover, place_tcp_z, speeds)?
         }
         Scenario::SpringContact => {
             return Err(crate::Error::Value {
@@ -439,7 +483,7 @@ fn guarded_approach(
     cfg: &LoopConfig,
     hover: [f64; 3],
     contact_tcp_z: f64,
-    v_guard: f64,
+    speeds: Speeds,
 ) -> Result<Waypoints> {
     let a = &cfg.approach;
     let band = a.uncertainty_mm * 1e-3;
@@ -447,22 +491,20 @@ fn guarded_approach(
     let bottom = contact_tcp_z - band - 0.01;
     let fast = a.fast_speed_mm_s * 1e-3;
     let t_hover = 2.0;
-    let t_top = t_hover + cadpath::trajectory::MIN_JERK_PEAK * (hover[2] - top).abs() / fast;
+    let above = cfg.collision.above_band_mm * 1e-3;
+    let (down, t_top) = descent(hover, t_hover, top, fast, speeds, above);
     let (x, y) = (hover[0], hover[1]);
-    Ok(Waypoints::down_through(
-        &[
-            (START_M, 0.0, Interp::MinJerk),
-            (hover, t_hover, Interp::MinJerk),
-            ([x, y, top], t_top, Interp::MinJerk),
-            (
-                [x, y, bottom],
-                t_top + (top - bottom) / v_guard,
-                Interp::Linear,
-            ),
-        ],
-        true,
-    )?
-    .guarded_from(t_top))
+    let mut points = vec![
+        (START_M, 0.0, Interp::MinJerk),
+        (hover, t_hover, Interp::MinJerk),
+    ];
+    points.extend(down);
+    points.push((
+        [x, y, bottom],
+        t_top + (top - bottom) / speeds.guarded,
+        Interp::Linear,
+    ));
+    Ok(Waypoints::down_through(&points, true)?.guarded_from(t_top))
 }
 
 /// Builds `scenario` from a CAD cell (`cell.toml` / glTF) planned by cadpath: the table, the other
@@ -535,12 +577,12 @@ pub fn build_from_cell_with(
         part.place_mount[1] * 1e-3,
         part.place_mount[2] * 1e-3,
     );
-    let v_guard = {
+    let speeds = {
         let mut probe = cfg.clone();
         let mut plant = PlantConfig::default();
         apply_variant(scenario, &mut plant, &mut probe, variant)
     };
-    let (path, start_tcp) = cad_path(&plan, &kin, v_guard).map_err(|e| match e {
+    let (path, start_tcp) = cad_path(&plan, &kin, speeds, cfg).map_err(|e| match e {
         CadPathError::Cad(source) => cad(source),
         CadPathError::Missing(m) => missing(m),
         CadPathError::Runtime(e) => e.into(),
@@ -621,7 +663,8 @@ enum CadPathError {
 fn cad_path(
     plan: &cadpath::plan::Plan,
     kin: &cadpath::Kinematics,
-    v_guard: f64,
+    speeds: Speeds,
+    cfg: &LoopConfig,
 ) -> std::result::Result<(Waypoints, Pose), CadPathError> {
     let part = &plan.parts[0];
     let segs = &plan.trajectory.segments;
@@ -662,15 +705,24 @@ fn cad_path(
     let t_end = last_s.t_s - first_s.t_s;
     let hover_z = last_s.tcp.translation.z;
     let (from_z, to_z) = (place_z + 0.04, place_z - 0.02);
-    let t_slow = t_end + cadpath::trajectory::MIN_JERK_PEAK * (hover_z - from_z).abs() / 0.1;
+    let (down, t_slow) = descent(
+        [px, py, hover_z],
+        t_end,
+        from_z,
+        0.1,
+        speeds,
+        cfg.collision.above_band_mm * 1e-3,
+    );
+    for (p, t_s, interp) in down {
+        points.push(cellctl_runtime::path::Waypoint {
+            t_s,
+            pose: at(p[2]),
+            vacuum: true,
+            interp,
+        });
+    }
     points.push(cellctl_runtime::path::Waypoint {
-        t_s: t_slow,
-        pose: at(from_z),
-        vacuum: true,
-        interp: Interp::MinJerk,
-    });
-    points.push(cellctl_runtime::path::Waypoint {
-        t_s: t_slow + (from_z - to_z) / v_guard,
+        t_s: t_slow + (from_z - to_z) / speeds.guarded,
         pose: at(to_z),
         vacuum: true,
         interp: Interp::Linear,

@@ -46,6 +46,27 @@ pub fn reaction_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
     detection_s(cfg) + link_s
 }
 
+/// τ for an unexpected contact on a transfer (s): `collision.samples` controller periods, the
+/// low-pass's delay and the link.
+pub fn collision_reaction_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
+    let ctrl = cfg.dt_s() * cfg.schedule.controller_every as f64;
+    let link_s = match link.semantics {
+        MoveSemantics::Replace => link.latency_s + 0.5 * link.command_period_s,
+        MoveSemantics::Wait => link.latency_s,
+    };
+    cfg.collision.samples.max(1) as f64 * ctrl + filter_delay_s(cfg) + link_s
+}
+
+/// The transfer speed from which an unexpected contact with the stiffest environment adds at most
+/// `collision.max_excess_n` beyond the detection margin before the loop reacts (m/s):
+/// ΔF / (k_eff,max·τ), capped at `approach.fast_speed_mm_s`. The transfer runs at it from
+/// `collision.above_band_mm` above the band down to the band.
+pub fn transfer_speed_m_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
+    let v = cfg.collision.max_excess_n
+        / (k_eff_max_n_per_m(cfg) * collision_reaction_s(cfg, link));
+    v.min(cfg.approach.fast_speed_mm_s * 1e-3)
+}
+
 /// The stiffest contact expected at the tool (N/m).
 pub fn k_eff_max_n_per_m(cfg: &LoopConfig) -> f64 {
     series_n_per_m(

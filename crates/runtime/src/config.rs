@@ -34,6 +34,10 @@ crate::named_enum!(AfterContact, "after contact", {
     HoldThenEnd => "hold-then-end",
     HoldThenRelease => "hold-then-release",
 });
+crate::named_enum!(CollisionReaction, "collision reaction", {
+    Comply => "comply",
+    Stop => "stop",
+});
 crate::named_enum!(RulesName, "rule base", { Table1 => "table1", MacvicarWhelan => "macvicar-whelan" });
 crate::named_enum!(DefuzzName, "defuzzifier", { Singleton => "singleton", Centroid => "centroid" });
 
@@ -55,6 +59,8 @@ pub struct LoopConfig {
     pub approach: Approach,
     /// Adapting the gains to the contact found.
     pub adapt: Adapt,
+    /// Unexpected contact on the transfers, where none is planned.
+    pub collision: Collision,
     /// Recording.
     pub record: Record,
 }
@@ -87,6 +93,51 @@ impl Default for Approach {
             tool_stiffness_n_per_m: 2000.0,
             fast_speed_mm_s: 100.0,
             max_guarded_speed_mm_s: 20.0,
+        }
+    }
+}
+
+/// What the loop does when a transfer meets an unexpected contact ([`crate::collision`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CollisionReaction {
+    /// The paper's behaviour: the force controller takes over from the measured pose and brings
+    /// the contact force to its setpoint, holds it for `contact.hold_s` and ends `collision-held`
+    /// with the part kept (never released on a surface the plan did not expect). Only where the
+    /// contact is along a force-controlled axis; otherwise the loop stops.
+    #[default]
+    Comply,
+    /// A `collision` fault: the robot stops at the measured pose and backs off along the path it
+    /// came (`safety.back_off_mm`), the part kept.
+    Stop,
+}
+
+/// Contact detection on the transfers ([`crate::collision`]) and the transfer speed near the band.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Collision {
+    /// Force beyond what the motion explains that counts as contact (N).
+    pub margin_n: f64,
+    /// Consecutive controller samples beyond the margin to declare it.
+    pub samples: u32,
+    /// The reaction on a transfer.
+    pub transfer: CollisionReaction,
+    /// Largest force an unexpected contact may add before the loop reacts (N): the transfer slows,
+    /// near the band, to ΔF / (k_eff,max·τ) with this ΔF ([`crate::approach::transfer_speed_m_s`]).
+    pub max_excess_n: f64,
+    /// Height above the band's top edge from which the transfer runs at that speed (mm): a surface
+    /// up to this much higher than the band is met safely.
+    pub above_band_mm: f64,
+}
+
+impl Default for Collision {
+    fn default() -> Self {
+        Collision {
+            margin_n: 4.0,
+            samples: 3,
+            transfer: CollisionReaction::Comply,
+            max_excess_n: 15.0,
+            above_band_mm: 30.0,
         }
     }
 }
@@ -422,6 +473,15 @@ impl LoopConfig {
             self.safety.back_off_speed_mm_s,
         )?;
         pos("contact.threshold_n", self.contact.threshold_n)?;
+        pos("collision.margin_n", self.collision.margin_n)?;
+        pos("collision.max_excess_n", self.collision.max_excess_n)?;
+        if !(self.collision.above_band_mm.is_finite() && self.collision.above_band_mm >= 0.0) {
+            return Err(Error::ConfigValue {
+                field: "collision.above_band_mm",
+                value: self.collision.above_band_mm.to_string(),
+                expected: "a finite height >= 0 (mm)",
+            });
+        }
         let a = &self.approach;
         pos("approach.uncertainty_mm", a.uncertainty_mm)?;
         pos("approach.max_excess_n", a.max_excess_n)?;

@@ -14,6 +14,10 @@ pub const CELL_ERROR: i32 = 3;
 /// The expected contact never came: the path (or the supervised job) ended without contact; the
 /// robot is held where the path ended and the part kept.
 pub const NO_CONTACT: i32 = 4;
+/// A transfer met an unexpected contact and complied with it (`collision.transfer = "comply"`):
+/// the force held at its setpoint, the part kept, the robot held on the contact. (Stopping on it
+/// instead is the `collision` fault, exit 17.)
+pub const COLLISION_HELD: i32 = 5;
 /// Stopped by SIGINT/SIGTERM (128 + 2, the shell's convention): robot held, log finished.
 pub const INTERRUPTED: i32 = 130;
 

@@ -25,8 +25,9 @@ use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
 use crate::cell::{Cell, LinkInfo, MoveSemantics, Pose};
 use crate::clock::{Clock, ClockStats, TickInfo};
+use crate::collision::{CollisionDetector, Detection};
 use crate::conditioning::Conditioner;
-use crate::config::{AfterContact, ContactAxes, ControllerKind, LoopConfig};
+use crate::config::{AfterContact, CollisionReaction, ContactAxes, ControllerKind, LoopConfig};
 use crate::exit;
 use crate::path::{NominalPath, PathPoint};
 use crate::record::{EndReason, Event, Mode, Record, RecordSink, TcpKind};
@@ -63,6 +64,24 @@ pub struct RunOutcome {
     pub dropped: u64,
     /// The cell's error message, if it failed.
     pub cell_error: Option<String>,
+    /// The unexpected contact a transfer met, if one did.
+    pub collision: Option<CollisionReport>,
+    /// The largest force beyond what the motion explains on the transfers (N; `None` without a
+    /// transfer step): how close free motion came to `collision.margin_n`.
+    pub transfer_peak_residual_n: Option<f64>,
+}
+
+/// An unexpected contact on a transfer.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct CollisionReport {
+    /// Run time at which it was declared (s).
+    pub time_s: f64,
+    /// |F| then (N).
+    pub force_n: f64,
+    /// The part the planned motion explained (N).
+    pub explained_n: f64,
+    /// The reaction taken.
+    pub reaction: CollisionReaction,
 }
 
 /// Builds the 6-axis controller the configuration asks for.
@@ -228,6 +247,27 @@ struct ForceLoop {
     skipped: u64,
     /// Bodies in the cell's scene (0: the cell has none).
     scene_bodies: usize,
+    collision: CollisionDetector,
+    /// The unexpected contact met, if any.
+    collided: Option<CollisionReport>,
+    /// Force control after an unexpected contact works about the pose measured then, not the
+    /// nominal point (which the transfer's speed has carried ahead).
+    anchor: Option<Pose>,
+    /// Where the stop sequence backs off to (unit, base frame): along the path back, after a
+    /// collision; the tool's −Z otherwise.
+    back_dir: Option<Vector3<f64>>,
+}
+
+/// The span over which the planned acceleration is differenced (s): long enough to smooth a path
+/// of linear segments through sampled points.
+const ACCEL_SPAN_S: f64 = 0.01;
+
+/// The planned acceleration's magnitude at `t_s` (m/s²) and the planned velocity there (m/s).
+fn planned_motion(path: &dyn NominalPath, t_s: f64) -> (f64, Vector3<f64>) {
+    let h = ACCEL_SPAN_S;
+    let p = |t: f64| path.sample(t).pose.translation.vector;
+    let (a, b, c) = (p(t_s - h), p(t_s), p(t_s + h));
+    (((c - 2.0 * b + a) / (h * h)).norm(), (b - a) / h)
 }
 
 struct Ctx<'a> {
@@ -337,6 +377,63 @@ fn observe_contact(c: &mut Ctx<'_>, tick: u64, f: &[f64; 6]) {
     }
 }
 
+/// Contact declared: the controller takes over from a clean state.
+fn enter_force_control(c: &mut Ctx<'_>, tick: u64, force_n: f64) {
+    c.lp.contact_tick = Some(tick);
+    c.lp.controller.reset();
+    if let Some(a) = c.lp.adapt.as_mut() {
+        // Without a first touch on the controlled axis (contact came from another axis), the
+        // displacement is counted from here.
+        if a.touch.is_none() {
+            a.touch = Some(c.cell.measured_tcp());
+        }
+    }
+    if matches!(
+        c.lp.end,
+        Some((EndReason::PathComplete | EndReason::NoContact, _))
+    ) {
+        c.lp.end = None;
+    }
+    c.event(tick, Event::Contact { force_n });
+    c.set_mode(tick, Mode::ForceControl);
+}
+
+/// An unexpected contact on a transfer: comply (force control about the measured pose, the part
+/// kept) or stop (a latched `collision` fault; the stop sequence backs off along the path).
+fn on_collision(c: &mut Ctx<'_>, tick: u64, hit: &Detection) {
+    let reaction = crate::collision::reaction_for(
+        c.lp.cfg.collision.transfer,
+        &hit.direction,
+        &c.lp.cfg.controller.selection,
+    );
+    c.lp.collided = Some(CollisionReport {
+        time_s: tick as f64 * c.lp.dt_s,
+        force_n: hit.force_n,
+        explained_n: hit.explained_n,
+        reaction,
+    });
+    c.event(
+        tick,
+        Event::Collision {
+            force_n: hit.force_n,
+            explained_n: hit.explained_n,
+            reaction,
+        },
+    );
+    let (_, v) = planned_motion(c.path, c.lp.path_t_s);
+    c.lp.back_dir = (v.norm() > 1e-4).then(|| -v.normalize());
+    match reaction {
+        CollisionReaction::Comply => {
+            c.lp.anchor = Some(c.cell.measured_tcp());
+            enter_force_control(c, tick, hit.force_n);
+        }
+        CollisionReaction::Stop => {
+            c.lp.safety
+                .on_collision(tick, hit.force_n, c.lp.cfg.collision.margin_n);
+        }
+    }
+}
+
 /// One controller step on the filtered wrench, with the gains scheduled from k̂ and the guard.
 fn control_step(c: &mut Ctx<'_>, tick: u64, f: &[f64; 6]) {
     if let Some(a) = c.lp.adapt.as_mut() {
@@ -413,24 +510,18 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
             } else {
                 c.lp.above = 0;
             }
-            if c.lp.above >= c.lp.cfg.contact.samples.max(1) {
-                c.lp.contact_tick = Some(tick);
-                c.lp.controller.reset();
-                if let Some(a) = c.lp.adapt.as_mut() {
-                    // Without a first touch on the controlled axis (contact came from another
-                    // axis), the displacement is counted from here.
-                    if a.touch.is_none() {
-                        a.touch = Some(c.cell.measured_tcp());
-                    }
-                }
-                if matches!(
-                    c.lp.end,
-                    Some((EndReason::PathComplete | EndReason::NoContact, _))
-                ) {
-                    c.lp.end = None;
-                }
-                c.event(tick, Event::Contact { force_n: mag });
-                c.set_mode(tick, Mode::ForceControl);
+            let guarded = c.path.guarded(c.lp.path_t_s);
+            let hit = if guarded {
+                c.lp.collision.idle();
+                None
+            } else {
+                let (accel, _) = planned_motion(c.path, c.lp.path_t_s);
+                c.lp.collision.step(accel, &[f[0], f[1], f[2]])
+            };
+            if let Some(hit) = hit {
+                on_collision(c, tick, &hit);
+            } else if c.lp.above >= c.lp.cfg.contact.samples.max(1) {
+                enter_force_control(c, tick, mag);
             } else {
                 c.lp.path_t_s += c.lp.ctrl_dt_s;
                 if c.lp.path_t_s >= c.path.duration_s() {
@@ -456,9 +547,16 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
             }
             let since = tick - c.lp.contact_tick.unwrap_or(tick);
             if since as f64 * c.lp.dt_s >= c.lp.cfg.contact.hold_s {
-                match c.lp.cfg.contact.after {
-                    AfterContact::HoldThenEnd => c.end_at(EndReason::ContactHeld, tick),
-                    AfterContact::HoldThenRelease => {
+                // A surface the plan did not expect is never where the part belongs.
+                let after = if c.lp.collided.is_some() {
+                    None
+                } else {
+                    Some(c.lp.cfg.contact.after)
+                };
+                match after {
+                    None => c.end_at(EndReason::CollisionHeld, tick),
+                    Some(AfterContact::HoldThenEnd) => c.end_at(EndReason::ContactHeld, tick),
+                    Some(AfterContact::HoldThenRelease) => {
                         if !c.lp.released {
                             c.lp.released = true;
                             // Give the valve and the part 0.25 s before ending.
@@ -513,7 +611,9 @@ fn task_command(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
     });
     let target = match (c.lp.mode, &c.lp.stop) {
         (Mode::Stopping, Some(stop)) => stop.pose_at(tick, c.lp.dt_s),
-        (Mode::ForceControl, _) => nominal.pose * correction_isometry(&c.lp.last_step.correction),
+        (Mode::ForceControl, _) => {
+            c.lp.anchor.unwrap_or(nominal.pose) * correction_isometry(&c.lp.last_step.correction)
+        }
         _ => nominal.pose,
     };
     if let (Some((controller, last_step)), Some(last), Some(a)) =
@@ -594,8 +694,12 @@ fn task_safety(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
         let s = &c.lp.cfg.safety;
         let distance_m = s.back_off_mm.max(0.0) * 1e-3;
         let speed_m_s = s.back_off_speed_mm_s * 1e-3;
-        // Back off along the tool's −Z: away from whatever the tool is pressing on.
-        let dir = -(start.rotation * Vector3::z());
+        // Back off along the path it came after a collision; else along the tool's −Z, away from
+        // whatever the tool is pressing on.
+        let dir = c
+            .lp
+            .back_dir
+            .unwrap_or_else(|| -(start.rotation * Vector3::z()));
         // The back-off starts at the next command tick, so the first stop command is exactly the
         // hold pose (the measured pose when the fault latched).
         let every = c.lp.cfg.schedule.command_every as u64;
@@ -852,6 +956,16 @@ pub fn run(
         overruns: 0,
         skipped: 0,
         scene_bodies: 0,
+        collision: CollisionDetector::new(
+            cfg.collision.margin_n,
+            cfg.collision.samples,
+            cfg.conditioning.tool_mass_kg,
+            ((link.latency_s + crate::approach::filter_delay_s(cfg) + 0.05) / ctrl_dt_s).ceil()
+                as usize,
+        ),
+        collided: None,
+        anchor: None,
+        back_dir: None,
     };
     let scene_every = (crate::record::SCENE_PERIOD_NS / period_ns).clamp(1, u32::MAX as u64) as u32;
     let mut exec = executive(cfg.schedule.controller_every, command_every, scene_every)?;
@@ -878,6 +992,7 @@ pub fn run(
         (Some(f), _, _) => exit::for_fault(f.cause),
         (None, Some(_), _) => exit::CELL_ERROR,
         (None, None, EndReason::NoContact) => exit::NO_CONTACT,
+        (None, None, EndReason::CollisionHeld) => exit::COLLISION_HELD,
         _ => exit::OK,
     };
     Ok(RunOutcome {
@@ -897,5 +1012,7 @@ pub fn run(
         clock: clock.stats(),
         dropped: ctx.sink.dropped(),
         cell_error: lp.cell_error.clone(),
+        collision: lp.collided,
+        transfer_peak_residual_n: lp.collision.peak_residual_n(),
     })
 }

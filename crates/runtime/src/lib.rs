@@ -14,6 +14,7 @@
 pub mod approach;
 pub mod cell;
 pub mod clock;
+pub mod collision;
 pub mod conditioning;
 pub mod config;
 pub mod error;

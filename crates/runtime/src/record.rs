@@ -47,6 +47,15 @@ pub enum Event {
         /// |F| when contact was declared.
         force_n: f64,
     },
+    /// An unexpected contact on a transfer ([`crate::collision`]), and the reaction taken.
+    Collision {
+        /// |F| when declared (N).
+        force_n: f64,
+        /// The part of |F| the planned motion explains (N).
+        explained_n: f64,
+        /// What the loop does about it.
+        reaction: crate::config::CollisionReaction,
+    },
     /// The path entered its guarded part: the approach through the band where contact can happen.
     Guarded,
     /// First touch: the controlled axis's force passed 10 % of its setpoint (N).
@@ -104,6 +113,9 @@ pub enum EndReason {
     ContactHeld,
     /// Contact was held and the part released.
     Released,
+    /// An unexpected contact on a transfer was complied with: the force held at its setpoint for
+    /// the hold time, the part kept, the robot held there.
+    CollisionHeld,
     /// A safety fault stopped the run.
     Fault,
     /// The time limit was reached.
@@ -124,6 +136,7 @@ crate::named_enum!(EndReason, "end", {
     NoContact => "no-contact",
     ContactHeld => "contact-held",
     Released => "released",
+    CollisionHeld => "collision-held",
     Fault => "fault",
     TimeLimit => "time-limit",
     CellError => "cell-error",

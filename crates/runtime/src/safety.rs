@@ -23,17 +23,20 @@ pub enum FaultCause {
     Deviation = 5,
     /// A robot command was not acknowledged in time (exit 16).
     AckTimeout = 6,
+    /// An unexpected contact on a transfer, with `collision.transfer = "stop"` (exit 17).
+    Collision = 7,
 }
 
 impl FaultCause {
     /// All causes, in exit-code order.
-    pub const ALL: [FaultCause; 6] = [
+    pub const ALL: [FaultCause; 7] = [
         FaultCause::ForceLimit,
         FaultCause::TorqueLimit,
         FaultCause::SensorTimeout,
         FaultCause::SensorNonFinite,
         FaultCause::Deviation,
         FaultCause::AckTimeout,
+        FaultCause::Collision,
     ];
 
     /// Kebab-case name, as in logs and JSON.
@@ -49,6 +52,7 @@ crate::named_enum!(FaultCause, "fault", {
     SensorNonFinite => "sensor-non-finite",
     Deviation => "deviation",
     AckTimeout => "ack-timeout",
+    Collision => "collision",
 });
 
 /// One latched fault with the evidence that tripped it.
@@ -88,7 +92,7 @@ pub struct SafetyLimits {
 pub struct SafetyMonitor {
     limits: SafetyLimits,
     first: Option<Fault>,
-    latched: [Option<Fault>; 6],
+    latched: [Option<Fault>; 7],
     last_sample_tick: u64,
     oldest_unacked: Option<(u64, u64)>,
     last_acked_seq: Option<u64>,
@@ -100,7 +104,7 @@ impl SafetyMonitor {
         SafetyMonitor {
             limits,
             first: None,
-            latched: [None; 6],
+            latched: [None; 7],
             last_sample_tick: start_tick,
             oldest_unacked: None,
             last_acked_seq: None,
@@ -207,6 +211,18 @@ impl SafetyMonitor {
                 self.oldest_unacked = None;
             }
         }
+    }
+
+    /// The collision detector declared an unexpected contact of `force_n` beyond what the motion
+    /// explains (`limit_n`: the margin) on a transfer whose reaction is to stop.
+    pub fn on_collision(&mut self, tick: u64, force_n: f64, limit_n: f64) {
+        self.trip(Fault {
+            cause: FaultCause::Collision,
+            tick,
+            value: force_n,
+            limit: limit_n,
+            axis: None,
+        });
     }
 
     /// Checks the acknowledgement deadline at `tick` (call once per tick).
