@@ -567,6 +567,9 @@ fn contact_trial<'py>(
     d.set_item("faults", c.faults.clone())?;
     d.set_item("lost_contact", c.lost_contact)?;
     d.set_item("max_bellows_compression_mm", c.max_bellows_compression_mm)?;
+    d.set_item("end", c.end.name())?;
+    d.set_item("collision", c.collision.map(|r| r.name()))?;
+    d.set_item("transfer_peak_residual_n", c.transfer_peak_residual_n)?;
     d.set_item("digest", c.digest)?;
     d.set_item("wall_time_s", started.elapsed().as_secs_f64())?;
     Ok(d)

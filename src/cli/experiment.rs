@@ -57,6 +57,32 @@ pub struct ExperimentArgs {
     /// axis; scenario `contact` only).
     #[arg(long, value_parser = crate::cli::named::<PlantKind>(), default_value_t = PlantKind::Full)]
     plant: PlantKind,
+    /// The link's real transport delay over its profile's (the approach stays planned for the
+    /// profile's).
+    #[arg(long)]
+    delay_scale: Option<f64>,
+    /// The held part's real mass (kg; the loop compensates the CAD's).
+    #[arg(long)]
+    payload_mass_kg: Option<f64>,
+    /// The F/T sensor's force noise (standard deviation, N).
+    #[arg(long)]
+    sensor_noise_n: Option<f64>,
+    /// The F/T sensor's force bias X,Y,Z (N), one comma-separated value.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_xyz_n, allow_hyphen_values = true)]
+    sensor_bias_n: Option<[f64; 3]>,
+    /// A loop configuration key in TOML's dotted form, over --config: `--set
+    /// collision.transfer="stop"` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Run a robustness study's trial: a JSON object of its inputs (`python -m cellctl.study SPEC
+    /// --trial N` prints one; a results row works too), `-` for stdin. Same inputs, same digest
+    /// as the study's row; scenario `contact`.
+    #[arg(long, value_name = "FILE", conflicts_with_all = [
+        "controller", "stiffness", "base_error_mm", "seed", "cell", "config", "link", "rigid_tool",
+        "bellows", "cad_error_mm", "plant", "delay_scale", "payload_mass_kg", "sensor_noise_n",
+        "sensor_bias_n", "set",
+    ])]
+    trial_inputs: Option<PathBuf>,
     #[command(flatten)]
     live: crate::cli::LiveViewArgs,
 }
@@ -88,7 +114,53 @@ pub fn print_result(r: &ExperimentResult, json: bool) {
     println!("  digest {}", r.digest);
 }
 
+/// The loop configuration: the file (or the defaults) with the `--set` keys over it.
+fn loop_config(a: &ExperimentArgs) -> anyhow::Result<LoopConfig> {
+    let cfg = LoopConfig::load(
+        a.config.as_deref(),
+        cellctl_runtime::config::Shipped::Default,
+    )?;
+    if a.set.is_empty() {
+        return Ok(cfg);
+    }
+    let mut text = cfg.to_toml()?;
+    let mut table: toml::Table = toml::from_str(&text)?;
+    for kv in &a.set {
+        let Some((key, value)) = kv.split_once('=') else {
+            anyhow::bail!("--set `{kv}`: expected KEY=VALUE, e.g. collision.transfer=\"stop\"");
+        };
+        let one: toml::Table = toml::from_str(&format!("{} = {}", key.trim(), value.trim()))
+            .map_err(|e| anyhow::anyhow!("--set `{kv}`: {e}"))?;
+        merge(&mut table, one);
+    }
+    text = toml::to_string(&table)?;
+    Ok(LoopConfig::from_toml(&text, "--config with --set")?)
+}
+
+fn merge(into: &mut toml::Table, from: toml::Table) {
+    for (k, v) in from {
+        match (into.get_mut(&k), v) {
+            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge(a, b),
+            (_, v) => {
+                into.insert(k, v);
+            }
+        }
+    }
+}
+
 pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
+    if let Some(path) = &a.trial_inputs {
+        let (text, origin) = if path.as_os_str() == "-" {
+            (std::io::read_to_string(std::io::stdin())?, "-".to_string())
+        } else {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            (text, path.display().to_string())
+        };
+        let mut spec = cellctl_lab::trial::spec_from_json(&text, &origin)?;
+        spec.live_view = a.live.spec()?;
+        return finish(&spec, &a);
+    }
     if let Some(k) = a.stiffness {
         if !(k.is_finite() && k > 0.0) {
             anyhow::bail!("--stiffness {k}: expected a finite stiffness > 0 N/m");
@@ -102,10 +174,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
         seed: a.seed,
         offset_mm: a.offset_mm,
         base_error_mm: base,
-        config: LoopConfig::load(
-            a.config.as_deref(),
-            cellctl_runtime::config::Shipped::Default,
-        )?,
+        config: loop_config(&a)?,
         cell: a.cell.clone(),
         variant: Variant {
             link: a.link,
@@ -116,11 +185,20 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
             },
             cad_error_mm: a.cad_error_mm,
             plant: a.plant,
+            delay_scale: a.delay_scale,
+            payload_mass_kg: a.payload_mass_kg,
+            sensor_noise_n: a.sensor_noise_n,
+            sensor_bias_n: a.sensor_bias_n,
             ..Default::default()
         },
         live_view: a.live.spec()?,
     };
-    let r = run_experiment(&spec, a.record.as_deref())?;
+    spec.variant.validate()?;
+    finish(&spec, &a)
+}
+
+fn finish(spec: &ExperimentSpec, a: &ExperimentArgs) -> anyhow::Result<i32> {
+    let r = run_experiment(spec, a.record.as_deref())?;
     print_result(&r, a.json);
     if let Some(p) = &a.record {
         if !a.json {
@@ -132,8 +210,16 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
 
 /// `X,Y,Z` in mm: three finite numbers separated by commas.
 fn parse_xyz_mm(s: &str) -> Result<[f64; 3], String> {
+    parse_xyz(s, "three finite numbers in mm separated by commas, e.g. 0,0,-1.2")
+}
+
+/// `X,Y,Z` in N: three finite numbers separated by commas.
+fn parse_xyz_n(s: &str) -> Result<[f64; 3], String> {
+    parse_xyz(s, "three finite forces in N separated by commas, e.g. 0.15,-0.08,0.3")
+}
+
+fn parse_xyz(s: &str, expected: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let expected = "three finite numbers in mm separated by commas, e.g. 0,0,-1.2";
     if parts.len() != 3 {
         return Err(format!(
             "`{s}`: {} value(s); expected {expected}",

@@ -60,6 +60,8 @@ pub struct ContactCell {
     /// The largest bellows compression (mm; `None` for a rigid tool): at most the stroke plus
     /// the solver's tolerance, or the run is refused.
     pub max_bellows_compression_mm: Option<f64>,
+    /// Why the run ended.
+    pub end: cellctl_runtime::record::EndReason,
     /// The unexpected contact a transfer met, with its reaction (`None`: none; on the benchmark's
     /// cells, whose surfaces lie within the band, any is a false positive).
     pub collision: Option<cellctl_runtime::config::CollisionReaction>,
@@ -242,6 +244,7 @@ pub fn contact_trial_recorded(
         faults: r.faults.clone(),
         lost_contact,
         max_bellows_compression_mm: r.max_bellows_compression_mm,
+        end: r.end,
         collision: r.collision.map(|c| c.reaction),
         transfer_peak_residual_n: r.transfer_peak_residual_n,
         digest: r.digest,

@@ -57,6 +57,16 @@ pub enum Error {
         /// What went wrong.
         message: String,
     },
+    /// A study trial's inputs (a JSON object) name an unknown input or give a bad value.
+    #[error("{origin}: `{key}`: {message}")]
+    TrialInput {
+        /// The file (or `-`) the inputs came from.
+        origin: String,
+        /// The input's name.
+        key: String,
+        /// What is wrong and what is expected.
+        message: String,
+    },
     /// A value given to an experiment is outside its range.
     #[error("{field} = {value}: expected {expected}")]
     Value {

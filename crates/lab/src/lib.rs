@@ -22,6 +22,7 @@ pub mod scenarios;
 pub mod simcell;
 pub mod surface;
 pub mod testplant;
+pub mod trial;
 pub mod tune;
 pub mod view;
 

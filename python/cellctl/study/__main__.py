@@ -1,4 +1,5 @@
-"""python -m cellctl.study SPEC.toml [--trials N] [--ray [ADDRESS]] [--out DIR] [--tune] [--bench]"""
+"""python -m cellctl.study SPEC.toml [--trials N] [--ray [ADDRESS]] [--out DIR] [--tune] [--bench]
+[--trial N]"""
 
 from __future__ import annotations
 
@@ -26,12 +27,21 @@ def main(argv=None) -> int:
     p.add_argument("--tune", action="store_true", help="search [settings] as [tune] says instead of one study")
     p.add_argument("--bench", action="store_true", help="time threads against local Ray on --trials trials")
     p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.add_argument("--trial", type=int, metavar="N",
+                   help="print trial N's inputs as one JSON object and run nothing: "
+                        "`cellctl experiment --scenario contact --trial-inputs FILE` re-runs it")
     a = p.parse_args(argv)
     try:
         study = Study.from_toml(a.spec)
     except (OSError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    if a.trial is not None:
+        if a.trial < 0:
+            print(f"error: --trial {a.trial}: expected a trial index >= 0", file=sys.stderr)
+            return 2
+        print(json.dumps(study.trial_inputs(a.trial), sort_keys=True))
+        return 0
     trials = a.trials if a.trials is not None else study.trials
     if trials is None:
         print(f"error: {a.spec}: no trial count: give --trials or [study] trials", file=sys.stderr)

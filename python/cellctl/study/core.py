@@ -328,12 +328,28 @@ def fault(row) -> bool:
     return bool(row.get("faults")) or bool(row.get("fault"))
 
 
+def collision(row) -> bool:
+    """A transfer met an unexpected contact (complied with or stopped on)."""
+    return bool(row.get("collision"))
+
+
+def no_contact(row) -> bool:
+    """The expected contact never came."""
+    return row.get("end") == "no-contact"
+
+
 def failure(row) -> bool:
-    """A trial failed: a safety fault, contact lost, or not settled (an erroring trial is not
-    counted: it is reported apart)."""
+    """A trial failed: a safety fault, a collision on the transfer, contact lost, no contact, or
+    not settled (an erroring trial is not counted: it is reported apart)."""
     if row.get("error"):
         return False
-    return fault(row) or bool(row.get("lost_contact")) or not bool(row.get("settled", True))
+    return (
+        fault(row)
+        or collision(row)
+        or bool(row.get("lost_contact"))
+        or no_contact(row)
+        or not bool(row.get("settled", True))
+    )
 
 
 @dataclass
@@ -367,4 +383,4 @@ class Results:
         return plots(self.rows, self.study.varied(), Path(directory))
 
 
-__all__ = ["Study", "Results", "Progress", "failure", "fault", "ray_session", "VOLATILE"]
+__all__ = ["Study", "Results", "Progress", "failure", "fault", "collision", "no_contact", "ray_session", "VOLATILE"]

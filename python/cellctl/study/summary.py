@@ -19,7 +19,7 @@ from typing import Any, Dict, List
 
 import numpy as np
 
-from .core import failure, fault
+from .core import collision, failure, fault, no_contact
 
 Z95 = 1.959963984540054
 METRICS = ("peak_force_n", "peak_ratio", "first_touch_s", "settling_s", "time_to_settled_s", "rms_error_n")
@@ -64,7 +64,9 @@ def spearman(x, y) -> float | None:
 def _outcomes(rows) -> Dict[str, Any]:
     checks = {
         "fault": fault,
+        "collision": collision,
         "lost_contact": lambda r: bool(r.get("lost_contact")),
+        "no_contact": no_contact,
         "not_settled": lambda r: not bool(r.get("settled", True)),
         "failure": failure,
     }
@@ -124,6 +126,27 @@ def sensitivity(rows, varied: List[str]) -> List[Dict[str, Any]]:
     return out
 
 
+def _why(r) -> List[str]:
+    """What made a row a failure, in the outcome's names."""
+    why = [f"fault {c}" for c in (r.get("faults") or [])]
+    if collision(r):
+        why.append(f"collision ({r['collision']})")
+    if r.get("lost_contact"):
+        why.append("lost contact")
+    if no_contact(r):
+        why.append("no contact")
+    if not r.get("settled", True):
+        why.append("not settled")
+    return why
+
+
+def _inputs(r) -> Dict[str, Any]:
+    """The row's trial inputs (what ``cellctl experiment --trial-inputs`` takes)."""
+    from .trial import KNOWN
+
+    return {k: v for k, v in sorted(r.items()) if k in KNOWN or k.startswith("config.")}
+
+
 def summarise(rows: List[Dict[str, Any]], varied: List[str]) -> Dict[str, Any]:
     ok = [r for r in rows if not r.get("error")]
     errors = [r for r in rows if r.get("error")]
@@ -133,12 +156,16 @@ def summarise(rows: List[Dict[str, Any]], varied: List[str]) -> Dict[str, Any]:
         if vals:
             metrics[m] = _distribution(vals)
     causes = collections.Counter(c for r in ok for c in (r.get("faults") or []))
+    failing = [
+        {"trial": r.get("trial"), "why": _why(r), "inputs": _inputs(r)} for r in ok if failure(r)
+    ]
     return {
         "trials": len(rows),
         "errors": len(errors),
         "first_errors": [f"trial {r['trial']}: {r['error']}" for r in errors[:5]],
         "outcomes": _outcomes(ok),
         "fault_causes": dict(sorted(causes.items())),
+        "failing": failing,
         "metrics": metrics,
         "sensitivity": sensitivity(ok, varied),
     }
@@ -154,6 +181,17 @@ def markdown(s: Dict[str, Any], title: str = "study") -> str:
         lines.append(f"| {name.replace('_', ' ')} | {o['count']} | {p} | {o['ci95'][0]:.3f} – {o['ci95'][1]:.3f} |")
     if s["fault_causes"]:
         lines += ["", "Fault causes: " + ", ".join(f"{k} {v}" for k, v in s["fault_causes"].items())]
+    failing = s.get("failing") or []
+    if failing:
+        lines += ["", f"Failing trials ({len(failing)}; re-run one with `python -m cellctl.study SPEC "
+                  "--trial N > t.json` and `cellctl experiment --scenario contact --trial-inputs t.json "
+                  "--record t.mcap`):", "",
+                  "| trial | why | inputs |", "|---|---|---|"]
+        for f in failing[:50]:
+            ins = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in f["inputs"].items())
+            lines.append(f"| {f['trial']} | {'; '.join(f['why'])} | {ins} |")
+        if len(failing) > 50:
+            lines.append(f"| … | {len(failing) - 50} more in summary.json | |")
     if s["metrics"]:
         lines += ["", "| metric | n | mean | p5 | median | p95 | max |", "|---|---|---|---|---|---|---|"]
         for m, d in s["metrics"].items():
