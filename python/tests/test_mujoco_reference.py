@@ -273,11 +273,15 @@ def test_the_plant_carries_the_load_mujoco_computes_for_the_same_flange_motion(t
     assert not agree_now, f"these cells agree now; take them off KNOWN: {agree_now}"
 
 
-def test_trial_38_bottoms_out_the_bellows_in_both_engines(tmp_path):
+def test_trial_38_is_caught_before_the_stroke_in_both_engines(tmp_path):
+    """Trial 38's surface, 8 mm above its band, met on the transfer: the detector declares it and
+    the robot stops and complies; both engines carry the same compression, well inside the stroke
+    (before detection on the transfer, both had the bellows bottomed and the force limit latched)."""
     config = "approach.uncertainty_mm = 4.98\napproach.max_excess_n = 2.49\n"
     o = compare(tmp_path, link="rt-4ms", stiffness=1.46e5, cad_error_mm=13.15,
                 base_error_mm=(0.0, 0.0, -1.24), delay_scale=1.41, payload_mass_kg=0.025,
                 config=config, bellows=True)
     line, why = check(o, "trial 38")
     assert not why, f"{line}: {', '.join(why)}"
-    assert o["compression_mujoco_mm"] > o["stroke_mm"] - 0.05, line
+    assert o["compression_mujoco_mm"] < o["stroke_mm"] - 3.0, line
+    assert not o["faults"], line

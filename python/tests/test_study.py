@@ -248,11 +248,13 @@ def test_every_uncertain_input_reaches_the_simulation():
     assert out["delay_scale"]["bound_n"] == nominal["bound_n"]
 
 
-def test_a_trial_that_meets_the_surface_at_transfer_speed_bottoms_out_the_bellows():
+def test_a_trial_that_meets_the_surface_at_transfer_speed_complies_before_the_stroke():
     """The example study's trial 38: the surface 13.15 mm above the CAD under a ±4.98 mm band, met
-    during the 100 mm/s transfer. An independent lumped model of the chain (crates/lab/tests/
-    plant_reference.rs) says the bellows reaches its 8 mm stroke and the force limit latches; the
-    plant must say so too, with the compression at the stroke and not past it."""
+    during the 100 mm/s transfer. Without detection on the transfer the bellows reached its 8 mm
+    stroke and the force limit latched (an independent lumped model of the chain said so too:
+    crates/lab/tests/plant_reference.rs); now the transfer's detector declares the contact and the
+    force controller takes over: no fault, the bellows well inside its stroke, the force held at
+    its setpoint, the part kept (collision-held)."""
     from cellctl.study import contact_trial
 
     r = contact_trial({
@@ -260,9 +262,63 @@ def test_a_trial_that_meets_the_surface_at_transfer_speed_bottoms_out_the_bellow
         "link": "rt-4ms", "delay_scale": 1.41, "base_error_z_mm": -1.24, "payload_mass_kg": 0.025,
         "config.approach.uncertainty_mm": 4.98, "config.approach.max_excess_n": 2.49, "seed": 1,
     })
-    assert r["faults"] == ["force-limit"], r
-    assert r["peak_force_n"] > 60.0, r
-    assert 7.9 < r["max_bellows_compression_mm"] <= 8.2, r
+    assert r["faults"] == [] and r["collision"] == "comply" and r["end"] == "collision-held", r
+    assert r["peak_force_n"] <= 30.0, r
+    assert r["max_bellows_compression_mm"] < 7.0, r
+    assert r["settled"], r
+
+
+def test_a_study_trial_reruns_from_the_cli_with_the_studys_digest(tmp_path, cellctl_bin):
+    """`python -m cellctl.study SPEC --trial N` prints trial N's inputs; `cellctl experiment
+    --trial-inputs` runs them (or the results row itself) to the digest the study's row has."""
+    import json
+
+    spec = _spec(tmp_path)
+    study = Study.from_toml(spec)
+    res = study.run(3, backend="threads", workers=2, progress=False)
+    for row in res.rows[1:3]:
+        n = row["trial"]
+        shown = subprocess.run([sys.executable, "-m", "cellctl.study", str(spec), "--trial", str(n)],
+                               capture_output=True, text=True, timeout=60)
+        assert shown.returncode == 0, shown.stderr
+        inputs = json.loads(shown.stdout)
+        assert inputs == study.trial_inputs(n)
+        for name, doc in [("inputs", inputs), ("row", row)]:
+            f = tmp_path / f"trial{n}-{name}.json"
+            f.write_text(json.dumps(doc))
+            out = subprocess.run([cellctl_bin, "experiment", "--scenario", "contact", "--trial-inputs", str(f),
+                                  "--json"], capture_output=True, text=True, timeout=300)
+            assert out.returncode in (0, 5, 4) or out.returncode > 10, out.stderr
+            r = json.loads(out.stdout)
+            assert r["digest"] == row["digest"], (name, n, row, r["end"])
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"cad_error_mm": 1.0, "stifness_n_per_m": 1e4}))
+    out = subprocess.run([cellctl_bin, "experiment", "--scenario", "contact", "--trial-inputs", str(bad)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 1 and "stifness_n_per_m" in out.stderr and str(bad) in out.stderr, out.stderr
+
+
+def test_the_summary_lists_the_failing_trials_inputs():
+    from cellctl.study.summary import markdown, summarise
+
+    rows = [
+        {"trial": 0, "cad_error_mm": 1.0, "link": "rt-4ms", "seed": 5, "faults": [], "settled": True,
+         "lost_contact": False, "end": "contact-held", "collision": None, "error": None},
+        {"trial": 1, "cad_error_mm": 19.0, "link": "rt-4ms", "seed": 6, "faults": [], "settled": True,
+         "lost_contact": False, "end": "collision-held", "collision": "comply", "error": None},
+        {"trial": 2, "cad_error_mm": -30.0, "link": "hses-step", "seed": 7, "faults": [], "settled": False,
+         "lost_contact": False, "end": "no-contact", "collision": None, "error": None},
+    ]
+    s = summarise(rows, ["cad_error_mm"])
+    assert s["outcomes"]["collision"]["count"] == 1
+    assert s["outcomes"]["no_contact"]["count"] == 1
+    assert s["outcomes"]["failure"]["count"] == 2
+    assert [f["trial"] for f in s["failing"]] == [1, 2]
+    assert s["failing"][0]["why"] == ["collision (comply)"]
+    assert s["failing"][1]["why"] == ["no contact", "not settled"]
+    assert s["failing"][0]["inputs"] == {"cad_error_mm": 19.0, "link": "rt-4ms", "seed": 6}
+    md = markdown(s)
+    assert "| 1 | collision (comply) | cad_error_mm=19, link=rt-4ms, seed=6 |" in md
 
 
 def test_the_fast_plant_gives_the_full_plants_verdicts_where_studies_may_use_it():

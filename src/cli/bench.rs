@@ -13,6 +13,34 @@ use clap::{Args, Subcommand};
 pub enum BenchCmd {
     /// Stiffness × link × CAD error × controller on the contact cell, default configuration.
     Contact(ContactArgs),
+    /// The contact cell's surface 0–30 mm above the CAD band, met on the transfer: link ×
+    /// stiffness × height × reaction (comply, stop), with the chain's bound on each peak.
+    Collision(CollisionArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct CollisionArgs {
+    /// Print `{"cells": [...], "worst_peak_n": …, "over_target": [...]}`.
+    #[arg(long)]
+    json: bool,
+    /// The plant that judges the cells.
+    #[arg(long, value_parser = crate::cli::named::<PlantKind>(), default_value_t = PlantKind::Full)]
+    plant: PlantKind,
+}
+
+fn collision(a: CollisionArgs) -> anyhow::Result<i32> {
+    let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let b = cellctl_lab::collision::collision_bench(a.plant, threads)?;
+    if a.json {
+        println!("{}", serde_json::to_string(&b)?);
+    } else {
+        print!("{}", cellctl_lab::collision::markdown(&b));
+        println!("\n{} cells; worst peak {:.2} N", b.cells.len(), b.worst_peak_n);
+        for o in &b.over_target {
+            println!("  over target: {o}");
+        }
+    }
+    Ok(0)
 }
 
 #[derive(Debug, Args)]
@@ -36,7 +64,10 @@ pub struct ContactArgs {
 }
 
 pub fn run(c: BenchCmd) -> anyhow::Result<i32> {
-    let BenchCmd::Contact(a) = c;
+    let a = match c {
+        BenchCmd::Contact(a) => a,
+        BenchCmd::Collision(a) => return collision(a),
+    };
     let controllers: Vec<ControllerKind> = match a.controller.as_str() {
         "fuzzy-pi" => vec![ControllerKind::FuzzyPi],
         "pi" => vec![ControllerKind::Pi],

@@ -142,6 +142,10 @@ pub struct EmulateArgs {
     /// Seed of the plant's sensor noise.
     #[arg(long, default_value_t = 1)]
     plant_seed: u64,
+    /// The plant's contact surface is this much higher than the CAD says (mm; `--plant contact`):
+    /// more than the approach's band, and the transfer meets it.
+    #[arg(long, requires = "plant", default_value_t = 0.0, allow_hyphen_values = true)]
+    cad_error_mm: f64,
     /// Stop after this many seconds (default: run until killed).
     #[arg(long)]
     duration_s: Option<f64>,
@@ -253,6 +257,15 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
             bail!("{name} {v}: expected 0..=100");
         }
     }
+    if a.cad_error_mm != 0.0 && a.plant != Some(cellctl_lab::experiment::Scenario::Contact) {
+        bail!(
+            "--cad-error-mm {}: only the `contact` plant has a surface the CAD misplaces (give --plant contact)",
+            a.cad_error_mm
+        );
+    }
+    if !a.cad_error_mm.is_finite() {
+        bail!("--cad-error-mm {}: expected a finite height (mm)", a.cad_error_mm);
+    }
     if !(a.time_scale.is_finite() && a.time_scale > 0.0) {
         bail!("--time-scale {}: expected > 0", a.time_scale);
     }
@@ -272,6 +285,7 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
             a.plant_seed,
             &a.plant_name,
             a.link.unwrap_or_default(),
+            a.cad_error_mm,
         )?),
         None => robot_model(&a.robot)?,
     };

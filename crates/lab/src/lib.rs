@@ -8,6 +8,7 @@
 
 pub mod bench;
 pub mod calibrate;
+pub mod collision;
 pub mod demo;
 pub mod error;
 pub mod experiment;

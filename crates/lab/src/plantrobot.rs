@@ -31,6 +31,7 @@ pub fn for_scenario(
     seed: u64,
     plant_name: &str,
     link: crate::link::LinkProfile,
+    cad_error_mm: f64,
 ) -> crate::Result<PlantRobot> {
     let k = k.unwrap_or(scenario.default_stiffness_n_per_m());
     let cfg = cellctl_runtime::config::LoopConfig::default();
@@ -44,6 +45,7 @@ pub fn for_scenario(
     };
     let variant = crate::scenarios::Variant {
         link: servo_link,
+        cad_error_mm,
         ..Default::default()
     };
     let built = match cell {

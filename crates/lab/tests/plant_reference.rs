@@ -589,25 +589,30 @@ fn compare(name: &str, spec: &ExperimentSpec) -> (String, Option<String>) {
     (line, why)
 }
 
-/// The stroke is a property of the tool, whatever the contact pairs: the study case that once
-/// peaked at 20 N (the stroke missing) bottoms out in both models and latches the force limit.
+/// The study case that once peaked at 20 N (the stroke missing) and then, with the stroke, bottomed
+/// out and latched the force limit in both models: its surface lies 8 mm above the band and is met
+/// on the transfer, where the detector now declares it. Both models stop there, well inside the
+/// stroke, with no fault and the same compression.
 #[test]
-fn trial_38_bottoms_out_the_bellows_in_both_models() {
+fn trial_38_is_caught_on_the_transfer_in_both_models() {
     let mut spec = contact_spec(1.46e5, LinkProfile::Rt4Ms, 13.15, true);
     spec.base_error_mm = [0.0, 0.0, -1.24];
     spec.config.approach.uncertainty_mm = 4.98;
     spec.config.approach.max_excess_n = 2.49;
     spec.variant.delay_scale = Some(1.41);
     spec.variant.payload_mass_kg = Some(0.025);
-    let (line, why) = compare("trial 38", &spec);
-    eprintln!("{line}");
-    assert!(why.is_none(), "{}", why.unwrap());
     let a = plant(&spec);
-    let c = a.max_compression_mm.unwrap();
-    assert!(
-        c > 7.9 && c <= 8.0 + cellsim::STROKE_TOLERANCE_M * 1e3,
-        "{line}"
-    );
+    let b = reference(&spec);
+    let line = format!("trial 38: plant {a:?} | reference {b:?}");
+    eprintln!("{line}");
+    assert!(a.faults.is_empty() && b.faults.is_empty(), "{line}");
+    let (ca, cb) = (a.max_compression_mm.unwrap(), b.max_compression_mm.unwrap());
+    assert!(ca < 5.0 && cb < 5.0, "{line}");
+    assert!((ca - cb).abs() < 0.3, "{line}");
+    assert!(a.peak_n <= 30.0 && b.peak_n <= 30.0, "{line}");
+    // The plant's reading peaks higher than the reference's in the stop from transfer speed
+    // (KNOWN_DISAGREEMENTS); the reference's is what the contact carries.
+    assert!(a.peak_n >= b.peak_n * 0.9 && a.peak_n <= b.peak_n * 1.3, "{line}");
 }
 
 /// Cells where the plant and the reference disagree today, each with what was measured (see
@@ -619,12 +624,26 @@ const KNOWN_DISAGREEMENTS: &[&str] = &[
     // compression and the block move smoothly; not explained yet.
     "stream-1khz k=1e3 cad+0 mm bellows",
     "stream-1khz k=1e3 cad+15 mm bellows",
-    "hses-step k=1e3 cad+15 mm bellows",
     // With 8 solver iterations (the default since MuJoCo found 4 reading held contacts 5 % high):
     // plant 5.45 N, reference 4.92 N (+10.8 %), while MuJoCo driven by the plant's own flange
     // motion carries what the plant reads (4.86 N against 4.93 N): the loop's response to the
     // plant's reading differs, as in the cells above.
     "rt-4ms k=1e3 cad+15 mm bellows",
+    // A surface 5 mm above the band, met on the transfer at up to 100 mm/s, detected there and
+    // stopped on (comply: force control from the measured pose): the bellows' compression agrees
+    // within 0.25 mm (plant 2.3–2.6, reference 2.5–2.6 mm), the plant's filtered reading peaks
+    // 10–24 % higher (6.0–7.0 N against 5.5–5.9 N). MuJoCo driven by the plant's own flange motion
+    // carries the same compression to the micrometre and peaks at 4.9–5.2 N: the excess is in the
+    // plant's sensor reading during the stop (the flange reverses to the measured pose), not in
+    // the contact. The judge errs high there.
+    "stream-1khz k=1e4 cad+15 mm bellows",
+    "stream-1khz k=1e5 cad+15 mm bellows",
+    "stream-1khz k=1e6 cad+15 mm bellows",
+    "rt-4ms k=1e4 cad+15 mm bellows",
+    "rt-4ms k=1e5 cad+15 mm bellows",
+    "rt-4ms k=1e6 cad+15 mm bellows",
+    "hses-step k=1e4 cad+15 mm bellows",
+    "hses-step k=1e6 cad+15 mm bellows",
 ];
 
 fn grid(links: &[LinkProfile]) {
@@ -646,6 +665,13 @@ fn grid(links: &[LinkProfile]) {
                         // A rigid tool's guarded speed is a crawl (the stiffest block sets it):
                         // the surface just inside the band is touched within the run.
                         spec.variant.cad_error_mm = spec.config.approach.uncertainty_mm - 0.05;
+                    }
+                    if !bellows && cad_error_mm > spec.config.approach.uncertainty_mm {
+                        // The transfer near the band would crawl for a rigid tool (its speed is
+                        // set by the stiffest block, 10⁶ N/m, with no compliance in series): the
+                        // surface is met at the transfer's full speed instead, the hardest impact
+                        // for the two models to agree on.
+                        spec.config.collision.above_band_mm = 0.0;
                     }
                     let (line, why) = compare(&name, &spec);
                     eprintln!("{line}");
