@@ -580,3 +580,83 @@ fn a_plan_whose_contact_never_comes_ends_no_contact_with_the_robot_held() {
         "vacuum off: the part was dropped"
     );
 }
+
+/// The emulator's contact plant with its surface 20 mm above the band the plan allows for, run by
+/// `cellctl run --scenario contact` over HSES: the transfer down to the band meets it; the run
+/// declares the collision and reacts as configured — comply (the force controller takes over, the
+/// force held, `collision-held`, exit 5) or stop (the `collision` fault, exit 17) — with the part
+/// kept and no force-limit fault. The real clock on this shared host stalls for tens of
+/// milliseconds at times: the transfer's motion is then jerky, which the detector's margin covers.
+#[test]
+fn a_surface_above_the_band_is_met_on_the_transfer_and_handled_as_configured() {
+    let _serial = serial();
+    for (reaction, code) in [
+        ("comply", cellctl_runtime::exit::COLLISION_HELD),
+        ("stop", 17),
+    ] {
+        let mut procs = Procs(Vec::new());
+        let plant = format!("collision-{reaction}-{}", std::process::id());
+        let (robot, file) = common::emulate(
+            &[
+                "--plant",
+                "contact",
+                "--stiffness",
+                "1e5",
+                "--cad-error-mm",
+                "30",
+                "--plant-name",
+                &plant,
+                "--duration-s",
+                PROCESS_S,
+            ],
+            &mut procs,
+        );
+        let service = format!("cellctl/ft/{plant}");
+        let sensor = bin()
+            .args(["sensor", "--source", "sim", "--plant-name", &plant])
+            .args(["--service", &service, "--duration-s", PROCESS_S])
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start cellctl sensor");
+        procs.0.push(sensor);
+        let cfg = common::tmp("live-cell", &format!("collision-{reaction}.toml"));
+        std::fs::write(&cfg, format!("[collision]\ntransfer = \"{reaction}\"\n")).unwrap();
+        let out = bin()
+            .args([
+                "run",
+                "--robot",
+                &format!("127.0.0.1:{robot}"),
+                "--file-port",
+                &file,
+                "--sensor",
+                &service,
+                "--scenario",
+                "contact",
+                "--config",
+                cfg.to_str().unwrap(),
+                "--json",
+            ])
+            .output()
+            .unwrap();
+        let summary: serde_json::Value = serde_json::from_slice(&out.stdout)
+            .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stderr)));
+        assert_eq!(out.status.code(), Some(code), "{reaction}: {summary}");
+        assert_eq!(summary["collision"]["reaction"], reaction, "{summary}");
+        let faults: Vec<&str> = summary["faults"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|f| f.as_str())
+            .collect();
+        let expected: Vec<&str> = if reaction == "stop" { vec!["collision"] } else { vec![] };
+        assert_eq!(faults, expected, "{summary}");
+        let mut c = nx100::client::Client::connect_ports(
+            "127.0.0.1",
+            robot.parse().unwrap(),
+            file.parse().unwrap(),
+            Default::default(),
+        )
+        .unwrap();
+        assert_eq!(c.read_io(2701).unwrap() & 1, 1, "{reaction}: the part was dropped");
+    }
+}

@@ -236,6 +236,12 @@ fn print_summary(s: &cellctl_live::run::PathSummary) {
             s.faults.join(", ")
         }
     );
+    if let Some(c) = &s.collision {
+        println!(
+            "  unexpected contact on the transfer at {:.3} s: {:.2} N ({:.2} N explained by the motion); {}",
+            c.time_s, c.force_n, c.explained_n, c.reaction
+        );
+    }
     for m in &s.axes {
         println!(
             "  axis: peak {:.2}, overshoot {:.1} %, settling {:?} s, steady-state error {:.3}",

@@ -630,7 +630,8 @@ const KNOWN_DISAGREEMENTS: &[&str] = &[
     // plant's reading differs, as in the cells above.
     "rt-4ms k=1e3 cad+15 mm bellows",
     // A surface 5 mm above the band, met on the transfer at up to 100 mm/s, detected there and
-    // stopped on (comply: force control from the measured pose): the bellows' compression agrees
+    // stopped on (comply: force control from the measured pose), on the streaming links (on
+    // hses-step and slow-150ms the transfer slows near the band and they agree): the bellows' compression agrees
     // within 0.25 mm (plant 2.3–2.6, reference 2.5–2.6 mm), the plant's filtered reading peaks
     // 10–24 % higher (6.0–7.0 N against 5.5–5.9 N). MuJoCo driven by the plant's own flange motion
     // carries the same compression to the micrometre and peaks at 4.9–5.2 N: the excess is in the
@@ -642,8 +643,12 @@ const KNOWN_DISAGREEMENTS: &[&str] = &[
     "rt-4ms k=1e4 cad+15 mm bellows",
     "rt-4ms k=1e5 cad+15 mm bellows",
     "rt-4ms k=1e6 cad+15 mm bellows",
-    "hses-step k=1e4 cad+15 mm bellows",
-    "hses-step k=1e6 cad+15 mm bellows",
+    // A rigid tool hitting the surface at the transfer's full 100 mm/s (collision.above_band_mm =
+    // 0 in this grid), detected there: on rt-4ms the plant's peak is 11 % (10⁴ N/m: 12.5 against
+    // 11.2 N) and 27 % (10⁵ N/m: 49.6 against 38.9 N) above the reference's; the same impact on
+    // the other links agrees within 5 %.
+    "rt-4ms k=1e4 cad+15 mm rigid",
+    "rt-4ms k=1e5 cad+15 mm rigid",
 ];
 
 fn grid(links: &[LinkProfile]) {

@@ -186,6 +186,8 @@ pub struct PathSummary {
     pub contact_time_s: Option<f64>,
     /// Latched faults by name.
     pub faults: Vec<&'static str>,
+    /// The unexpected contact a transfer met, and the reaction taken.
+    pub collision: Option<cellctl_runtime::force_loop::CollisionReport>,
     /// The cell's error, if it failed.
     pub cell_error: Option<String>,
     /// Per force-controlled axis metrics.
@@ -309,6 +311,7 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
         contact: outcome.contact_time_s.is_some(),
         contact_time_s: outcome.contact_time_s,
         faults: outcome.faults.iter().map(|f| f.cause.name()).collect(),
+        collision: outcome.collision,
         cell_error: outcome.cell_error.clone(),
         axes: series.axis_metrics(),
         ticks_run: outcome.ticks,

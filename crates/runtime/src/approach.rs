@@ -47,12 +47,14 @@ pub fn reaction_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
 }
 
 /// τ for an unexpected contact on a transfer (s): `collision.samples` controller periods, the
-/// low-pass's delay and the link.
+/// low-pass's delay and the link. A move-and-wait link's transfer moves are longer than the small
+/// correction its latency is measured with (each covers the path's advance during the previous
+/// one), and the move in progress runs to its end before the stop: two latencies.
 pub fn collision_reaction_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
     let ctrl = cfg.dt_s() * cfg.schedule.controller_every as f64;
     let link_s = match link.semantics {
         MoveSemantics::Replace => link.latency_s + 0.5 * link.command_period_s,
-        MoveSemantics::Wait => link.latency_s,
+        MoveSemantics::Wait => 2.0 * link.latency_s,
     };
     cfg.collision.samples.max(1) as f64 * ctrl + filter_delay_s(cfg) + link_s
 }

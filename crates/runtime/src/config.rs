@@ -124,6 +124,8 @@ pub struct Collision {
     pub transfer: CollisionReaction,
     /// Largest force an unexpected contact may add before the loop reacts (N): the transfer slows,
     /// near the band, to ΔF / (k_eff,max·τ) with this ΔF ([`crate::approach::transfer_speed_m_s`]).
+    /// With the margin it must stay within what the tool's compliance carries before it bottoms
+    /// out (the default bellows: 2 N/mm × 8 mm = 16 N).
     pub max_excess_n: f64,
     /// Height above the band's top edge from which the transfer runs at that speed (mm): a surface
     /// up to this much higher than the band is met safely.
@@ -136,7 +138,7 @@ impl Default for Collision {
             margin_n: 4.0,
             samples: 3,
             transfer: CollisionReaction::Comply,
-            max_excess_n: 15.0,
+            max_excess_n: 8.0,
             above_band_mm: 30.0,
         }
     }

@@ -17,9 +17,11 @@ A trial's inputs are a flat dict. The names this trial knows:
 ``config.<key>``       any loop configuration key in TOML's dotted form, e.g.
                        ``config.controller.fuzzy_pi.force.kp``, ``config.approach.uncertainty_mm``
 ``seed``               the sensor noise's seed (drawn per trial by the study)
-``plant``              the plant that judges the trial: ``full`` (rapier, the default) or
+``plant``              the plant that judges the trial: ``full`` (rapier, the default),
                        ``fast`` (the contact chain along the tool axis, validated against the
-                       full plant on the benchmark's cells; docs/plant.md)
+                       full plant on the benchmark's cells; docs/plant.md) or ``auto`` (fast
+                       on the streaming links, full on ``hses-step``, where the fast plant is
+                       not validated for studies); the row's ``judged_by`` says which
 =====================  ==================================================================
 """
 
@@ -77,6 +79,8 @@ def native_args(inputs: Dict[str, Any]) -> Dict[str, Any]:
         args["sensor_bias_n"] = tuple(
             float(g(f"sensor_bias_{a}_n", d)) for a, d in zip("xyz", default)
         )
+    if args["plant"] == "auto":
+        args["plant"] = "full" if args["link"] == "hses-step" else "fast"
     if args["plant"] == "fast" and args["link"] == "hses-step":
         # Validated on every benchmark cell, but over 200 study trials the hses-step ones differed.
         raise ValueError(
@@ -95,9 +99,16 @@ def contact_trial(inputs: Dict[str, Any]) -> Dict[str, Any]:
     """Runs one contact trial (the GIL released while it runs) and returns its metrics:
     ``contact``, ``first_touch_s``, ``peak_force_n``, ``bound_n``, ``peak_ratio``, ``settled``,
     ``settling_s``, ``time_to_settled_s``, ``rms_error_n``, ``faults``, ``lost_contact``,
-    ``max_bellows_compression_mm`` (``None`` for a rigid tool), ``plant`` (which plant judged it,
-    unless it is an input), ``digest``, ``wall_time_s``."""
-    out = _contact_trial(**native_args(inputs))
+    ``max_bellows_compression_mm`` (``None`` for a rigid tool), ``end`` (why the run ended:
+    ``contact-held``, ``collision-held``, ``no-contact``, ``fault``, …), ``collision`` (the reaction
+    to an unexpected contact on the transfer, ``comply`` or ``stop``, else ``None``),
+    ``transfer_peak_residual_n`` (the largest force on the transfer beyond what the motion
+    explains), ``plant`` (which plant judged it, unless it is an input; ``judged_by`` for
+    ``plant="auto"``), ``digest``, ``wall_time_s``."""
+    args = native_args(inputs)
+    out = _contact_trial(**args)
+    if inputs.get("plant") == "auto":
+        out["judged_by"] = args["plant"]
     # The echo of the inputs is already in the trial's row.
     for k in ("controller", "link", "stiffness_n_per_m", "cad_error_mm"):
         out.pop(k, None)
