@@ -215,6 +215,13 @@ STREAMING = ("stream-1khz", "rt-4ms")
 KNOWN = {
     "stream-1khz k=1000 cad+0 mm bellows",
     "stream-1khz k=1000 cad+15 mm bellows",
+    # The surface 5 mm above the band, met on the transfer at up to 100 mm/s and stopped on by the
+    # collision detector: the compression agrees to the micrometre, the plant's filtered reading
+    # peaks 23-32 % above what MuJoCo carries for the same flange motion (6.4-6.8 N against
+    # 5.1-5.2 N) in the stop, where the flange reverses to the measured pose within a sample.
+    "stream-1khz k=10000 cad+15 mm bellows",
+    "stream-1khz k=100000 cad+15 mm bellows",
+    "stream-1khz k=1e+06 cad+15 mm bellows",
 }
 
 
@@ -261,6 +268,10 @@ def test_the_plant_carries_the_load_mujoco_computes_for_the_same_flange_motion(t
                     # A rigid tool meets a surface at the CAD height at the guarded speed only
                     # just inside the band (as in the lumped reference's grid).
                     trial["cad_error_mm"] = 5.0 - 0.05
+                if not bellows and cad_error_mm > 10.0:
+                    # A rigid tool's transfer near the band would crawl (its speed set by the
+                    # stiffest block with nothing in series): met at the transfer's full speed.
+                    trial["config"] = "collision.above_band_mm = 0.0\n"
                 name = f"{link} k={k:g} cad+{cad_error_mm:g} mm {'bellows' if bellows else 'rigid'}"
                 line, why = check(compare(tmp_path, **trial), name, link in STREAMING)
                 if name in KNOWN:

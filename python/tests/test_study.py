@@ -288,8 +288,8 @@ def test_a_study_trial_reruns_from_the_cli_with_the_studys_digest(tmp_path, cell
             f.write_text(json.dumps(doc))
             out = subprocess.run([cellctl_bin, "experiment", "--scenario", "contact", "--trial-inputs", str(f),
                                   "--json"], capture_output=True, text=True, timeout=300)
-            assert out.returncode in (0, 5, 4) or out.returncode > 10, out.stderr
             r = json.loads(out.stdout)
+            assert out.returncode == r["exit_code"], out.stderr
             assert r["digest"] == row["digest"], (name, n, row, r["end"])
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"cad_error_mm": 1.0, "stifness_n_per_m": 1e4}))
