@@ -648,7 +648,11 @@ fn a_surface_above_the_band_is_met_on_the_transfer_and_handled_as_configured() {
             .iter()
             .filter_map(|f| f.as_str())
             .collect();
-        let expected: Vec<&str> = if reaction == "stop" { vec!["collision"] } else { vec![] };
+        let expected: Vec<&str> = if reaction == "stop" {
+            vec!["collision"]
+        } else {
+            vec![]
+        };
         assert_eq!(faults, expected, "{summary}");
         let mut c = nx100::client::Client::connect_ports(
             "127.0.0.1",
@@ -657,6 +661,10 @@ fn a_surface_above_the_band_is_met_on_the_transfer_and_handled_as_configured() {
             Default::default(),
         )
         .unwrap();
-        assert_eq!(c.read_io(2701).unwrap() & 1, 1, "{reaction}: the part was dropped");
+        assert_eq!(
+            c.read_io(2701).unwrap() & 1,
+            1,
+            "{reaction}: the part was dropped"
+        );
     }
 }

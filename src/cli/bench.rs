@@ -35,7 +35,11 @@ fn collision(a: CollisionArgs) -> anyhow::Result<i32> {
         println!("{}", serde_json::to_string(&b)?);
     } else {
         print!("{}", cellctl_lab::collision::markdown(&b));
-        println!("\n{} cells; worst peak {:.2} N", b.cells.len(), b.worst_peak_n);
+        println!(
+            "\n{} cells; worst peak {:.2} N",
+            b.cells.len(),
+            b.worst_peak_n
+        );
         for o in &b.over_target {
             println!("  over target: {o}");
         }

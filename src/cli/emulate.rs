@@ -144,7 +144,12 @@ pub struct EmulateArgs {
     plant_seed: u64,
     /// The plant's contact surface is this much higher than the CAD says (mm; `--plant contact`):
     /// more than the approach's band, and the transfer meets it.
-    #[arg(long, requires = "plant", default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        requires = "plant",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
     cad_error_mm: f64,
     /// Stop after this many seconds (default: run until killed).
     #[arg(long)]
@@ -264,7 +269,10 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
         );
     }
     if !a.cad_error_mm.is_finite() {
-        bail!("--cad-error-mm {}: expected a finite height (mm)", a.cad_error_mm);
+        bail!(
+            "--cad-error-mm {}: expected a finite height (mm)",
+            a.cad_error_mm
+        );
     }
     if !(a.time_scale.is_finite() && a.time_scale > 0.0) {
         bail!("--time-scale {}: expected > 0", a.time_scale);

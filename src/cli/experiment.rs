@@ -210,12 +210,18 @@ fn finish(spec: &ExperimentSpec, a: &ExperimentArgs) -> anyhow::Result<i32> {
 
 /// `X,Y,Z` in mm: three finite numbers separated by commas.
 fn parse_xyz_mm(s: &str) -> Result<[f64; 3], String> {
-    parse_xyz(s, "three finite numbers in mm separated by commas, e.g. 0,0,-1.2")
+    parse_xyz(
+        s,
+        "three finite numbers in mm separated by commas, e.g. 0,0,-1.2",
+    )
 }
 
 /// `X,Y,Z` in N: three finite numbers separated by commas.
 fn parse_xyz_n(s: &str) -> Result<[f64; 3], String> {
-    parse_xyz(s, "three finite forces in N separated by commas, e.g. 0.15,-0.08,0.3")
+    parse_xyz(
+        s,
+        "three finite forces in N separated by commas, e.g. 0.15,-0.08,0.3",
+    )
 }
 
 fn parse_xyz(s: &str, expected: &str) -> Result<[f64; 3], String> {

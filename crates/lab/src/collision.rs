@@ -4,8 +4,8 @@
 
 use serde::Serialize;
 
-use crate::experiment::{run_experiment, ExperimentSpec, Scenario};
 use crate::bench::LINKS;
+use crate::experiment::{run_experiment, ExperimentSpec, Scenario};
 use crate::link::LinkProfile;
 use crate::scenarios::Variant;
 use crate::Result;
@@ -171,7 +171,9 @@ pub fn collision_bench(
             ));
         }
         let stroke_mm = cellsim::Bellows::default().stroke_m * 1e3;
-        if c.max_bellows_compression_mm.is_some_and(|m| m > stroke_mm - 0.5) {
+        if c.max_bellows_compression_mm
+            .is_some_and(|m| m > stroke_mm - 0.5)
+        {
             why.push("bellows at its stroke".into());
         }
         if c.faults.iter().any(|f| *f != "collision") {

@@ -86,7 +86,9 @@ impl Inputs<'_> {
     fn named<T: cellctl_runtime::named::Named>(&self, key: &str, default: T) -> Result<T> {
         match self.text(key)? {
             None => Ok(default),
-            Some(s) => cellctl_runtime::named::parse_named(s).map_err(|e| self.err(key, e.to_string())),
+            Some(s) => {
+                cellctl_runtime::named::parse_named(s).map_err(|e| self.err(key, e.to_string()))
+            }
         }
     }
 }
@@ -124,7 +126,10 @@ pub fn spec_from_inputs(map: &Map<String, Value>, origin: &str) -> Result<Experi
     let mut spec = ExperimentSpec::new(Scenario::Contact, controller);
     let k = i.number("stiffness_n_per_m")?.unwrap_or(1e5);
     if k <= 0.0 {
-        return Err(i.err("stiffness_n_per_m", format!("{k}: expected a stiffness > 0 N/m")));
+        return Err(i.err(
+            "stiffness_n_per_m",
+            format!("{k}: expected a stiffness > 0 N/m"),
+        ));
     }
     spec.stiffness_n_per_m = Some(k);
     spec.seed = match map.get("seed") {
@@ -136,8 +141,12 @@ pub fn spec_from_inputs(map: &Map<String, Value>, origin: &str) -> Result<Experi
     spec.offset_mm = 0.0;
     let mut lines: Vec<(String, String)> = Vec::new();
     for (key, v) in map.iter().filter(|(k, _)| k.starts_with("config.")) {
-        let value = toml_value(v)
-            .ok_or_else(|| i.err(key, format!("{v}: expected a number, a boolean or a string")))?;
+        let value = toml_value(v).ok_or_else(|| {
+            i.err(
+                key,
+                format!("{v}: expected a number, a boolean or a string"),
+            )
+        })?;
         lines.push((key["config.".len()..].to_string(), value));
     }
     lines.sort();

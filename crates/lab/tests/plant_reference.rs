@@ -612,7 +612,10 @@ fn trial_38_is_caught_on_the_transfer_in_both_models() {
     assert!(a.peak_n <= 30.0 && b.peak_n <= 30.0, "{line}");
     // The plant's reading peaks higher than the reference's in the stop from transfer speed
     // (KNOWN_DISAGREEMENTS); the reference's is what the contact carries.
-    assert!(a.peak_n >= b.peak_n * 0.9 && a.peak_n <= b.peak_n * 1.3, "{line}");
+    assert!(
+        a.peak_n >= b.peak_n * 0.9 && a.peak_n <= b.peak_n * 1.3,
+        "{line}"
+    );
 }
 
 /// Cells where the plant and the reference disagree today, each with what was measured (see

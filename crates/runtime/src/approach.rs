@@ -64,8 +64,7 @@ pub fn collision_reaction_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
 /// ΔF / (k_eff,max·τ), capped at `approach.fast_speed_mm_s`. The transfer runs at it from
 /// `collision.above_band_mm` above the band down to the band.
 pub fn transfer_speed_m_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
-    let v = cfg.collision.max_excess_n
-        / (k_eff_max_n_per_m(cfg) * collision_reaction_s(cfg, link));
+    let v = cfg.collision.max_excess_n / (k_eff_max_n_per_m(cfg) * collision_reaction_s(cfg, link));
     v.min(cfg.approach.fast_speed_mm_s * 1e-3)
 }
 

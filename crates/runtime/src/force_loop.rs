@@ -696,10 +696,9 @@ fn task_safety(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
         let speed_m_s = s.back_off_speed_mm_s * 1e-3;
         // Back off along the path it came after a collision; else along the tool's −Z, away from
         // whatever the tool is pressing on.
-        let dir = c
-            .lp
-            .back_dir
-            .unwrap_or_else(|| -(start.rotation * Vector3::z()));
+        let dir =
+            c.lp.back_dir
+                .unwrap_or_else(|| -(start.rotation * Vector3::z()));
         // The back-off starts at the next command tick, so the first stop command is exactly the
         // hold pose (the measured pose when the fault latched).
         let every = c.lp.cfg.schedule.command_every as u64;
@@ -892,42 +891,20 @@ fn adaptive(
     })
 }
 
-/// Runs the loop until the path completes, the contact hold ends, a fault stops it, or the time
-/// limit. The clock's period must equal `cfg.schedule.tick_us`.
-pub fn run(
+/// The loop's state at the start of a run.
+fn initial_state(
     cfg: &LoopConfig,
-    cell: &mut dyn Cell,
-    path: &dyn NominalPath,
-    clock: &mut dyn Clock,
-    sink: &mut dyn RecordSink,
-) -> Result<RunOutcome> {
-    cfg.validate()?;
-    let period_ns = cfg.schedule.tick_us as u64 * 1000;
-    if clock.period_ns() != period_ns {
-        return Err(crate::Error::ConfigValue {
-            field: "schedule.tick_us",
-            value: format!(
-                "{} (clock period {} ns)",
-                cfg.schedule.tick_us,
-                clock.period_ns()
-            ),
-            expected: "the clock's period",
-        });
-    }
+    link: &LinkInfo,
+    strategy: Strategy,
+    du_scale: f64,
+    limits: crate::safety::SafetyLimits,
+) -> Result<ForceLoop> {
     let dt_s = cfg.dt_s();
-    let link = cell.link();
-    let LinkPlan {
-        strategy,
-        command_every,
-        du_scale,
-        ack_timeout_ticks,
-    } = LinkPlan::new(cfg, &link);
+    let period_ns = cfg.schedule.tick_us as u64 * 1000;
     let ctrl_dt_s = dt_s * cfg.schedule.controller_every as f64;
-    let mut limits = cfg.safety_limits(cfg.schedule.tick_us as f64);
-    limits.ack_timeout_ticks = limits.ack_timeout_ticks.max(ack_timeout_ticks);
     let conditioner = cfg.conditioner(1.0 / dt_s);
-    let adapt = adaptive(cfg, &link, strategy, ctrl_dt_s);
-    let mut lp = ForceLoop {
+    let adapt = adaptive(cfg, link, strategy, ctrl_dt_s);
+    Ok(ForceLoop {
         strategy,
         link_latency_s: link.latency_s,
         adapt,
@@ -966,7 +943,42 @@ pub fn run(
         collided: None,
         anchor: None,
         back_dir: None,
-    };
+    })
+}
+
+/// Runs the loop until the path completes, the contact hold ends, a fault stops it, or the time
+/// limit. The clock's period must equal `cfg.schedule.tick_us`.
+pub fn run(
+    cfg: &LoopConfig,
+    cell: &mut dyn Cell,
+    path: &dyn NominalPath,
+    clock: &mut dyn Clock,
+    sink: &mut dyn RecordSink,
+) -> Result<RunOutcome> {
+    cfg.validate()?;
+    let period_ns = cfg.schedule.tick_us as u64 * 1000;
+    if clock.period_ns() != period_ns {
+        return Err(crate::Error::ConfigValue {
+            field: "schedule.tick_us",
+            value: format!(
+                "{} (clock period {} ns)",
+                cfg.schedule.tick_us,
+                clock.period_ns()
+            ),
+            expected: "the clock's period",
+        });
+    }
+    let dt_s = cfg.dt_s();
+    let link = cell.link();
+    let LinkPlan {
+        strategy,
+        command_every,
+        du_scale,
+        ack_timeout_ticks,
+    } = LinkPlan::new(cfg, &link);
+    let mut limits = cfg.safety_limits(cfg.schedule.tick_us as f64);
+    limits.ack_timeout_ticks = limits.ack_timeout_ticks.max(ack_timeout_ticks);
+    let mut lp = initial_state(cfg, &link, strategy, du_scale, limits)?;
     let scene_every = (crate::record::SCENE_PERIOD_NS / period_ns).clamp(1, u32::MAX as u64) as u32;
     let mut exec = executive(cfg.schedule.controller_every, command_every, scene_every)?;
     lp.scene_bodies = send_scene(cell, sink);

@@ -1,9 +1,11 @@
 """A study's summary: outcome probabilities with confidence intervals, the metrics'
 distributions, which inputs matter, and PNG plots.
 
-- Probabilities: the fraction of trials (errors excluded) with a safety fault, lost contact, not
-  settled, or any of these (a failure), each with the Wilson score 95 % interval, which stays
-  inside [0, 1] and is honest at 0 or n failures.
+- Probabilities: the fraction of trials (errors excluded) with a safety fault, a collision on the
+  transfer, lost contact, no contact, not settled, or any of these (a failure), each with the
+  Wilson score 95 % interval, which stays inside [0, 1] and is honest at 0 or n failures.
+- The failing trials: each with what made it fail and its inputs, which
+  ``cellctl experiment --scenario contact --trial-inputs`` re-runs.
 - Sensitivity: for each varied input the trials are grouped (a numeric input by its quartiles,
   a categorical one by value) and the spread of the failure rate across the groups is the
   input's score: how much the failure rate moves with that input alone. For numeric inputs the
