@@ -375,7 +375,8 @@ pub enum ContactAxes {
     All,
     /// |F| over the force-controlled axes only (all three if none is selected): inertial forces
     /// of free-space motion on the other axes cannot fake a contact. The live cell uses it, because
-    /// scheduling stalls of a shared host make the free-space motion jerky.
+    /// scheduling stalls of a shared host make the free-space motion jerky. The collision detector
+    /// on the transfers watches the same axes.
     Selected,
 }
 

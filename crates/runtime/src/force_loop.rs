@@ -516,7 +516,16 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
                 None
             } else {
                 let (accel, _) = planned_motion(c.path, c.lp.path_t_s);
-                c.lp.collision.step(accel, &[f[0], f[1], f[2]])
+                // With `contact.axes = selected` the transfer is watched on the force-controlled
+                // axes only, as the approach is: a host's stalls make a streamed transfer jerky,
+                // and its inertial load shows on the other axes.
+                let mut watched = [f[0], f[1], f[2]];
+                for (i, w) in watched.iter_mut().enumerate() {
+                    if !use_axis(i) {
+                        *w = 0.0;
+                    }
+                }
+                c.lp.collision.step(accel, &watched)
             };
             if let Some(hit) = hit {
                 on_collision(c, tick, &hit);
