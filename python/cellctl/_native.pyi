@@ -82,6 +82,7 @@ def contact_trial(controller: str = "fuzzy-pi", link: str = "stream-1khz", stiff
                   config: Optional[str] = None, plant: str = "full", bellows: Optional[bool] = None,
                   record: Optional[str] = None) -> dict:
     """One cell of the contact benchmark with these uncertain inputs (GIL released): its metrics;
+    ``plant``: ``full``, ``fast`` or ``auto`` (fast on the streaming links, full on hses-step);
     ``bellows`` overrides the scenario's tool (True: the bellows, False: a rigid grasp);
     ``record`` writes the run to this MCAP file."""
 

@@ -540,7 +540,8 @@ fn contact_trial<'py>(
         payload_mass_kg,
         sensor_noise_n,
         sensor_bias_n: sensor_bias_n.map(|b| [b.0, b.1, b.2]),
-        plant: named("plant", plant)?,
+        plant: cellctl_lab::fastplant::PlantKind::parse_for_study(plant, named("link", link)?)
+            .map_err(value_err)?,
         bellows,
         ..Default::default()
     };

@@ -282,29 +282,25 @@ pub fn impact_bound_n(plant: &cellsim::PlantConfig, k_env: f64, v_m_s: f64, tau_
     k_chain * v_m_s * tau_s + swing
 }
 
-/// Runs `cells` × `controllers` on `plant` on `threads` threads; the result is in matrix order
-/// whatever the threads.
-pub fn contact_bench(
-    cells: &[(f64, LinkProfile, f64)],
-    controllers: &[ControllerKind],
-    plant: crate::fastplant::PlantKind,
+/// `f` on every job on `threads` threads, the results in job order; the first error, or an error
+/// naming `what` if a worker panicked (no job's result is dropped silently).
+pub(crate) fn run_parallel<J: Sync, R: Send>(
+    jobs: &[J],
     threads: usize,
-) -> Result<ContactBench> {
-    let jobs: Vec<(f64, LinkProfile, f64, ControllerKind)> = cells
-        .iter()
-        .flat_map(|&(k, l, e)| controllers.iter().map(move |&c| (k, l, e, c)))
-        .collect();
+    what: &'static str,
+    f: impl Fn(&J) -> Result<R> + Sync,
+) -> Result<Vec<R>> {
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<std::sync::Mutex<Option<Result<ContactCell>>>> =
+    let results: Vec<std::sync::Mutex<Option<Result<R>>>> =
         jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
     std::thread::scope(|s| {
         for _ in 0..threads.max(1) {
             s.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(&(k, l, e, c)) = jobs.get(i) else {
+                let Some(job) = jobs.get(i) else {
                     break;
                 };
-                let r = run_cell(k, l, e, c, plant);
+                let r = f(job);
                 if let Ok(mut slot) = results[i].lock() {
                     *slot = Some(r);
                 }
@@ -317,13 +313,31 @@ pub fn contact_bench(
             Some(r) => out.push(r?),
             None => {
                 return Err(crate::Error::Value {
-                    field: "bench contact",
+                    field: what,
                     value: "a worker".into(),
-                    expected: "every cell run (a worker thread panicked)",
+                    expected: "every job run (a worker thread panicked)",
                 })
             }
         }
     }
+    Ok(out)
+}
+
+/// Runs `cells` × `controllers` on `plant` on `threads` threads; the result is in matrix order
+/// whatever the threads.
+pub fn contact_bench(
+    cells: &[(f64, LinkProfile, f64)],
+    controllers: &[ControllerKind],
+    plant: crate::fastplant::PlantKind,
+    threads: usize,
+) -> Result<ContactBench> {
+    let jobs: Vec<(f64, LinkProfile, f64, ControllerKind)> = cells
+        .iter()
+        .flat_map(|&(k, l, e)| controllers.iter().map(move |&c| (k, l, e, c)))
+        .collect();
+    let out = run_parallel(&jobs, threads, "bench contact", |&(k, l, e, c)| {
+        run_cell(k, l, e, c, plant)
+    })?;
     let summary = summarise(&out);
     Ok(ContactBench {
         cells: out,

@@ -128,29 +128,9 @@ pub fn collision_bench(
             }
         }
     }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<Result<CollisionCell>>>> =
-        jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(&(l, k, a, r)) = jobs.get(i) else {
-                    break;
-                };
-                let out = run_one(l, k, a, r, plant);
-                if let Ok(mut slot) = slots[i].lock() {
-                    *slot = Some(out);
-                }
-            });
-        }
-    });
-    let mut cells = Vec::with_capacity(jobs.len());
-    for slot in slots {
-        if let Some(r) = slot.into_inner().ok().flatten() {
-            cells.push(r?);
-        }
-    }
+    let cells = crate::bench::run_parallel(&jobs, threads, "bench collision", |&(l, k, a, r)| {
+        run_one(l, k, a, r, plant)
+    })?;
     let mut over = Vec::new();
     for c in &cells {
         let id = format!(

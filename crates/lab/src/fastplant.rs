@@ -46,6 +46,26 @@ impl PlantKind {
     pub fn name(self) -> &'static str {
         cellctl_runtime::named::Named::name(self)
     }
+
+    /// A study's `plant = "auto"`: the fast plant where it is validated for studies (the streaming
+    /// links), the full one on hses-step.
+    pub fn for_study(link: crate::link::LinkProfile) -> PlantKind {
+        match link {
+            crate::link::LinkProfile::HsesStep => PlantKind::Full,
+            _ => PlantKind::Fast,
+        }
+    }
+
+    /// A plant name as studies write it: `full`, `fast` or `auto` ([`PlantKind::for_study`]).
+    pub fn parse_for_study(
+        name: &str,
+        link: crate::link::LinkProfile,
+    ) -> std::result::Result<PlantKind, cellctl_runtime::named::UnknownName> {
+        match name {
+            "auto" => Ok(PlantKind::for_study(link)),
+            other => other.parse(),
+        }
+    }
 }
 
 /// The chain's parameters, from the plant's configuration.

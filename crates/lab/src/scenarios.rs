@@ -191,11 +191,10 @@ fn apply_variant(
     }
 }
 
-/// The descent from `from` straight down to `top` (the band's top edge) ending at `t_top`… as
-/// waypoints after a point reached at `t_from`: minimum jerk at `fast` peak speed, and, when the
-/// transfer speed is slower, the last `above_m` at that speed (minimum jerk with that peak), so
-/// a surface up to `above_m` above the band is met slowly enough to stop. Returns the waypoints
-/// and the time the band's top is reached.
+/// The descent from `from` (reached at `t_from`) straight down to `top_z`, the band's top edge, as
+/// waypoints: minimum jerk at `fast` peak speed, and, when the transfer speed is slower, the last
+/// `above_m` at that speed (minimum jerk with that peak), so a surface up to `above_m` above the
+/// band is met slowly enough to stop. Returns the waypoints and the time `top_z` is reached.
 fn descent(
     from: [f64; 3],
     t_from: f64,

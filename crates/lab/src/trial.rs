@@ -159,14 +159,10 @@ pub fn spec_from_inputs(map: &Map<String, Value>, origin: &str) -> Result<Experi
     }
     let v = &mut spec.variant;
     v.link = i.named("link", v.link)?;
-    v.plant = match i.text("plant")? {
-        // Where the fast plant is validated (the streaming links), else the full one.
-        Some("auto") => match v.link {
-            crate::link::LinkProfile::HsesStep => crate::fastplant::PlantKind::Full,
-            _ => crate::fastplant::PlantKind::Fast,
-        },
-        _ => i.named("plant", v.plant)?,
-    };
+    if let Some(name) = i.text("plant")? {
+        v.plant = crate::fastplant::PlantKind::parse_for_study(name, v.link)
+            .map_err(|e| i.err("plant", e.to_string()))?;
+    }
     v.cad_error_mm = i.number("cad_error_mm")?.unwrap_or(0.0);
     v.delay_scale = i.number("delay_scale")?;
     v.payload_mass_kg = i.number("payload_mass_kg")?;

@@ -30,20 +30,30 @@ pub fn filter_delay_s(cfg: &LoopConfig) -> f64 {
     1.0 / (2.0 * std::f64::consts::PI * cfg.conditioning.lowpass_hz)
 }
 
+/// `samples` controller periods plus the low-pass's delay (s).
+fn detection_after_s(cfg: &LoopConfig, samples: u32) -> f64 {
+    let ctrl = cfg.dt_s() * cfg.schedule.controller_every as f64;
+    samples.max(1) as f64 * ctrl + filter_delay_s(cfg)
+}
+
 /// The detection delay of the loop (s): `contact.samples` controller periods plus the low-pass's
 /// delay.
 pub fn detection_s(cfg: &LoopConfig) -> f64 {
-    let ctrl = cfg.dt_s() * cfg.schedule.controller_every as f64;
-    cfg.contact.samples.max(1) as f64 * ctrl + filter_delay_s(cfg)
+    detection_after_s(cfg, cfg.contact.samples)
+}
+
+/// The link's part of τ (s): transport, lag and half a command period for a streaming link; the
+/// move in progress for a move-and-wait link.
+fn link_reaction_s(link: &LinkInfo) -> f64 {
+    match link.semantics {
+        MoveSemantics::Replace => link.latency_s + 0.5 * link.command_period_s,
+        MoveSemantics::Wait => link.latency_s,
+    }
 }
 
 /// τ: touch → the robot stops pressing further (s).
 pub fn reaction_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
-    let link_s = match link.semantics {
-        MoveSemantics::Replace => link.latency_s + 0.5 * link.command_period_s,
-        MoveSemantics::Wait => link.latency_s,
-    };
-    detection_s(cfg) + link_s
+    detection_s(cfg) + link_reaction_s(link)
 }
 
 /// τ for an unexpected contact on a transfer (s): `collision.samples` controller periods, the
@@ -51,12 +61,11 @@ pub fn reaction_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
 /// correction its latency is measured with (each covers the path's advance during the previous
 /// one), and the move in progress runs to its end before the stop: two latencies.
 pub fn collision_reaction_s(cfg: &LoopConfig, link: &LinkInfo) -> f64 {
-    let ctrl = cfg.dt_s() * cfg.schedule.controller_every as f64;
     let link_s = match link.semantics {
-        MoveSemantics::Replace => link.latency_s + 0.5 * link.command_period_s,
+        MoveSemantics::Replace => link_reaction_s(link),
         MoveSemantics::Wait => 2.0 * link.latency_s,
     };
-    cfg.collision.samples.max(1) as f64 * ctrl + filter_delay_s(cfg) + link_s
+    detection_after_s(cfg, cfg.collision.samples) + link_s
 }
 
 /// The transfer speed from which an unexpected contact with the stiffest environment adds at most

@@ -428,8 +428,10 @@ fn on_collision(c: &mut Ctx<'_>, tick: u64, hit: &Detection) {
             enter_force_control(c, tick, hit.force_n);
         }
         CollisionReaction::Stop => {
+            // The fault's value is what the margin bounds: the force beyond the motion's.
+            let beyond_n = hit.force_n - hit.explained_n;
             c.lp.safety
-                .on_collision(tick, hit.force_n, c.lp.cfg.collision.margin_n);
+                .on_collision(tick, beyond_n, c.lp.cfg.collision.margin_n);
         }
     }
 }
@@ -499,32 +501,28 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
         Mode::FreeMotion => {
             let sel = c.lp.cfg.controller.selection;
             let any = sel[..3].iter().any(|&s| s);
-            let use_axis = |i: usize| c.lp.cfg.contact.axes == ContactAxes::All || !any || sel[i];
-            let mag = (0..3)
-                .filter(|&i| use_axis(i))
-                .map(|i| f[i] * f[i])
-                .sum::<f64>()
-                .sqrt();
-            if mag > c.lp.cfg.contact.threshold_n && c.path.guarded(c.lp.path_t_s) {
+            let all = c.lp.cfg.contact.axes == ContactAxes::All || !any;
+            // The force components contact detection looks at, on the approach and on the
+            // transfers alike (`contact.axes = selected`: a host's stalls make a streamed transfer
+            // jerky, and its inertial load shows on the other axes).
+            let mut watched = [f[0], f[1], f[2]];
+            for (w, &s) in watched.iter_mut().zip(&sel[..3]) {
+                if !(all || s) {
+                    *w = 0.0;
+                }
+            }
+            let mag = watched.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let guarded = c.path.guarded(c.lp.path_t_s);
+            if mag > c.lp.cfg.contact.threshold_n && guarded {
                 c.lp.above += 1;
             } else {
                 c.lp.above = 0;
             }
-            let guarded = c.path.guarded(c.lp.path_t_s);
             let hit = if guarded {
                 c.lp.collision.idle();
                 None
             } else {
                 let (accel, _) = planned_motion(c.path, c.lp.path_t_s);
-                // With `contact.axes = selected` the transfer is watched on the force-controlled
-                // axes only, as the approach is: a host's stalls make a streamed transfer jerky,
-                // and its inertial load shows on the other axes.
-                let mut watched = [f[0], f[1], f[2]];
-                for (i, w) in watched.iter_mut().enumerate() {
-                    if !use_axis(i) {
-                        *w = 0.0;
-                    }
-                }
                 c.lp.collision.step(accel, &watched)
             };
             if let Some(hit) = hit {
@@ -557,11 +555,7 @@ fn task_control(c: &mut Ctx<'_>, t: &TickInfo) -> Flow {
             let since = tick - c.lp.contact_tick.unwrap_or(tick);
             if since as f64 * c.lp.dt_s >= c.lp.cfg.contact.hold_s {
                 // A surface the plan did not expect is never where the part belongs.
-                let after = if c.lp.collided.is_some() {
-                    None
-                } else {
-                    Some(c.lp.cfg.contact.after)
-                };
+                let after = c.lp.collided.map_or(Some(c.lp.cfg.contact.after), |_| None);
                 match after {
                     None => c.end_at(EndReason::CollisionHeld, tick),
                     Some(AfterContact::HoldThenEnd) => c.end_at(EndReason::ContactHeld, tick),

@@ -213,13 +213,13 @@ impl SafetyMonitor {
         }
     }
 
-    /// The collision detector declared an unexpected contact of `force_n` beyond what the motion
-    /// explains (`limit_n`: the margin) on a transfer whose reaction is to stop.
-    pub fn on_collision(&mut self, tick: u64, force_n: f64, limit_n: f64) {
+    /// The collision detector declared an unexpected contact, `beyond_n` more force than the motion
+    /// explains (`limit_n`: the margin), on a transfer whose reaction is to stop.
+    pub fn on_collision(&mut self, tick: u64, beyond_n: f64, limit_n: f64) {
         self.trip(Fault {
             cause: FaultCause::Collision,
             tick,
-            value: force_n,
+            value: beyond_n,
             limit: limit_n,
             axis: None,
         });

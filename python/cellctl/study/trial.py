@@ -79,8 +79,6 @@ def native_args(inputs: Dict[str, Any]) -> Dict[str, Any]:
         args["sensor_bias_n"] = tuple(
             float(g(f"sensor_bias_{a}_n", d)) for a, d in zip("xyz", default)
         )
-    if args["plant"] == "auto":
-        args["plant"] = "full" if args["link"] == "hses-step" else "fast"
     if args["plant"] == "fast" and args["link"] == "hses-step":
         # Validated on every benchmark cell, but over 200 study trials the hses-step ones differed.
         raise ValueError(
@@ -105,15 +103,15 @@ def contact_trial(inputs: Dict[str, Any]) -> Dict[str, Any]:
     ``transfer_peak_residual_n`` (the largest force on the transfer beyond what the motion
     explains), ``plant`` (which plant judged it, unless it is an input; ``judged_by`` for
     ``plant="auto"``), ``digest``, ``wall_time_s``."""
-    args = native_args(inputs)
-    out = _contact_trial(**args)
+    out = _contact_trial(**native_args(inputs))
     if inputs.get("plant") == "auto":
-        out["judged_by"] = args["plant"]
+        # Which plant "auto" chose (the native side decides: PlantKind::for_study).
+        out["judged_by"] = out.pop("plant")
     # The echo of the inputs is already in the trial's row.
     for k in ("controller", "link", "stiffness_n_per_m", "cad_error_mm"):
         out.pop(k, None)
     if "plant" in inputs:
-        out.pop("plant")
+        out.pop("plant", None)
     return out
 
 
