@@ -192,7 +192,10 @@ impl Cell for SpringCell {
             Some((t, w)) if tick >= t => w,
             _ => [0.0; 6],
         };
-        let g = self.p.tool.gravity_wrench(&q);
+        let g = self
+            .p
+            .tool
+            .gravity_wrench(&cellctl_runtime::conditioning::orientation(&q));
         let mut w = [0.0; 6];
         for i in 0..6 {
             let sigma = if i < 3 {

@@ -7,184 +7,77 @@
 //! 2. tare: subtract the bias, the mean of compensated samples collected on a tare command;
 //! 3. sign: negate, giving the contact wrench the tool applies to its environment;
 //! 4. low-pass: a 2nd-order Butterworth per axis (bilinear transform) at the configured cut-off.
+//!
+//! The chain itself is the `no_std` crate [`ft_conditioning`]; this module feeds it nalgebra
+//! orientations.
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::UnitQuaternion;
 
-/// Standard gravity in the base frame (m/s²), Z up.
-pub const GRAVITY_M_S2: f64 = 9.80665;
+pub use ft_conditioning::{Biquad, Orientation, ToolLoad, GRAVITY_M_S2};
 
-/// The tool (and held payload) the sensor carries.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ToolLoad {
-    /// Mass (kg).
-    pub mass_kg: f64,
-    /// Centre of mass in the sensor frame (m).
-    pub com_m: [f64; 3],
+/// The orientation of a nalgebra unit quaternion, for the no_std chain (already normalised).
+pub fn orientation(q: &UnitQuaternion<f64>) -> Orientation {
+    Orientation::new_unchecked(q.w, q.i, q.j, q.k)
 }
 
-impl ToolLoad {
-    /// The load this tool puts on the sensor (external-load convention) when the sensor frame has
-    /// orientation `sensor_in_base`.
-    pub fn gravity_wrench(&self, sensor_in_base: &UnitQuaternion<f64>) -> [f64; 6] {
-        let g_base = Vector3::new(0.0, 0.0, -GRAVITY_M_S2 * self.mass_kg);
-        let f = sensor_in_base.inverse_transform_vector(&g_base);
-        let c = Vector3::from(self.com_m);
-        let m = c.cross(&f);
-        [f.x, f.y, f.z, m.x, m.y, m.z]
-    }
-}
-
-/// A 2nd-order Butterworth low-pass section (transposed direct form II).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Biquad {
-    b0: f64,
-    b1: f64,
-    b2: f64,
-    a1: f64,
-    a2: f64,
-    z1: f64,
-    z2: f64,
-    primed: bool,
-}
-
-impl Biquad {
-    /// Cut-off `fc_hz` at sample rate `fs_hz`; `fc_hz` is kept below 0.45·fs.
-    pub fn lowpass(fc_hz: f64, fs_hz: f64) -> Biquad {
-        let fc = fc_hz.clamp(1e-6, 0.45 * fs_hz);
-        let k = (std::f64::consts::PI * fc / fs_hz).tan();
-        let s2 = std::f64::consts::SQRT_2;
-        let norm = 1.0 / (1.0 + s2 * k + k * k);
-        let b0 = k * k * norm;
-        Biquad {
-            b0,
-            b1: 2.0 * b0,
-            b2: b0,
-            a1: 2.0 * (k * k - 1.0) * norm,
-            a2: (1.0 - s2 * k + k * k) * norm,
-            z1: 0.0,
-            z2: 0.0,
-            primed: false,
-        }
-    }
-
-    /// Filters one sample. The first sample initialises the state to its steady state (no start-up
-    /// transient).
-    #[inline]
-    pub fn push(&mut self, x: f64) -> f64 {
-        if !self.primed {
-            self.z2 = (self.b2 - self.a2) * x;
-            self.z1 = (self.b1 - self.a1) * x + self.z2;
-            self.primed = true;
-        }
-        let y = self.b0 * x + self.z1;
-        self.z1 = self.b1 * x - self.a1 * y + self.z2;
-        self.z2 = self.b2 * x - self.a2 * y;
-        y
-    }
-}
-
-/// Tare in progress: sums compensated samples until `target` have been seen.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct TareAcc {
-    sum: [f64; 6],
-    n: u32,
-    target: u32,
-}
-
-/// The conditioning chain.
+/// The conditioning chain of [`ft_conditioning`] (the same one embedded and C callers use), fed
+/// nalgebra orientations.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Conditioner {
-    tool: ToolLoad,
-    bias: [f64; 6],
-    tare: Option<TareAcc>,
-    filters: [Biquad; 6],
-    contact: [f64; 6],
-    filtered: [f64; 6],
-}
+pub struct Conditioner(ft_conditioning::Conditioner);
 
 impl Conditioner {
-    /// A chain with zero bias; `lowpass_hz` at `sample_hz`.
+    /// A chain with zero bias; `lowpass_hz` at `sample_hz`. The configuration is validated
+    /// where it is loaded; a cut-off outside (0, 0.45·fs] is clamped into it.
     pub fn new(tool: ToolLoad, lowpass_hz: f64, sample_hz: f64) -> Self {
-        Conditioner {
-            tool,
-            bias: [0.0; 6],
-            tare: None,
-            filters: [Biquad::lowpass(lowpass_hz, sample_hz); 6],
-            contact: [0.0; 6],
-            filtered: [0.0; 6],
-        }
+        Conditioner(ft_conditioning::Conditioner::new_unchecked(
+            tool, lowpass_hz, sample_hz,
+        ))
     }
 
     /// Starts a tare over the next `samples` samples (at least 1). Until it completes the previous
     /// bias stays in use.
     pub fn tare(&mut self, samples: u32) {
-        self.tare = Some(TareAcc {
-            sum: [0.0; 6],
-            n: 0,
-            target: samples.max(1),
-        });
+        self.0.tare(samples);
     }
 
     /// True while a tare is collecting samples.
     pub fn taring(&self) -> bool {
-        self.tare.is_some()
+        self.0.taring()
     }
 
     /// The current bias (external-load convention, after gravity compensation).
     pub fn bias(&self) -> [f64; 6] {
-        self.bias
+        self.0.bias()
     }
 
-    /// Changes the tool load (e.g. a cup was picked up: add its mass).
+    /// Changes the tool load (e.g. a cup was picked up: add its mass); a non-finite or negative
+    /// load is refused and the previous one kept.
     pub fn set_tool(&mut self, tool: ToolLoad) {
-        self.tool = tool;
+        let _ = self.0.set_tool(tool);
     }
 
     /// The tool load in use.
     pub fn tool(&self) -> ToolLoad {
-        self.tool
+        self.0.tool()
     }
 
     /// Conditions one raw sample taken with the sensor at orientation `sensor_in_base`; returns the
     /// filtered contact wrench. Non-finite samples must be rejected before this (the safety monitor
-    /// does); they are not fed to the filters.
+    /// does); they are not fed to the filters, and the last filtered wrench is returned.
     pub fn push(&mut self, raw: &[f64; 6], sensor_in_base: &UnitQuaternion<f64>) -> [f64; 6] {
-        if raw.iter().any(|v| !v.is_finite()) {
-            return self.filtered;
-        }
-        let g = self.tool.gravity_wrench(sensor_in_base);
-        let comp: [f64; 6] = std::array::from_fn(|i| raw[i] - g[i]);
-        if let Some(t) = &mut self.tare {
-            for (sum, c) in t.sum.iter_mut().zip(comp) {
-                *sum += c;
-            }
-            t.n += 1;
-            if t.n >= t.target {
-                let n = t.n as f64;
-                self.bias = t.sum.map(|s| s / n);
-                self.tare = None;
-            }
-        }
-        self.contact = std::array::from_fn(|i| -(comp[i] - self.bias[i]));
-        for ((y, f), x) in self
-            .filtered
-            .iter_mut()
-            .zip(&mut self.filters)
-            .zip(self.contact)
-        {
-            *y = f.push(x);
-        }
-        self.filtered
+        self.0
+            .push(raw, &orientation(sensor_in_base))
+            .unwrap_or_else(|_| self.0.filtered())
     }
 
     /// The last unfiltered contact wrench.
     pub fn contact(&self) -> [f64; 6] {
-        self.contact
+        self.0.contact()
     }
 
     /// The last filtered contact wrench.
     pub fn filtered(&self) -> [f64; 6] {
-        self.filtered
+        self.0.filtered()
     }
 }
 
@@ -199,12 +92,12 @@ mod tests {
             mass_kg: 0.5,
             com_m: [0.0, 0.0, 0.05],
         };
-        let g = t.gravity_wrench(&down);
+        let g = t.gravity_wrench(&orientation(&down));
         assert!((g[2] - 0.5 * GRAVITY_M_S2).abs() < 1e-12);
         assert!(g[3].abs() < 1e-12 && g[4].abs() < 1e-12);
         // tilted 90° about x: the weight acts sideways and makes a moment about the com lever
         let side = UnitQuaternion::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
-        let g = t.gravity_wrench(&side);
+        let g = t.gravity_wrench(&orientation(&side));
         assert!((g[1].abs() - 0.5 * GRAVITY_M_S2).abs() < 1e-9);
         assert!((g[3].abs() - 0.05 * 0.5 * GRAVITY_M_S2).abs() < 1e-9);
     }
@@ -220,7 +113,7 @@ mod tests {
         c.tare(100);
         let q0 = UnitQuaternion::from_euler_angles(3.0, 0.1, 0.2);
         for _ in 0..100 {
-            let g = t.gravity_wrench(&q0);
+            let g = t.gravity_wrench(&orientation(&q0));
             let raw: [f64; 6] = std::array::from_fn(|i| g[i] + bias[i]);
             c.push(&raw, &q0);
         }
@@ -229,7 +122,7 @@ mod tests {
         let q1 = UnitQuaternion::from_euler_angles(2.0, -0.5, 1.0);
         let mut out = [1.0; 6];
         for _ in 0..2000 {
-            let g = t.gravity_wrench(&q1);
+            let g = t.gravity_wrench(&orientation(&q1));
             let raw: [f64; 6] = std::array::from_fn(|i| g[i] + bias[i]);
             out = c.push(&raw, &q1);
         }

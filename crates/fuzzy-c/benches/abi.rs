@@ -1,0 +1,129 @@
+//! What the C ABI costs over the Rust step it wraps, measured in one run on the same inputs:
+//! `rust/*` steps the Rust value directly, `c_abi/*` calls the exported `extern "C"` function
+//! through a function pointer hidden from the optimiser (a C caller's call: no inlining across
+//! the boundary). Each call includes the ABI's null and initialisation checks and its panic
+//! guard. Run with `cargo bench -p fuzzy-pi-c --bench abi`.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use fuzzy_pi::{
+    AxisConfig, AxisController, Controller, Defuzz, FuzzyPi, Gains, Limits, Mamdani,
+    WrenchController, TABLE_1,
+};
+use fuzzy_pi_c::{
+    fpi_controller_step, fpi_fuzzy_pi_init, fpi_wrench_init, fpi_wrench_step, FpiAxisConfig,
+    FpiController, FpiGains, FpiLimits, FpiStatus, FpiStep, FpiWrench, FpiWrenchStep,
+    FPI_DEFUZZ_CENTROID, FPI_DEFUZZ_SINGLETON, FPI_OK, FPI_RULES_TABLE_1,
+};
+
+/// The error signal of `cellctl fuzzy bench` (N): two incommensurate sines, ±15 N.
+fn signal() -> Vec<f64> {
+    (0..1024)
+        .map(|k| 12.0 * ((k as f64) * 0.377).sin() + 3.0 * ((k as f64) * 2.1).cos())
+        .collect()
+}
+
+const GAINS: FpiGains = FpiGains {
+    kp: 0.1,
+    ki: 0.1,
+    kx: 0.5,
+};
+const LIMITS: FpiLimits = FpiLimits {
+    du_max: 0.5,
+    u_min: -20.0,
+    u_max: 20.0,
+};
+
+fn rust_axis(defuzz: Defuzz) -> AxisController {
+    AxisController::FuzzyPi(FuzzyPi::new(
+        Mamdani::new(TABLE_1, defuzz),
+        Gains {
+            kp: GAINS.kp,
+            ki: GAINS.ki,
+            kx: GAINS.kx,
+        },
+        Limits::new(LIMITS.du_max, LIMITS.u_min, LIMITS.u_max).unwrap(),
+    ))
+}
+
+fn c_axis(defuzz: u32) -> FpiController {
+    let mut c = FpiController::default();
+    assert_eq!(
+        fpi_fuzzy_pi_init(&mut c, FPI_RULES_TABLE_1, defuzz, &GAINS, &LIMITS),
+        FPI_OK
+    );
+    c
+}
+
+type StepFn = extern "C" fn(*mut FpiController, f64, *mut FpiStep) -> FpiStatus;
+type WrenchFn = extern "C" fn(*mut FpiWrench, *const f64, *mut FpiWrenchStep) -> FpiStatus;
+
+fn single_axis(c: &mut Criterion) {
+    let sig = signal();
+    for (name, defuzz, code) in [
+        ("singleton", Defuzz::Singleton, FPI_DEFUZZ_SINGLETON),
+        ("centroid", Defuzz::Centroid, FPI_DEFUZZ_CENTROID),
+    ] {
+        let mut rust = rust_axis(defuzz);
+        let mut k = 0usize;
+        c.bench_function(&format!("rust/fuzzy_pi_step_{name}"), |b| {
+            b.iter(|| {
+                k = k.wrapping_add(1);
+                black_box(rust.step(black_box(sig[k & 1023])).map_or(0.0, |s| s.u))
+            })
+        });
+        let mut ctl = c_axis(code);
+        let step: StepFn = black_box(fpi_controller_step);
+        let mut out = FpiStep::default();
+        let mut k = 0usize;
+        c.bench_function(&format!("c_abi/fpi_controller_step_{name}"), |b| {
+            b.iter(|| {
+                k = k.wrapping_add(1);
+                let s = step(&mut ctl, black_box(sig[k & 1023]), &mut out);
+                black_box((s, out.u))
+            })
+        });
+    }
+}
+
+fn six_axes(c: &mut Criterion) {
+    let sig = signal();
+    let cfg = [AxisConfig::hold(0.0, 0.0); 6];
+    let mut rust = WrenchController::new([rust_axis(Defuzz::Singleton); 6], cfg);
+    let mut k = 0usize;
+    c.bench_function("rust/wrench6_step_all_axes", |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let x = sig[k & 1023];
+            let m = [x, -x, 0.5 * x, 0.1 * x, -0.1 * x, 0.05 * x];
+            black_box(rust.step(black_box(&m)).map_or(0.0, |s| s.correction[2]))
+        })
+    });
+    let axes = [c_axis(FPI_DEFUZZ_SINGLETON); 6];
+    let ccfg = [FpiAxisConfig {
+        selected: 1,
+        setpoint: 0.0,
+        deadband: 0.0,
+    }; 6];
+    let mut w = FpiWrench::default();
+    assert_eq!(
+        fpi_wrench_init(&mut w, axes.as_ptr(), ccfg.as_ptr()),
+        FPI_OK
+    );
+    let step: WrenchFn = black_box(fpi_wrench_step);
+    let mut out = FpiWrenchStep::default();
+    let mut k = 0usize;
+    c.bench_function("c_abi/fpi_wrench_step_all_axes", |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let x = sig[k & 1023];
+            let m = [x, -x, 0.5 * x, 0.1 * x, -0.1 * x, 0.05 * x];
+            let s = step(&mut w, black_box(m.as_ptr()), &mut out);
+            black_box((s, out.correction[2]))
+        })
+    });
+}
+
+criterion_group!(benches, single_axis, six_axes);
+criterion_main!(benches);

@@ -1,0 +1,186 @@
+//! Six axes with a selection vector, setpoints and deadbands.
+
+use fuzzy_pi::{AxisConfig, AxisController, Controller, WrenchController, WrenchStep, AXES};
+
+use crate::controller::{gains, limits, FpiController, FpiGains, FpiLimits, FpiStep};
+use crate::{get, get_ref, guard, opaque, put, read, status_of, write, FpiStatus, FPI_OK};
+use crate::{FPI_ERR_AXIS_OUT_OF_RANGE, FPI_ERR_INVALID_ARGUMENT, FPI_ERR_NULL};
+
+/// Number of wrench axes: Fx Fy Fz (N) then Mx My Mz (N·m).
+pub const FPI_AXES: usize = 6;
+
+/// 8-byte words of storage in an `FpiWrench`.
+pub const FPI_WRENCH_WORDS: usize = 640;
+
+/// One axis's configuration.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FpiAxisConfig {
+    /// Non-zero: this axis is force-controlled (the selection vector); unselected axes output 0.
+    pub selected: u8,
+    /// f_d: desired force (N) or torque (N·m).
+    pub setpoint: f64,
+    /// |e| ≤ deadband counts as 0; larger errors are reduced by it (≥ 0).
+    pub deadband: f64,
+}
+
+/// The result of one 6-axis step.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FpiWrenchStep {
+    /// Per axis (zeros for unselected axes).
+    pub axes: [FpiStep; FPI_AXES],
+    /// The correction per axis, in the gains' output unit: mm along x y z, degrees about x y z
+    /// with gains in mm/N and deg/(N·m).
+    pub correction: [f64; FPI_AXES],
+}
+
+/// The 6-axis wrench controller, caller-allocated; fill it with `fpi_wrench_init`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct FpiWrench {
+    tag: u64,
+    storage: [u64; FPI_WRENCH_WORDS],
+}
+
+opaque!(
+    FpiWrench,
+    WrenchController<AxisController>,
+    FPI_WRENCH_WORDS,
+    0x4650_4957_524e_0001
+);
+
+fn axis_config(c: *const FpiAxisConfig) -> Result<AxisConfig, FpiStatus> {
+    let c = read(c)?;
+    if !c.setpoint.is_finite() || !c.deadband.is_finite() || c.deadband < 0.0 {
+        return Err(FPI_ERR_INVALID_ARGUMENT);
+    }
+    Ok(AxisConfig {
+        selected: c.selected != 0,
+        setpoint: c.setpoint,
+        deadband: c.deadband,
+    })
+}
+
+/// Makes `w` a wrench controller from six initialised axis controllers `axes[6]` (copied: each
+/// keeps its history) and their configurations `config[6]`.
+#[no_mangle]
+pub extern "C" fn fpi_wrench_init(
+    w: *mut FpiWrench,
+    axes: *const FpiController,
+    config: *const FpiAxisConfig,
+) -> FpiStatus {
+    guard(|| {
+        if axes.is_null() || config.is_null() {
+            return Err(FPI_ERR_NULL);
+        }
+        let mut ctl = [AxisController::Pi(fuzzy_pi::Pi::new(
+            fuzzy_pi::Gains {
+                kp: 0.0,
+                ki: 0.0,
+                kx: 0.0,
+            },
+            match fuzzy_pi::Limits::symmetric(0.0, 0.0) {
+                Ok(l) => l,
+                Err(e) => return Err(status_of(e)),
+            },
+        )); AXES];
+        let mut cfg = [AxisConfig::OFF; AXES];
+        for i in 0..AXES {
+            // Pointer arithmetic within the caller's arrays of six (the ABI contract).
+            ctl[i] = *get_ref(axes.wrapping_add(i))?;
+            cfg[i] = axis_config(config.wrapping_add(i))?;
+        }
+        put(w, WrenchController::new(ctl, cfg))
+    })
+}
+
+fn to_c(s: &WrenchStep) -> FpiWrenchStep {
+    FpiWrenchStep {
+        axes: s.axes.map(FpiStep::from),
+        correction: s.correction,
+    }
+}
+
+/// One control period on the measured (conditioned) wrench `measured[6]`; the step is written to
+/// `out`. All six values are checked first: a NaN or infinite one returns `FPI_ERR_NON_FINITE` and
+/// changes nothing.
+#[no_mangle]
+pub extern "C" fn fpi_wrench_step(
+    w: *mut FpiWrench,
+    measured: *const f64,
+    out: *mut FpiWrenchStep,
+) -> FpiStatus {
+    guard(|| {
+        if out.is_null() {
+            return Err(FPI_ERR_NULL);
+        }
+        let m = crate::read_array::<FPI_AXES>(measured)?;
+        let s = get(w)?.step(&m).map_err(status_of)?;
+        write(out, to_c(&s))?;
+        Ok(FPI_OK)
+    })
+}
+
+fn axis_index(axis: u32) -> Result<usize, FpiStatus> {
+    let a = axis as usize;
+    if a < AXES {
+        Ok(a)
+    } else {
+        Err(FPI_ERR_AXIS_OUT_OF_RANGE)
+    }
+}
+
+/// Reconfigures one axis (0 = Fx … 5 = Mz); its controller's history is kept.
+#[no_mangle]
+pub extern "C" fn fpi_wrench_set_axis(
+    w: *mut FpiWrench,
+    axis: u32,
+    config: *const FpiAxisConfig,
+) -> FpiStatus {
+    guard(|| {
+        let a = axis_index(axis)?;
+        let c = axis_config(config)?;
+        get(w)?.set_axis(a, c).map_err(status_of)?;
+        Ok(FPI_OK)
+    })
+}
+
+/// Changes one axis's gains, keeping its u (bumpless).
+#[no_mangle]
+pub extern "C" fn fpi_wrench_set_gains(
+    w: *mut FpiWrench,
+    axis: u32,
+    gains_in: *const FpiGains,
+) -> FpiStatus {
+    guard(|| {
+        let a = axis_index(axis)?;
+        let g = gains(gains_in)?;
+        get(w)?.axis_mut(a).map_err(status_of)?.set_gains(g);
+        Ok(FPI_OK)
+    })
+}
+
+/// Changes one axis's limits, keeping its u.
+#[no_mangle]
+pub extern "C" fn fpi_wrench_set_limits(
+    w: *mut FpiWrench,
+    axis: u32,
+    limits_in: *const FpiLimits,
+) -> FpiStatus {
+    guard(|| {
+        let a = axis_index(axis)?;
+        let l = limits(limits_in)?;
+        get(w)?.axis_mut(a).map_err(status_of)?.set_limits(l);
+        Ok(FPI_OK)
+    })
+}
+
+/// Resets every axis (u = 0, the next de = 0).
+#[no_mangle]
+pub extern "C" fn fpi_wrench_reset(w: *mut FpiWrench) -> FpiStatus {
+    guard(|| {
+        get(w)?.reset();
+        Ok(FPI_OK)
+    })
+}
