@@ -335,7 +335,7 @@ FpiStatus fpi_wrench_init(struct FpiWrench *w,
 
 // One control period on the measured (conditioned) wrench `measured[6]`; the step is written to
 // `out`. All six values are checked first: a NaN or infinite one returns `FPI_ERR_NON_FINITE` and
-// changes nothing.
+// changes nothing (neither the controller nor `out`).
 FpiStatus fpi_wrench_step(struct FpiWrench *w, const double *measured, struct FpiWrenchStep *out);
 
 // Reconfigures one axis (0 = Fx … 5 = Mz); its controller's history is kept.

@@ -3,7 +3,7 @@
 use fuzzy_pi::{AxisConfig, AxisController, Controller, WrenchController, WrenchStep, AXES};
 
 use crate::controller::{gains, limits, FpiController, FpiGains, FpiLimits, FpiStep};
-use crate::{get, get_ref, guard, opaque, put, read, status_of, write, FpiStatus, FPI_OK};
+use crate::{get, get_ref, guard, opaque, put, read, status_of, FpiStatus, FPI_OK};
 use crate::{FPI_ERR_AXIS_OUT_OF_RANGE, FPI_ERR_INVALID_ARGUMENT, FPI_ERR_NULL};
 
 /// Number of wrench axes: Fx Fy Fz (N) then Mx My Mz (N·m).
@@ -95,16 +95,26 @@ pub extern "C" fn fpi_wrench_init(
     })
 }
 
-fn to_c(s: &WrenchStep) -> FpiWrenchStep {
-    FpiWrenchStep {
-        axes: s.axes.map(FpiStep::from),
-        correction: s.correction,
-    }
-}
+// `FpiWrenchStep` and `FpiStep` are laid out as `WrenchStep` and `Step` are in this build
+// (checked here at compile time, field by field), so the controller writes its step straight
+// into the caller's struct instead of through a copy.
+const _: () = {
+    use core::mem::{align_of, offset_of, size_of};
+    use fuzzy_pi::Step;
+    assert!(size_of::<FpiStep>() == size_of::<Step>());
+    assert!(offset_of!(FpiStep, e) == offset_of!(Step, e));
+    assert!(offset_of!(FpiStep, de) == offset_of!(Step, de));
+    assert!(offset_of!(FpiStep, du) == offset_of!(Step, du));
+    assert!(offset_of!(FpiStep, u) == offset_of!(Step, u));
+    assert!(size_of::<FpiWrenchStep>() == size_of::<WrenchStep>());
+    assert!(offset_of!(FpiWrenchStep, axes) == offset_of!(WrenchStep, axes));
+    assert!(offset_of!(FpiWrenchStep, correction) == offset_of!(WrenchStep, correction));
+    assert!(align_of::<FpiWrenchStep>() == align_of::<WrenchStep>());
+};
 
 /// One control period on the measured (conditioned) wrench `measured[6]`; the step is written to
 /// `out`. All six values are checked first: a NaN or infinite one returns `FPI_ERR_NON_FINITE` and
-/// changes nothing.
+/// changes nothing (neither the controller nor `out`).
 #[no_mangle]
 pub extern "C" fn fpi_wrench_step(
     w: *mut FpiWrench,
@@ -112,12 +122,20 @@ pub extern "C" fn fpi_wrench_step(
     out: *mut FpiWrenchStep,
 ) -> FpiStatus {
     guard(|| {
-        if out.is_null() {
+        if out.is_null() || measured.is_null() {
             return Err(FPI_ERR_NULL);
         }
-        let m = crate::read_array::<FPI_AXES>(measured)?;
-        let s = get(w)?.step(&m).map_err(status_of)?;
-        write(out, to_c(&s))?;
+        let ctl = get(w)?;
+        // SAFETY: `measured` points to six doubles and `out` to an FpiWrenchStep the caller owns
+        // (the ABI contract; both non-null); FpiWrenchStep has WrenchStep's layout (asserted
+        // above) and every bit pattern is a valid value of both.
+        let (m, o) = unsafe {
+            (
+                &*measured.cast::<[f64; FPI_AXES]>(),
+                &mut *out.cast::<WrenchStep>(),
+            )
+        };
+        ctl.step_into(m, o).map_err(status_of)?;
         Ok(FPI_OK)
     })
 }
