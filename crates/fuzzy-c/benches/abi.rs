@@ -107,7 +107,7 @@ fn six_axes(c: &mut Criterion) {
             let x = sig[k & 1023];
             let m = [x, -x, 0.5 * x, 0.1 * x, -0.1 * x, 0.05 * x];
             let s = rust.step_into(black_box(&m), &mut rout);
-            black_box((s, rout.correction[2]))
+            black_box((s.is_ok(), rout.correction[2]))
         })
     });
     let axes = [c_axis(FPI_DEFUZZ_SINGLETON); 6];
@@ -260,7 +260,7 @@ fn overheads(c: &mut Criterion) {
                 iters,
                 |k| {
                     let s = rust.step_into(black_box(&m(k)), &mut rout);
-                    black_box((s, rout.correction[2]));
+                    black_box((s.is_ok(), rout.correction[2]));
                 },
                 |k| {
                     let s = step(&mut w, black_box(m(k).as_ptr()), &mut out);
@@ -276,7 +276,7 @@ fn overheads(c: &mut Criterion) {
                 iters,
                 |k| {
                     let s = rstep(&mut rust, black_box(&m(k)), &mut rout);
-                    black_box((s, rout.correction[2]));
+                    black_box((s.is_ok(), rout.correction[2]));
                 },
                 |k| {
                     let s = step(&mut w, black_box(m(k).as_ptr()), &mut out);
