@@ -23,7 +23,14 @@ fn the_ros2_control_example_compiles_and_holds_the_setpoint() {
     let exe = out_dir("embedding").join("ros2_control_update");
     compile(
         &cxx(),
-        &["-std=c++17", "-O2", "-fno-exceptions", "-Wall", "-Wextra", "-Werror"],
+        &[
+            "-std=c++17",
+            "-O2",
+            "-fno-exceptions",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+        ],
         &[&crate_dir().join("examples/ros2_control_update.cpp")],
         Link::Static,
         &exe,
