@@ -194,16 +194,16 @@ mod tests {
         assert!(failures.is_empty(), "{}", failures.join("\n"));
     }
 
-    /// The README's synopsis names every flag of every command (and the commands its lines
-    /// start with exist): it is tested against the CLI's own definition.
+    /// The CLI reference's synopsis (docs/cli.md) names every flag of every command (and the
+    /// commands its lines start with exist): it is tested against the CLI's own definition.
     #[test]
-    fn the_readme_synopsis_names_every_flag() {
+    fn the_cli_reference_names_every_flag() {
         use clap::CommandFactory;
-        let readme = include_str!("../README.md");
-        let start = readme
+        let reference = include_str!("../docs/cli.md");
+        let start = reference
             .find("```sh\ncellctl fuzzy surface")
             .expect("the synopsis block");
-        let block = &readme[start + 6..];
+        let block = &reference[start + 6..];
         let block = &block[..block.find("```").unwrap()];
         // Lines per command: `cellctl NAME …` and its indented continuation lines.
         let mut text_of: std::collections::BTreeMap<String, String> = Default::default();
@@ -262,7 +262,7 @@ mod tests {
         }
         assert!(
             missing.is_empty(),
-            "missing from the README's synopsis:\n{}",
+            "missing from docs/cli.md's synopsis:\n{}",
             missing.join("\n")
         );
     }

@@ -1,5 +1,5 @@
 //! `cellctl run --robot HOST --sensor SERVICE …`: the controller process of the live cell
-//! ([`cellctl_live::run`] does the work; stop behaviour is documented there and in README "Exit
+//! ([`cellctl_live::run`] does the work; stop behaviour is documented there and in docs/cli.md "Exit
 //! codes").
 
 use std::path::PathBuf;

@@ -1,4 +1,4 @@
-//! Every process exit code of `cellctl`, in one place (README "Exit codes"): these constants and
+//! Every process exit code of `cellctl`, in one place (docs/cli.md, "Exit codes"): these constants and
 //! [`for_fault`] (11–16, one per safety fault cause).
 
 use crate::safety::FaultCause;
