@@ -59,6 +59,19 @@ fn c_axis(defuzz: u32) -> FpiController {
     c
 }
 
+/// The six-axis controller of the benchmark through the ABI: every axis selected, setpoint 0.
+fn c_wrench() -> FpiWrench {
+    let axes = [c_axis(FPI_DEFUZZ_SINGLETON); 6];
+    let cfg = [FpiAxisConfig {
+        selected: 1,
+        setpoint: 0.0,
+        deadband: 0.0,
+    }; 6];
+    let mut w = FpiWrench::default();
+    assert_eq!(fpi_wrench_init(&mut w, axes.as_ptr(), cfg.as_ptr()), FPI_OK);
+    w
+}
+
 type StepFn = extern "C" fn(*mut FpiController, f64, *mut FpiStep) -> FpiStatus;
 type WrenchFn = extern "C" fn(*mut FpiWrench, *const f64, *mut FpiWrenchStep) -> FpiStatus;
 
@@ -110,17 +123,7 @@ fn six_axes(c: &mut Criterion) {
             black_box((s.is_ok(), rout.correction[2]))
         })
     });
-    let axes = [c_axis(FPI_DEFUZZ_SINGLETON); 6];
-    let ccfg = [FpiAxisConfig {
-        selected: 1,
-        setpoint: 0.0,
-        deadband: 0.0,
-    }; 6];
-    let mut w = FpiWrench::default();
-    assert_eq!(
-        fpi_wrench_init(&mut w, axes.as_ptr(), ccfg.as_ptr()),
-        FPI_OK
-    );
+    let mut w = c_wrench();
     let step: WrenchFn = black_box(fpi_wrench_step);
     let mut out = FpiWrenchStep::default();
     let mut k = 0usize;
@@ -237,17 +240,7 @@ fn overheads(c: &mut Criterion) {
         cfg,
     ));
     let mut rout = fuzzy_pi::WrenchStep::default();
-    let axes = [c_axis(FPI_DEFUZZ_SINGLETON); 6];
-    let ccfg = [FpiAxisConfig {
-        selected: 1,
-        setpoint: 0.0,
-        deadband: 0.0,
-    }; 6];
-    let mut w = FpiWrench::default();
-    assert_eq!(
-        fpi_wrench_init(&mut w, axes.as_ptr(), ccfg.as_ptr()),
-        FPI_OK
-    );
+    let mut w = c_wrench();
     let step: WrenchFn = black_box(fpi_wrench_step);
     let mut out = FpiWrenchStep::default();
     let m = |k: usize| {

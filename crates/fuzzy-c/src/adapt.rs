@@ -136,13 +136,17 @@ pub extern "C" fn fpi_schedule_step_gain(
     g: *mut f64,
 ) -> FpiStatus {
     guard(|| {
-        let s = read(schedule)?;
-        let s = GainSchedule {
-            phase_margin_rad: s.phase_margin_rad,
-            max_step_gain: s.max_step_gain,
-        };
+        let s = schedule_of(schedule)?;
         write(g, s.step_gain(k, period_s, delay_s))?;
         Ok(FPI_OK)
+    })
+}
+
+fn schedule_of(s: *const FpiGainSchedule) -> Result<GainSchedule, FpiStatus> {
+    let s = read(s)?;
+    Ok(GainSchedule {
+        phase_margin_rad: s.phase_margin_rad,
+        max_step_gain: s.max_step_gain,
     })
 }
 
@@ -181,11 +185,7 @@ pub extern "C" fn fpi_schedule_pi_gains(
     out: *mut FpiGains,
 ) -> FpiStatus {
     guard(|| {
-        let s = read(schedule)?;
-        let s = GainSchedule {
-            phase_margin_rad: s.phase_margin_rad,
-            max_step_gain: s.max_step_gain,
-        };
+        let s = schedule_of(schedule)?;
         let b = gains(base)?;
         write(out, to_c(s.pi_gains(g, k, b)))?;
         Ok(FPI_OK)
