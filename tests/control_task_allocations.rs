@@ -5,11 +5,9 @@
 //! storing them. (The live cell's HSES
 //! client still allocates per request: that is outside this guarantee and said in the README.)
 
-// A counting `GlobalAlloc` needs `unsafe`; it forwards to `System` unchanged.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::{allocs, assert_counting};
 
 use cellctl_lab::testplant::{SpringCell, SpringPlant};
 use cellctl_runtime::clock::SimClock;
@@ -17,34 +15,6 @@ use cellctl_runtime::config::LoopConfig;
 use cellctl_runtime::force_loop::run;
 use cellctl_runtime::path::Waypoints;
 use cellctl_runtime::record::{EndReason, Record, RecordSink};
-
-thread_local! {
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-fn allocs() -> u64 {
-    ALLOCS.with(Cell::get)
-}
-
-struct Counting;
-
-// SAFETY: forwards to the system allocator unchanged; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
 
 #[derive(Default)]
 struct CountSink(u64);
@@ -68,6 +38,7 @@ fn allocations_for(hold_s: f64) -> (u64, u64, EndReason) {
 
 #[test]
 fn the_loop_does_not_allocate_per_tick() {
+    assert_counting();
     let (short, short_ticks, e1) = allocations_for(1.0);
     let (long, long_ticks, e2) = allocations_for(3.0);
     assert_eq!((e1, e2), (EndReason::ContactHeld, EndReason::ContactHeld));

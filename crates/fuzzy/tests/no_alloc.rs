@@ -2,40 +2,15 @@
 //! counting per thread (the test harness's own threads may allocate at any time, which made a
 //! process-wide count fail on a loaded machine).
 
-// A counting `GlobalAlloc` needs `unsafe`; it forwards to `System` unchanged.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "../../../tests/common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::{allocs, assert_counting};
 
 use fuzzy_pi::*;
 
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn allocs() -> usize {
-    ALLOCS.with(Cell::get)
-}
-
-struct Counting;
-
-// SAFETY: forwards to the system allocator; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
 #[test]
 fn steps_allocate_nothing() {
+    assert_counting();
     let gains = Gains::new(0.1, 0.1, 0.5).unwrap();
     let limits = Limits::symmetric(0.5, 10.0).unwrap();
     let mut single = FuzzyPi::new(Mamdani::new(TABLE_1, Defuzz::Centroid), gains, limits);

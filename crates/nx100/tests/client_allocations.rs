@@ -2,11 +2,9 @@
 //! cycle, as `cellctl run` does — allocates nothing on the calling thread once warm. Counted with a
 //! global allocator that counts per thread, so the emulator's own threads do not disturb the count.
 
-// A counting `GlobalAlloc` needs `unsafe`; it forwards to `System` unchanged.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "../../../tests/common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::{allocs, assert_counting};
 
 use nx100::client::{Client, ClientConfig};
 use nx100::command::MoveCartesian;
@@ -14,40 +12,10 @@ use nx100::emulator::server::{Emulator, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot};
 use nx100::units::{Micrometres, Speed, TenThousandthDeg};
 
-thread_local! {
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-struct Counting;
-
-// SAFETY: forwards to the system allocator unchanged; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
-
-fn allocs() -> u64 {
-    ALLOCS.with(|c| c.get())
-}
-
 #[test]
 fn moves_and_position_reads_do_not_allocate() {
     // The counter counts (a check that cannot fail proves nothing).
-    let probe = allocs();
-    let v = std::hint::black_box(vec![1u8; 16]);
-    assert!(allocs() > probe && v.len() == 16);
+    assert_counting();
     let ctl = Controller::new(
         EmulatorConfig {
             servo: true,
