@@ -114,22 +114,20 @@ pub fn run(c: CalibrateCmd) -> anyhow::Result<i32> {
 /// The press on the live cell at `url`.
 fn live(a: &ToolArgs, url: &str) -> anyhow::Result<cellctl_lab::calibrate::ToolCalibration> {
     let timeout = std::time::Duration::from_millis(a.timeout_ms.max(1));
-    let (scheme, host, port) = super::robot::parse_url(url)?;
-    let robot: Box<dyn cellctl_live::link::RobotLink> = if scheme == "es" {
-        let port = port.unwrap_or(nx100::es_client::EMULATOR_PORT);
-        Box::new(cellctl_live::run::connect_ready_es(
-            &host,
-            port,
-            timeout.max(std::time::Duration::from_millis(1000)),
-        )?)
-    } else {
-        let hostport = port.map_or(host.clone(), |p| format!("{host}:{p}"));
-        Box::new(cellctl_live::run::connect_ready(
-            &hostport,
-            a.file_port,
-            timeout,
-        )?)
-    };
+    let url = super::robot::parse_url(url)?;
+    let robot: Box<dyn cellctl_live::link::RobotLink> =
+        if url.protocol == nx100::url::Protocol::EthernetServer {
+            Box::new(cellctl_live::run::connect_ready_es(
+                &url,
+                timeout.max(std::time::Duration::from_millis(1000)),
+            )?)
+        } else {
+            Box::new(cellctl_live::run::connect_ready(
+                &url,
+                a.file_port,
+                timeout,
+            )?)
+        };
     let link = match a.link.as_str() {
         "stream" => cellctl_live::livecell::STREAMING_LINK,
         _ => cellctl_runtime::cell::LinkInfo::UNKNOWN,

@@ -16,6 +16,7 @@ use nx100::command::{Cycle, Value, Var};
 use nx100::es_client::{EsClient, EsClientError, EsConfig, EMULATOR_PORT};
 use nx100::reply::Status;
 use nx100::robot::{ActiveAlarm, Protocol, Robot, RobotError};
+use nx100::url::RobotUrl;
 use serde_json::json;
 
 #[derive(Debug, Args)]
@@ -317,29 +318,9 @@ impl Link {
     }
 }
 
-/// `(scheme, host, port)` of `hses://H[:P]`, `es://H[:P]` or a plain `H[:P]` (HSES).
-pub(super) fn parse_url(url: &str) -> anyhow::Result<(&'static str, String, Option<u16>)> {
-    let (scheme, rest) = match url.split_once("://") {
-        Some(("es", r)) => ("es", r),
-        Some(("hses", r)) => ("hses", r),
-        Some((other, _)) => {
-            bail!("--robot {url}: unknown scheme `{other}`; expected hses:// or es://")
-        }
-        None => ("hses", url),
-    };
-    let (host, port) = match rest.rsplit_once(':') {
-        Some((h, p)) if !h.is_empty() => {
-            let p: u16 = p
-                .parse()
-                .with_context(|| format!("--robot {url}: port `{p}` is not a number"))?;
-            (h.to_string(), Some(p))
-        }
-        _ => (rest.to_string(), None),
-    };
-    if host.is_empty() {
-        bail!("--robot {url}: no host");
-    }
-    Ok((scheme, host, port))
+/// The controller address of `--robot`, or a refusal that names the flag.
+pub(super) fn parse_url(url: &str) -> anyhow::Result<RobotUrl> {
+    RobotUrl::parse(url).map_err(|e| anyhow::anyhow!("--robot {e}"))
 }
 
 fn wait_motion(r: &mut dyn Robot, timeout: Duration) -> anyhow::Result<()> {
@@ -362,12 +343,17 @@ fn alarm_text(a: &ActiveAlarm) -> String {
 }
 
 fn connect(a: &RobotArgs, timeout: Duration) -> anyhow::Result<Link> {
-    let (scheme, host, port) = match (&a.robot, &a.host) {
+    let url = match (&a.robot, &a.host) {
         (Some(url), _) => parse_url(url)?,
-        (None, Some(h)) => ("hses", h.clone(), None),
+        (None, Some(h)) => RobotUrl {
+            protocol: Protocol::Hses,
+            host: h.clone(),
+            port: None,
+        },
         (None, None) => bail!("give --host HOST or --robot URL"),
     };
-    Ok(if scheme == "es" {
+    let (host, port) = (url.host.clone(), url.port);
+    Ok(if url.protocol == Protocol::EthernetServer {
         let cfg = EsConfig {
             timeout: timeout.max(Duration::from_millis(200)),
             keep_alive: -1,

@@ -101,21 +101,16 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         r
     });
     let timeout = Duration::from_millis(a.timeout_ms.max(1));
-    let (scheme, host, port) = super::robot::parse_url(&a.robot)?;
-    if scheme == "es" {
+    let url = super::robot::parse_url(&a.robot)?;
+    if url.protocol == nx100::url::Protocol::EthernetServer {
         if a.job.is_some() {
             bail!("--job needs HSES file transfer; the Ethernet Server has none (load the job from the pendant and use `cellctl robot --robot es://… start`)");
         }
-        let port = port.unwrap_or(nx100::es_client::EMULATOR_PORT);
         // The Ethernet Server's commands are slower than HSES's: allow it the longer timeout.
-        let robot = connect_ready_es(&host, port, timeout.max(Duration::from_millis(1000)))?;
+        let robot = connect_ready_es(&url, timeout.max(Duration::from_millis(1000)))?;
         return run_path_and_print(Box::new(robot), &a, &base, stop, rt);
     }
-    let robot_hostport = match port {
-        Some(p) => format!("{host}:{p}"),
-        None => host,
-    };
-    let robot = connect_ready(&robot_hostport, a.file_port, timeout)?;
+    let robot = connect_ready(&url, a.file_port, timeout)?;
     if let Some(job) = &a.job {
         let s = run_job(robot, job, &a.sensor, &cfg, a.record.as_deref(), &stop)?;
         if a.json {

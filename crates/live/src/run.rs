@@ -20,8 +20,9 @@ use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
 use cellctl_runtime::path::{NominalPath, Waypoints};
 use cellctl_runtime::record::{EndReason, MemoryLog, Tee};
 use cellctl_runtime::recorder::{Backpressure, McapRecorder};
-use nx100::client::{Client, ClientConfig, ROBOT_PORT};
+use nx100::client::{Client, ClientConfig};
 use nx100::es_client::{EsClient, EsConfig};
+use nx100::url::{Protocol, RobotUrl};
 use serde::Serialize;
 
 use crate::link::{LinkError, RobotLink};
@@ -38,35 +39,37 @@ const MOVE_TO_START_WAIT: Duration = Duration::from_secs(60);
 /// Speed of the move to the path start (mm/s).
 const MOVE_TO_START_MM_S: f64 = 100.0;
 
-/// `HOST` or `HOST:PORT` (the HSES robot port when none is given).
-pub fn robot_addr(s: &str) -> (String, u16) {
-    match s.rsplit_once(':') {
-        Some((h, p)) if !h.is_empty() => match p.parse::<u16>() {
-            Ok(port) => (h.to_string(), port),
-            Err(_) => (s.to_string(), ROBOT_PORT),
-        },
-        _ => (s.to_string(), ROBOT_PORT),
+/// Connects to the controller at `url` over HSES and makes it ready to move ([`make_ready`]);
+/// `file_port` is its file-control port. An `es://` address is refused (the Ethernet Server is
+/// [`connect_ready_es`]).
+pub fn connect_ready(url: &RobotUrl, file_port: u16, timeout: Duration) -> Result<Client> {
+    if url.protocol != Protocol::Hses {
+        return Err(Error::Invalid {
+            what: format!("--robot {url}"),
+            expected: "an HSES address (hses://HOST[:PORT] or HOST[:PORT])".into(),
+        });
     }
-}
-
-/// Connects to the controller at `robot` (`HOST[:PORT]`) over HSES and makes it ready to move
-/// ([`make_ready`]).
-pub fn connect_ready(robot: &str, file_port: u16, timeout: Duration) -> Result<Client> {
-    let (host, port) = robot_addr(robot);
     let ccfg = ClientConfig {
         timeout,
         ..ClientConfig::default()
     };
-    let mut robot = Client::connect_ports(&host, port, file_port, ccfg)?;
+    let mut robot = Client::connect_ports(&url.host, url.port_or_default(), file_port, ccfg)?;
     make_ready(&mut robot)?;
     Ok(robot)
 }
 
-/// Connects to the NX100 Ethernet Server at `host:port` and makes it ready to move.
-pub fn connect_ready_es(host: &str, port: u16, timeout: Duration) -> Result<EsClient> {
+/// Connects to the NX100 Ethernet Server at `url` and makes it ready to move. An HSES address is
+/// refused.
+pub fn connect_ready_es(url: &RobotUrl, timeout: Duration) -> Result<EsClient> {
+    if url.protocol != Protocol::EthernetServer {
+        return Err(Error::Invalid {
+            what: format!("--robot {url}"),
+            expected: "an Ethernet Server address (es://HOST[:PORT])".into(),
+        });
+    }
     let mut robot = EsClient::new(
-        host,
-        port,
+        &url.host,
+        url.port_or_default(),
         EsConfig {
             timeout,
             keep_alive: -1,

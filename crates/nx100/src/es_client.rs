@@ -13,7 +13,7 @@ use crate::reply::Status;
 
 /// The default Ethernet Server port of `cellctl emulate` (a controller uses 80, which needs
 /// privileges on a PC).
-pub const EMULATOR_PORT: u16 = 10080;
+pub const EMULATOR_PORT: u16 = crate::url::ES_EMULATOR_PORT;
 
 /// Client settings.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -44,6 +44,7 @@ pub mod reply;
 pub mod robot;
 pub mod sizes;
 pub mod units;
+pub mod url;
 
 pub use codes::added_status_meaning;
 pub use command::Request;

@@ -6,7 +6,6 @@
 //! frame. What only one protocol has (HSES file transfer and plural reads, pulse moves) stays on
 //! that client; asking the other for it is [`RobotError::Unsupported`].
 
-use std::fmt;
 use std::time::Duration;
 
 use crate::client::{job_stem, Client, ClientError};
@@ -15,23 +14,7 @@ use crate::es::{self, Command, VarType};
 use crate::es_client::{EsClient, EsClientError};
 use crate::reply::Status;
 
-/// Which protocol a [`Robot`] speaks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Protocol {
-    /// High-Speed Ethernet Server (UDP 10040/10041).
-    Hses,
-    /// The NX100's Ethernet Server (TCP 80).
-    EthernetServer,
-}
-
-impl fmt::Display for Protocol {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Protocol::Hses => "HSES",
-            Protocol::EthernetServer => "the Ethernet Server",
-        })
-    }
-}
+pub use crate::url::Protocol;
 
 /// What went wrong talking to a controller, the client's error kept as the source.
 #[derive(Debug, thiserror::Error)]

@@ -21,7 +21,7 @@ use crate::CodecError;
 mod files;
 
 /// The default robot-control port.
-pub const ROBOT_PORT: u16 = 10040;
+pub const ROBOT_PORT: u16 = crate::url::HSES_PORT;
 /// The default file-control port.
 pub const FILE_PORT: u16 = 10041;
 
