@@ -3,7 +3,6 @@
 use serde::Serialize;
 
 use crate::record::{decode_as, Decoded, Event, Record};
-use crate::recorder::LoggedMessage;
 
 /// Metrics of one force-controlled axis after contact.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -252,6 +251,20 @@ impl LogSeries {
             .map(|w| (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt())
             .fold(0.0, f64::max)
     }
+}
+
+/// One message read back from a log (the recorder's reader makes them; the series are computed
+/// from them).
+#[derive(Debug, Clone)]
+pub struct LoggedMessage {
+    /// Channel topic.
+    pub topic: String,
+    /// Log time (ns).
+    pub log_time_ns: u64,
+    /// The channel's message encoding (`protobuf`, `json`).
+    pub encoding: String,
+    /// Payload (protobuf, or JSON on `/events`).
+    pub data: Vec<u8>,
 }
 
 #[cfg(test)]

@@ -232,18 +232,7 @@ fn write_loop(
     Ok((digest.messages(), digest.hex()))
 }
 
-/// One message read back from a log.
-#[derive(Debug, Clone)]
-pub struct LoggedMessage {
-    /// Channel topic.
-    pub topic: String,
-    /// Log time (ns).
-    pub log_time_ns: u64,
-    /// The channel's message encoding (`protobuf`, `json`).
-    pub encoding: String,
-    /// Payload (protobuf, or JSON on `/events`).
-    pub data: Vec<u8>,
-}
+pub use crate::metrics::LoggedMessage;
 
 /// What could not be read of a log cut short (a killed recorder, a full disk, a copy in progress).
 #[derive(Debug, Clone, PartialEq, Eq)]
