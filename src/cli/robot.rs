@@ -13,7 +13,7 @@ use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
 use nx100::client::{job_stem, Client, ClientConfig, ClientError, FILE_PORT, ROBOT_PORT};
 use nx100::command::{Cycle, Value, Var};
-use nx100::es_client::{EsClient, EsClientError, EsConfig, EMULATOR_PORT};
+use nx100::es_client::{EsClient, EsClientError, EsConfig};
 use nx100::reply::Status;
 use nx100::robot::{ActiveAlarm, Protocol, Robot, RobotError};
 use nx100::url::RobotUrl;
@@ -352,13 +352,12 @@ fn connect(a: &RobotArgs, timeout: Duration) -> anyhow::Result<Link> {
         },
         (None, None) => bail!("give --host HOST or --robot URL"),
     };
-    let (host, port) = (url.host.clone(), url.port);
     Ok(if url.protocol == Protocol::EthernetServer {
         let cfg = EsConfig {
             timeout: timeout.max(Duration::from_millis(200)),
             keep_alive: -1,
         };
-        Link::Es(EsClient::new(&host, port.unwrap_or(EMULATOR_PORT), cfg)?)
+        Link::Es(EsClient::new(&url.host, url.port_or_default(), cfg)?)
     } else {
         let cfg = ClientConfig {
             timeout,
@@ -366,8 +365,8 @@ fn connect(a: &RobotArgs, timeout: Duration) -> anyhow::Result<Link> {
             ..ClientConfig::default()
         };
         Link::Hses(Client::connect_ports(
-            &host,
-            port.unwrap_or(a.port),
+            &url.host,
+            url.port.unwrap_or(a.port),
             a.file_port,
             cfg,
         )?)

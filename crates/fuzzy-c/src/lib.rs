@@ -164,7 +164,19 @@ pub(crate) fn get<'a, S: Opaque>(this: *mut S) -> Result<&'a mut S::Inner, FpiSt
 /// A shared view of an initialised `this`.
 #[inline(always)]
 pub(crate) fn get_ref<'a, S: Opaque>(this: *const S) -> Result<&'a S::Inner, FpiStatus> {
-    get(this.cast_mut()).map(|v| &*v)
+    if this.is_null() {
+        return Err(FPI_ERR_NULL);
+    }
+    // `tag_ptr`/`storage_ptr` only project fields; nothing is written through them here, and no
+    // `&mut` is made of what the caller passed as `const`.
+    let this = this.cast_mut();
+    // SAFETY: as in `get`, for a shared view: non-null caller storage of type S, tagged by `put`.
+    unsafe {
+        if S::tag_ptr(this).read_volatile() != S::TAG {
+            return Err(FPI_ERR_UNINITIALISED);
+        }
+        Ok(&*S::storage_ptr(this).cast_const().cast::<S::Inner>())
+    }
 }
 
 /// `*out = value` for a non-null `out`.

@@ -74,20 +74,10 @@ pub extern "C" fn fpi_wrench_init(
         if axes.is_null() || config.is_null() {
             return Err(FPI_ERR_NULL);
         }
-        let mut ctl = [AxisController::Pi(fuzzy_pi::Pi::new(
-            fuzzy_pi::Gains {
-                kp: 0.0,
-                ki: 0.0,
-                kx: 0.0,
-            },
-            match fuzzy_pi::Limits::symmetric(0.0, 0.0) {
-                Ok(l) => l,
-                Err(e) => return Err(status_of(e)),
-            },
-        )); AXES];
-        let mut cfg = [AxisConfig::OFF; AXES];
-        for i in 0..AXES {
-            // Pointer arithmetic within the caller's arrays of six (the ABI contract).
+        // Pointer arithmetic within the caller's arrays of six (the ABI contract).
+        let mut ctl = [*get_ref(axes)?; AXES];
+        let mut cfg = [axis_config(config)?; AXES];
+        for i in 1..AXES {
             ctl[i] = *get_ref(axes.wrapping_add(i))?;
             cfg[i] = axis_config(config.wrapping_add(i))?;
         }

@@ -297,16 +297,7 @@ fn run_c(link: Link) -> String {
         link,
         &exe,
     );
-    let o = common::command(&exe)
-        .args(TRACES.iter().map(|p| crate_dir().join(p)))
-        .output()
-        .expect("running the C program");
-    assert!(
-        o.status.success(),
-        "abi_test failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).expect("ASCII output")
+    common::run(&exe, TRACES.iter().map(|p| crate_dir().join(p)))
 }
 
 fn compare(c: &str, rust: &str, what: &str) {

@@ -38,14 +38,7 @@ fn the_cpp_wrapper_passes_its_checks_and_gives_the_rust_bits() {
         Link::Static,
         &exe,
     );
-    let o = common::command(&exe)
-        .output()
-        .expect("running the C++ test");
-    assert!(
-        o.status.success(),
-        "wrapper_test failed:\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let got = common::run(&exe, std::iter::empty::<&str>());
     let limits = Limits::new(0.05, -20.0, 20.0).unwrap();
     let mut want = String::new();
     spring_loop(
@@ -73,7 +66,6 @@ fn the_cpp_wrapper_passes_its_checks_and_gives_the_rust_bits() {
         ),
         "pi",
     );
-    let got = String::from_utf8(o.stdout).expect("ASCII");
     for (i, (a, b)) in got.lines().zip(want.lines()).enumerate() {
         assert_eq!(a, b, "line {} (C++ first, Rust second)", i + 1);
     }

@@ -6,15 +6,11 @@ mod common;
 
 use common::{cc, compile, crate_dir, cxx, out_dir, Link};
 
+/// Runs an example and prints what it printed (its settled contact force: `cargo test -p
+/// fuzzy-pi-c --test embedding_examples -- --nocapture`).
 fn run(exe: &std::path::Path) -> String {
-    let o = common::command(exe).output().expect("running the example");
-    let out = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(
-        o.status.success(),
-        "{} failed: {out}{}",
-        exe.display(),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let out = common::run(exe, std::iter::empty::<&str>());
+    println!("{}: {}", exe.display(), out.trim());
     out
 }
 

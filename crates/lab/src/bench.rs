@@ -159,16 +159,7 @@ pub fn contact_chain(spec: &ExperimentSpec) -> Result<crate::fastplant::ChainSpe
             expected: "contact (the chain is the contact scenario's)",
         });
     }
-    let built = crate::scenarios::build_with(
-        spec.scenario,
-        spec.stiffness(),
-        spec.offset_mm,
-        spec.base_error_mm,
-        spec.seed,
-        &spec.config,
-        &spec.variant,
-    )?;
-    crate::fastplant::ChainSpec::of(&built.plant)
+    crate::fastplant::ChainSpec::of(&spec.build()?.plant)
 }
 
 /// One contact run of `spec` (its scenario must be [`Scenario::Contact`]) measured as a cell of

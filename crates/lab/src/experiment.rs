@@ -68,6 +68,33 @@ impl ExperimentSpec {
         self.stiffness_n_per_m
             .unwrap_or(self.scenario.default_stiffness_n_per_m())
     }
+
+    /// The scenario's plant, nominal path and loop configuration for this spec (from its CAD cell
+    /// when it names one).
+    pub fn build(&self) -> Result<crate::scenarios::Built> {
+        let k = self.stiffness();
+        match &self.cell {
+            Some(cell) => crate::scenarios::build_from_cell_with(
+                self.scenario,
+                cell,
+                k,
+                self.offset_mm,
+                self.base_error_mm,
+                self.seed,
+                &self.config,
+                &self.variant,
+            ),
+            None => crate::scenarios::build_with(
+                self.scenario,
+                k,
+                self.offset_mm,
+                self.base_error_mm,
+                self.seed,
+                &self.config,
+                &self.variant,
+            ),
+        }
+    }
 }
 
 /// What came out, in the units of the CLI's JSON.
@@ -262,27 +289,7 @@ pub fn run_experiment(spec: &ExperimentSpec, record: Option<&Path>) -> Result<Ex
             Ok(summarise(spec, outcome, &log, wall, placed))
         }
         scenario => {
-            let built = match &spec.cell {
-                Some(cell) => crate::scenarios::build_from_cell_with(
-                    scenario,
-                    cell,
-                    k,
-                    spec.offset_mm,
-                    spec.base_error_mm,
-                    spec.seed,
-                    &spec.config,
-                    &spec.variant,
-                )?,
-                None => crate::scenarios::build_with(
-                    scenario,
-                    k,
-                    spec.offset_mm,
-                    spec.base_error_mm,
-                    spec.seed,
-                    &spec.config,
-                    &spec.variant,
-                )?,
-            };
+            let built = spec.build()?;
             if spec.variant.plant == crate::fastplant::PlantKind::Fast {
                 if scenario != Scenario::Contact {
                     return Err(crate::Error::Value {

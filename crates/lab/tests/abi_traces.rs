@@ -10,7 +10,6 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use cellctl_lab::experiment::{ExperimentSpec, Scenario};
-use cellctl_lab::scenarios::build_with;
 use cellctl_lab::simcell::SimCell;
 use cellctl_runtime::clock::SimClock;
 use cellctl_runtime::config::ControllerKind;
@@ -32,16 +31,7 @@ fn hex(out: &mut String, v: &[f64]) {
 
 fn trace(scenario: Scenario, with_raw: bool) -> String {
     let spec = ExperimentSpec::new(scenario, ControllerKind::FuzzyPi);
-    let built = build_with(
-        scenario,
-        spec.stiffness(),
-        spec.offset_mm,
-        spec.base_error_mm,
-        spec.seed,
-        &spec.config,
-        &spec.variant,
-    )
-    .expect("scenario builds");
+    let built = spec.build().expect("scenario builds");
     let mut cfg = built.config.clone();
     cfg.controller.kind = ControllerKind::FuzzyPi;
     let mut cell = SimCell::new(cellsim::Plant::new(built.plant).expect("plant"));

@@ -22,7 +22,7 @@ use std::collections::VecDeque;
 
 use cellctl_lab::experiment::{run_cell, summarise, ExperimentSpec, Scenario};
 use cellctl_lab::link::LinkProfile;
-use cellctl_lab::scenarios::{build_with, Variant};
+use cellctl_lab::scenarios::Variant;
 use cellctl_runtime::cell::{Cell, LinkInfo, Pose, WrenchSample};
 use cellctl_runtime::config::ControllerKind;
 use cellsim::{Mount, ObstacleShape, PlantConfig, ServoMotion, SplitMix64};
@@ -436,16 +436,7 @@ fn outcome(r: &cellctl_lab::experiment::ExperimentResult, touch_s: Option<f64>) 
 }
 
 fn built(spec: &ExperimentSpec) -> cellctl_lab::scenarios::Built {
-    build_with(
-        spec.scenario,
-        spec.stiffness(),
-        spec.offset_mm,
-        spec.base_error_mm,
-        spec.seed,
-        &spec.config,
-        &spec.variant,
-    )
-    .unwrap()
+    spec.build().unwrap()
 }
 
 fn reference(spec: &ExperimentSpec) -> Outcome {

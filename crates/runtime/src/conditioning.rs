@@ -52,8 +52,8 @@ impl Conditioner {
 
     /// Changes the tool load (e.g. a cup was picked up: add its mass); a non-finite or negative
     /// load is refused and the previous one kept.
-    pub fn set_tool(&mut self, tool: ToolLoad) {
-        let _ = self.0.set_tool(tool);
+    pub fn set_tool(&mut self, tool: ToolLoad) -> Result<(), ft_conditioning::ConditioningError> {
+        self.0.set_tool(tool)
     }
 
     /// The tool load in use.

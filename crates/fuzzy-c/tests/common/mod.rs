@@ -107,3 +107,24 @@ pub fn command(exe: &Path) -> Command {
     cmd.env("LD_LIBRARY_PATH", lib_dir());
     cmd
 }
+
+/// Runs a compiled test program with `args` ([`command`]); panics with its stderr unless it
+/// succeeds, and returns its stdout.
+pub fn run<I, A>(exe: &Path, args: I) -> String
+where
+    I: IntoIterator<Item = A>,
+    A: AsRef<std::ffi::OsStr>,
+{
+    let o = command(exe)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("running {}: {e}", exe.display()));
+    assert!(
+        o.status.success(),
+        "{} failed:\n{}{}",
+        exe.display(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).expect("ASCII output")
+}
