@@ -31,18 +31,15 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
 
 /// Starts the emulator with the plant and the sensor relay; returns (robot port, file port, service).
 fn start_cell(tag: &str, procs: &mut Procs) -> (String, String, String) {
+    start_plant(tag, &["--plant", "hammer"], procs)
+}
+
+/// [`start_cell`] with the emulator's plant given by `plant_args`.
+fn start_plant(tag: &str, plant_args: &[&str], procs: &mut Procs) -> (String, String, String) {
     let plant = format!("{tag}-{}", std::process::id());
-    let (robot, file) = common::emulate(
-        &[
-            "--plant",
-            "hammer",
-            "--plant-name",
-            &plant,
-            "--duration-s",
-            PROCESS_S,
-        ],
-        procs,
-    );
+    let mut args = plant_args.to_vec();
+    args.extend(["--plant-name", &plant, "--duration-s", PROCESS_S]);
+    let (robot, file) = common::emulate(&args, procs);
     let service = format!("cellctl/ft/{plant}");
     let sensor = bin()
         .args(["sensor", "--source", "sim", "--plant-name", &plant])
@@ -293,27 +290,30 @@ C00003=550.000,0.000,80.000,180.0000,0.0000,0.0000\r\n\
 //INST\r\n///DATE 2026/12/12 09:00\r\n///ATTR SC,RW,RJ\r\n////FRAME BASE\r\n///GROUP1 RB1\r\nNOP\r\n\
 MOVJ C00000 VJ=10.00\r\nMOVL C00001 V=150.0\r\nMOVL C00002 V=50.0\r\nMOVL C00003 V=20.0\r\nEND\r\n";
 
-#[test]
-fn a_job_that_drives_into_the_hammer_is_held_at_the_force_limit() {
-    let _serial = serial();
-    let mut procs = Procs(Vec::new());
-    let (robot, file, service) = start_cell("job", &mut procs);
-    let job = tmp("DOWN.JBI");
-    std::fs::write(&job, INTO_THE_HAMMER).unwrap();
-    let record = tmp("job.mcap");
+/// `cellctl run --job` with `job`'s text; returns the exit code and the JSON summary.
+fn run_job(
+    robot: &str,
+    file: &str,
+    service: &str,
+    name: &str,
+    job: &str,
+) -> (Option<i32>, serde_json::Value) {
+    let path = tmp(name);
+    std::fs::write(&path, job).unwrap();
+    let record = tmp(&format!("{name}.mcap"));
     let out = bin()
         .args([
             "run",
             "--robot",
             &format!("127.0.0.1:{robot}"),
             "--file-port",
-            &file,
+            file,
         ])
         .args([
             "--sensor",
-            &service,
+            service,
             "--job",
-            job.to_str().unwrap(),
+            path.to_str().unwrap(),
             "--json",
             "--record",
         ])
@@ -322,21 +322,125 @@ fn a_job_that_drives_into_the_hammer_is_held_at_the_force_limit() {
         .unwrap();
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout)
         .unwrap_or_else(|_| panic!("{}", String::from_utf8_lossy(&out.stderr)));
-    let force_limit =
-        cellctl_runtime::exit::for_fault(cellctl_runtime::safety::FaultCause::ForceLimit);
-    assert_eq!(out.status.code(), Some(force_limit), "{summary}");
-    assert_eq!(summary["faults"][0], "force-limit", "{summary}");
-    // The supervisor stopped the job near the 60 N limit. The emulated plant holds the part
-    // rigidly (the tool's stroke bottoms out), so the force rises at about 20 kN/m × 20 mm/s =
-    // 400 N/s until HOLD takes effect: a few ms on an idle host; on this VM a hypervisor stall of
-    // up to ~0.3 s has been seen (136 N once), so the bound allows 0.4 s. A supervisor that did not
-    // stop would keep pressing at 400 N/s down to the job's last point.
+    assert!(complete(&record).iter().any(|m| m.topic == "/wrench/raw"));
+    (out.status.code(), summary)
+}
+
+/// A job into the hammer, which is nowhere near a pick or place point of the job (it has none):
+/// an unexpected contact, stopped by the collision check long before the force limit.
+#[test]
+fn a_job_that_drives_into_the_hammer_is_held_as_a_collision() {
+    let _serial = serial();
+    let mut procs = Procs(Vec::new());
+    let (robot, file, service) = start_cell("job", &mut procs);
+    let (code, summary) = run_job(&robot, &file, &service, "DOWN.JBI", INTO_THE_HAMMER);
+    let collision =
+        cellctl_runtime::exit::for_fault(cellctl_runtime::safety::FaultCause::Collision);
+    assert_eq!(code, Some(collision), "{summary}");
+    assert_eq!(summary["faults"][0], "collision", "{summary}");
+    assert_eq!(summary["collision"], true, "{summary}");
+    // Declared 4 N beyond what the motion explains, for 3 samples; the emulated plant holds the
+    // part rigidly (the tool's stroke bottoms out), so the force rises at about 20 kN/m × 20 mm/s
+    // = 400 N/s until HOLD takes effect: a few ms on an idle host; on this VM a hypervisor stall of
+    // up to ~0.3 s has been seen, so the bound allows 0.3 s beyond the margin, and still below the
+    // 60 N force limit the supervisor met before it had the collision check.
     assert!(
-        summary["peak_force_n"].as_f64().unwrap() < 60.0 + 400.0 * 0.4,
+        summary["peak_force_n"].as_f64().unwrap() < 4.0 + 400.0 * 0.3
+            && summary["faults"].as_array().unwrap().len() == 1,
         "{summary}"
     );
     assert_held(&robot, &file);
-    assert!(complete(&record).iter().any(|m| m.topic == "/wrench/raw"));
+}
+
+/// A job that carries the contact scenario's cup down to its place point, pressing 2.5 mm into
+/// the bellows, and waits for IN#(9) before it releases, as `cellctl plan` writes a job with
+/// `motion.press_mm` and `motion.release_input`. Positions: the scenario's start, above the
+/// place point, 20 mm above it, and the place point (the CAD contact at 110 mm, less 2.5 mm).
+const PLACE_INTERLOCKED: &str = "/JOB\r\n//NAME PLACE9\r\n//POS\r\n///NPOS 4,0,0,0,0,0\r\n///TOOL 0\r\n\
+///POSTYPE BASE\r\n///RECTAN\r\n///RCONF 0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\r\n\
+C00000=300.000,200.000,250.000,180.0000,0.0000,0.0000\r\n\
+C00001=550.000,0.000,250.000,180.0000,0.0000,0.0000\r\n\
+C00002=550.000,0.000,130.000,180.0000,0.0000,0.0000\r\n\
+C00003=550.000,0.000,107.500,180.0000,0.0000,0.0000\r\n\
+//INST\r\n///DATE 2026/12/23 09:00\r\n///ATTR SC,RW,RJ\r\n////FRAME BASE\r\n///GROUP1 RB1\r\nNOP\r\n\
+DOUT OT#(1) ON\r\nMOVJ C00000 VJ=10.00\r\nMOVL C00001 V=150.0\r\nMOVL C00002 V=50.0\r\n\
+MOVL C00003 V=20.0 PL=0\r\nWAIT IN#(9)=ON\r\nDOUT OT#(1) OFF\r\nTIMER T=0.30\r\nMOVL C00002 V=50.0\r\nEND\r\n";
+
+/// The vacuum output OT#(1) (I/O byte 1001, bit 0): still on means the part was not released.
+fn vacuum_on(robot: &str, file: &str) -> bool {
+    let mut c = nx100::client::Client::connect_ports(
+        "127.0.0.1",
+        robot.parse().unwrap(),
+        file.parse().unwrap(),
+        Default::default(),
+    )
+    .unwrap();
+    c.read_io(1001).unwrap() & 1 != 0
+}
+
+/// The release interlock over the emulator, with the surface where the CAD says, missing, and
+/// higher than the band: verified and released; `no-contact` with the part kept; a collision.
+#[test]
+fn job_supervision_verifies_each_release_and_stops_on_no_contact_or_collision() {
+    let _serial = serial();
+    for (cad_error, want) in [
+        ("0", "released"),
+        ("-20", "no-contact"),
+        ("30", "collision"),
+    ] {
+        let mut procs = Procs(Vec::new());
+        let (robot, file, service) = start_plant(
+            &format!("interlock{}", cad_error.replace('-', "m")),
+            &[
+                "--plant",
+                "contact",
+                "--cad-error-mm",
+                cad_error,
+                "--writable-inputs",
+            ],
+            &mut procs,
+        );
+        let (code, summary) = run_job(&robot, &file, &service, "PLACE9.JBI", PLACE_INTERLOCKED);
+        assert_eq!(summary["releases"], 1, "{summary}");
+        assert_eq!(summary["releases_interlocked"], 1, "{summary}");
+        match want {
+            "released" => {
+                // 2.5 mm into the 2 N/mm bellows on a 10⁵ N/m block: 4.9 N, verified, then the
+                // job released the part and retreated.
+                assert_eq!(code, Some(0), "{summary}");
+                assert_eq!(summary["end"], "path-complete", "{summary}");
+                assert_eq!(summary["releases_verified"], 1, "{summary}");
+                let peak = summary["peak_force_n"].as_f64().unwrap();
+                assert!((3.5..8.0).contains(&peak), "{summary}");
+                assert!(!vacuum_on(&robot, &file), "released");
+            }
+            "no-contact" => {
+                // The block is 20 mm lower than the CAD: nothing at the place point. The job waits
+                // at its WAIT, the supervisor holds it and never sets the input: the part is kept.
+                assert_eq!(code, Some(cellctl_runtime::exit::NO_CONTACT), "{summary}");
+                assert_eq!(summary["end"], "no-contact", "{summary}");
+                assert_eq!(summary["no_contact_at"], 1, "{summary}");
+                assert_eq!(summary["releases_verified"], 0, "{summary}");
+                assert!(vacuum_on(&robot, &file), "the part was released");
+                assert_held(&robot, &file);
+            }
+            _ => {
+                // The block is 30 mm higher than the CAD: met on the descent at 50 mm/s, 32.5 mm
+                // above the place point, outside its contact zone (the 10 mm band + 5 mm).
+                let collision = cellctl_runtime::exit::for_fault(
+                    cellctl_runtime::safety::FaultCause::Collision,
+                );
+                assert_eq!(code, Some(collision), "{summary}");
+                assert_eq!(summary["collision"], true, "{summary}");
+                assert!(vacuum_on(&robot, &file), "the part was released");
+                assert!(
+                    summary["peak_force_n"].as_f64().unwrap() < 16.0,
+                    "{summary}"
+                );
+                assert_held(&robot, &file);
+            }
+        }
+    }
 }
 
 /// The same cell with the controller reached over the NX100's Ethernet Server (TCP) instead of

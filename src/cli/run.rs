@@ -117,15 +117,32 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
             println!("{}", serde_json::to_value(&s)?);
         } else {
             println!(
-                "job {}: {} (exit {}); peak |F| {:.2} N; faults {:?}{}",
+                "job {}: {} (exit {}); peak |F| {:.2} N; faults {:?}{}{}",
                 s.job,
                 s.end,
                 s.exit_code,
                 s.peak_force_n,
                 s.faults,
+                s.no_contact_at.map_or(String::new(), |i| format!(
+                    "; no contact at release {i} of {} (held, interlock not set: the part is kept)",
+                    s.releases
+                )),
                 s.alarm
                     .as_ref()
                     .map_or(String::new(), |a| format!("; alarm {a}"))
+            );
+            println!(
+                "releases: {} in the job, {} interlocked, {} verified",
+                s.releases, s.releases_interlocked, s.releases_verified
+            );
+        }
+        if s.releases > s.releases_interlocked {
+            eprintln!(
+                "note: {} of the job's {} releases do not wait for an input (`WAIT IN#(n)=ON` before the \
+                 release, as `cellctl plan` writes with motion.release_input): a missing contact there \
+                 cannot be caught before the part is released",
+                s.releases - s.releases_interlocked,
+                s.releases
             );
         }
         return Ok(s.exit_code);

@@ -530,9 +530,14 @@ impl<'a> Planner<'a> {
         self.comment(format!("PLACE ON {}", target.name));
         let above = format!("above {}", target.name);
         self.go(MoveKind::Joint, up(&place), &above, true)?;
-        self.go(MoveKind::Linear, place, &format!("place {name}"), true)?;
+        // The release pose presses `press_mm` beyond the CAD contact into the tool's compliance.
+        let pressed = place * Pose::translation(0.0, 0.0, m.press_mm * 1e-3);
+        self.go(MoveKind::Linear, pressed, &format!("place {name}"), true)?;
         self.held = None;
         self.located[pi] = tp;
+        if let Some(n) = m.release_input {
+            self.insts.push(Inst::Other(format!("WAIT IN#({n})=ON")));
+        }
         self.switch_vacuum(false, format!("release {name}"));
         let back = format!("retreat {}", target.name);
         self.go(MoveKind::Linear, retreat(&place), &back, false)?;

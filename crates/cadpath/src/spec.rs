@@ -148,6 +148,15 @@ pub struct Motion {
     /// Vacuum output number (OT#).
     #[serde(deserialize_with = "output_number")]
     pub vacuum_output: u16,
+    /// How far the place pose goes beyond the CAD contact, along the tool axis into the tool's
+    /// compliance (mm): at the CAD contact itself a correct cell reads about 0 N, so a supervisor
+    /// can tell "placed" from "nothing there" only if the tool presses a little (the default
+    /// bellows: 2 N/mm, so 2.5 mm is 5 N).
+    pub press_mm: f64,
+    /// A general input (IN#) the job waits for before each release (`WAIT IN#(n)=ON` before the
+    /// vacuum goes off): `cellctl run --job` sets it once the force shows the contact, so a missing
+    /// surface keeps the part. Needs `press_mm` > 0.
+    pub release_input: Option<u16>,
     /// Home joint configuration (degrees).
     pub home_deg: [f64; 6],
 }
@@ -161,6 +170,8 @@ impl Default for Motion {
             joint_pct: 25.0,
             dwell_s: 0.3,
             vacuum_output: 1,
+            press_mm: 0.0,
+            release_input: None,
             home_deg: [0.0; 6],
         }
     }
@@ -564,6 +575,33 @@ impl CellSpec {
                 m.vacuum_output.to_string(),
                 "an output number OT#(1)-OT#(4096)",
             ));
+        }
+        in_range(
+            path,
+            "motion.press_mm",
+            m.press_mm,
+            0.0,
+            20.0,
+            "0-20 mm beyond the CAD contact, within the tool's compliance",
+        )?;
+        if let Some(n) = m.release_input {
+            if !(1..=4096).contains(&n) {
+                return Err(bad_field(
+                    path,
+                    "motion.release_input",
+                    n.to_string(),
+                    "an input number IN#(1)-IN#(4096)",
+                ));
+            }
+            if m.press_mm <= 0.0 {
+                return Err(bad_field(
+                    path,
+                    "motion.release_input",
+                    n.to_string(),
+                    "motion.press_mm > 0 with it: at the CAD contact itself the force is about 0 N, \
+                     so the supervisor could never see the contact and set the input",
+                ));
+            }
         }
         all_finite(path, "motion.home_deg", &m.home_deg)?;
         let r = &self.robot;

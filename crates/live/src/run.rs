@@ -15,7 +15,7 @@ use cellctl_runtime::clock::{ClockStats, RealClock};
 use cellctl_runtime::config::LoopConfig;
 use cellctl_runtime::exit;
 use cellctl_runtime::force_loop::{self, RunOutcome};
-use cellctl_runtime::job::{self, JobOutcome, JobRobot, JobState, WrenchSource};
+use cellctl_runtime::job::{self, JobOutcome, JobPlan, JobRobot, JobState, Release, WrenchSource};
 use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
 use cellctl_runtime::path::{NominalPath, Waypoints};
 use cellctl_runtime::record::{EndReason, MemoryLog, Tee};
@@ -344,6 +344,18 @@ pub struct JobSummary {
     pub alarm: Option<String>,
     /// Largest |F| while the job ran (N).
     pub peak_force_n: f64,
+    /// Releases in the job, and how many of them wait for the supervisor's interlock.
+    pub releases: usize,
+    /// Interlocked releases.
+    pub releases_interlocked: usize,
+    /// Releases whose contact the supervisor verified before it set the interlock.
+    pub releases_verified: usize,
+    /// The release (1-based, in job order) where no contact came.
+    pub no_contact_at: Option<usize>,
+    /// A collision away from the pick and place points stopped the job.
+    pub collision: bool,
+    /// Largest force beyond what the measured motion explained away from those points (N).
+    pub peak_residual_n: Option<f64>,
     /// Wall time (s).
     pub seconds: f64,
     /// Sensor stream counters.
@@ -387,11 +399,101 @@ impl JobRobot for HsesJob<'_> {
             .map(|p| pose_of(&p))
             .map_err(|e| cellctl_runtime::Error::cell_from("reading the TCP position", e))
     }
+    fn set_input(&mut self, input: u16, on: bool) -> cellctl_runtime::Result<()> {
+        // General input IN#(n) is bit (n − 1) % 8 of I/O byte 1 + (n − 1) / 8 (#0001x …).
+        let (byte, bit) = (1 + (input - 1) / 8, (input - 1) % 8);
+        let what = || format!("setting IN#({input}) (I/O byte {byte}) for the release interlock");
+        let cell = |e| cellctl_runtime::Error::cell_from(what(), e);
+        let old = self.robot.read_io(byte).map_err(cell)?;
+        let new = if on {
+            old | 1 << bit
+        } else {
+            old & !(1 << bit)
+        };
+        self.robot.write_io(byte, new).map_err(cell)
+    }
     fn hold(&mut self) -> cellctl_runtime::Result<()> {
         self.robot
             .hold(true)
             .map_err(|e| cellctl_runtime::Error::cell_from("HOLD ON", e))
     }
+}
+
+/// Where `job` grips and releases parts: a release is a `DOUT OT#(n) OFF` of an output the job
+/// turned on before (the vacuum), at the position of the last move before it; its interlock is a
+/// `WAIT IN#(m)=ON` (without a time-out) just before it. A grip is a `DOUT OT#(n) ON`. The points
+/// are the job's TCP positions (`C` positions, rectangular, robot base frame).
+pub fn job_plan(job: &cadpath::jbi::Job, file: &Path) -> Result<JobPlan> {
+    use cadpath::jbi::Inst;
+    let mut plan = JobPlan::default();
+    let mut last_move = None;
+    let mut on = Vec::new();
+    let mut wait = None;
+    let point = |pos: Option<usize>, what: &str| -> Result<Option<[f64; 3]>> {
+        let Some(i) = pos else { return Ok(None) };
+        let p = &job.positions[i];
+        if p.pulse {
+            return if what == "interlocked release" {
+                Err(Error::Invalid {
+                    what: format!("{}: C{i:05}, the {what}'s position", file.display()),
+                    expected: "a rectangular position (///RECTAN) the TCP can be compared with"
+                        .into(),
+                })
+            } else {
+                Ok(None)
+            };
+        }
+        Ok(Some([
+            p.values[0] * 1e-3,
+            p.values[1] * 1e-3,
+            p.values[2] * 1e-3,
+        ]))
+    };
+    for inst in &job.instructions {
+        match inst {
+            Inst::MovJ { pos, .. } | Inst::MovL { pos, .. } if *pos < job.positions.len() => {
+                last_move = Some(*pos);
+                wait = None;
+            }
+            Inst::Dout { output, on: true } => {
+                on.push(*output);
+                if let Some(p) = point(last_move, "grip")? {
+                    plan.picks_m.push(p);
+                }
+                wait = None;
+            }
+            Inst::Dout { output, on: false } if on.contains(output) => {
+                let what = if wait.is_some() {
+                    "interlocked release"
+                } else {
+                    "release"
+                };
+                if let Some(p) = point(last_move, what)? {
+                    plan.releases.push(Release {
+                        point_m: p,
+                        interlock: wait,
+                    });
+                }
+                wait = None;
+            }
+            Inst::Comment(_) => {}
+            Inst::Other(text) => wait = interlock_input(text),
+            _ => wait = None,
+        }
+    }
+    Ok(plan)
+}
+
+/// `WAIT IN#(n)=ON` (no time-out: a time-out would release without the supervisor): `n`.
+fn interlock_input(text: &str) -> Option<u16> {
+    let rest = text.trim().strip_prefix("WAIT")?.trim_start();
+    let rest = rest.strip_prefix("IN#(")?;
+    let (n, rest) = rest.split_once(')')?;
+    let state = rest.trim_start().strip_prefix('=')?.trim();
+    (state == "ON")
+        .then(|| n.trim().parse().ok())
+        .flatten()
+        .filter(|n| *n >= 1)
 }
 
 /// The F/T stream as the job supervisor's sensor.
@@ -425,6 +527,19 @@ pub fn run_job(
         path: job_file.to_path_buf(),
         source,
     })?;
+    let parsed = std::str::from_utf8(&text)
+        .map_err(|e| Error::Invalid {
+            what: format!("--job {}", job_file.display()),
+            expected: format!("an INFORM job as text ({e})"),
+        })
+        .and_then(|t| {
+            let file = job_file.display().to_string();
+            cadpath::jbi::Job::parse(t, &file).map_err(|e| Error::Invalid {
+                what: format!("--job {e}"),
+                expected: "a job `cellctl plan` or a controller writes".into(),
+            })
+        })?;
+    let plan = job_plan(&parsed, job_file)?;
     let name = job_file
         .file_name()
         .map(|n| n.to_string_lossy().to_ascii_uppercase())
@@ -448,6 +563,7 @@ pub fn run_job(
     let mut clock = RealClock::new(job::PERIOD_US * 1000);
     let outcome: JobOutcome = job::supervise(
         cfg,
+        &plan,
         &mut HsesJob {
             robot: &mut robot,
             name: &name,
@@ -467,6 +583,15 @@ pub fn run_job(
         faults: outcome.faults.iter().map(|f| f.cause.name()).collect(),
         alarm: outcome.alarm,
         peak_force_n: outcome.peak_force_n,
+        releases: plan.releases.len(),
+        releases_interlocked: plan.checked_releases(),
+        releases_verified: outcome.releases_verified,
+        no_contact_at: outcome.no_contact_at.map(|i| i + 1),
+        collision: outcome
+            .faults
+            .iter()
+            .any(|f| f.cause == cellctl_runtime::safety::FaultCause::Collision),
+        peak_residual_n: outcome.peak_residual_n,
         seconds: start.elapsed().as_secs_f64(),
         stream: sub.stats,
     })
