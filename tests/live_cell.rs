@@ -366,6 +366,43 @@ C00003=550.000,0.000,107.500,180.0000,0.0000,0.0000\r\n\
 DOUT OT#(1) ON\r\nMOVJ C00000 VJ=10.00\r\nMOVL C00001 V=150.0\r\nMOVL C00002 V=50.0\r\n\
 MOVL C00003 V=20.0 PL=0\r\nWAIT IN#(9)=ON\r\nDOUT OT#(1) OFF\r\nTIMER T=0.30\r\nMOVL C00002 V=50.0\r\nEND\r\n";
 
+/// Free job motion over the contact scenario's block, nowhere near it: linear moves at 50 to 500
+/// mm/s and joint moves at 10 to 50 %, each from rest to rest at the controller's acceleration.
+const FREE_MOTION: &str = "/JOB\r\n//NAME FREEMOVE\r\n//POS\r\n///NPOS 6,0,0,0,0,0\r\n///TOOL 0\r\n\
+///POSTYPE BASE\r\n///RECTAN\r\n///RCONF 0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\r\n\
+C00000=550.000,0.000,250.000,180.0000,0.0000,0.0000\r\n\
+C00001=450.000,150.000,250.000,180.0000,0.0000,0.0000\r\n\
+C00002=600.000,-100.000,200.000,180.0000,0.0000,0.0000\r\n\
+C00003=350.000,200.000,300.000,180.0000,0.0000,0.0000\r\n\
+C00004=550.000,0.000,180.000,180.0000,0.0000,0.0000\r\n\
+C00005=500.000,100.000,250.000,180.0000,0.0000,0.0000\r\n\
+//INST\r\n///DATE 2026/12/23 09:00\r\n///ATTR SC,RW,RJ\r\n////FRAME BASE\r\n///GROUP1 RB1\r\nNOP\r\n\
+MOVJ C00000 VJ=10.00\r\nMOVL C00001 V=50.0\r\nMOVL C00002 V=100.0\r\nMOVL C00003 V=150.0\r\n\
+MOVJ C00004 VJ=25.00\r\nMOVL C00005 V=300.0\r\nMOVL C00000 V=500.0\r\nMOVL C00003 V=500.0\r\n\
+MOVJ C00001 VJ=50.00\r\nMOVL C00004 V=200.0\r\nMOVL C00002 V=300.0\r\nMOVL C00000 V=100.0\r\nEND\r\n";
+
+/// No false collision in free job motion: the inertia of every start and stop is explained by the
+/// measured motion, on this host's stalls too (the test prints how close it came to the margin).
+#[test]
+fn free_job_motion_is_not_a_collision() {
+    let _serial = serial();
+    let mut procs = Procs(Vec::new());
+    let (robot, file, service) = start_plant(
+        "freejob",
+        &["--plant", "contact", "--cad-error-mm", "-50"],
+        &mut procs,
+    );
+    let (code, summary) = run_job(&robot, &file, &service, "FREEMOVE.JBI", FREE_MOTION);
+    assert_eq!(code, Some(0), "{summary}");
+    assert_eq!(summary["collision"], false, "{summary}");
+    let residual = summary["peak_residual_n"].as_f64().unwrap();
+    eprintln!(
+        "free job motion: largest force beyond the motion's {residual:.2} N (margin 4 N), peak |F| {:.2} N",
+        summary["peak_force_n"].as_f64().unwrap()
+    );
+    assert!(residual < 4.0, "{summary}");
+}
+
 /// The vacuum output OT#(1) (I/O byte 1001, bit 0): still on means the part was not released.
 fn vacuum_on(robot: &str, file: &str) -> bool {
     let mut c = nx100::client::Client::connect_ports(

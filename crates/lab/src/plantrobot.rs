@@ -58,6 +58,11 @@ pub fn for_scenario(
     PlantRobot::new(plant, Some(&plant_service(plant_name)))
 }
 
+/// Acceleration of a job's move steps (m/s²): an arm of the HP6's class reaches 1 m/s in about
+/// half a second. HSES move commands are not ramped: a streaming client replaces them every cycle
+/// and its own path is the profile.
+pub const JOB_ACCEL_M_S2: f64 = 2.0;
+
 /// A rapier plant as the emulator's robot.
 pub struct PlantRobot {
     plant: Plant,
@@ -66,6 +71,9 @@ pub struct PlantRobot {
     speed_m_s: f64,
     rot_speed_rad_s: f64,
     carry_s: f64,
+    /// The move is a job's step, ramped at [`JOB_ACCEL_M_S2`]; its speed now (m/s).
+    ramped: bool,
+    vel_m_s: f64,
     publisher: Option<FtPublisher>,
     publish_error: Option<String>,
 }
@@ -82,6 +90,8 @@ impl PlantRobot {
             speed_m_s: 0.1,
             rot_speed_rad_s: 1.0,
             carry_s: 0.0,
+            ramped: false,
+            vel_m_s: 0.0,
             publisher,
             publish_error: None,
         })
@@ -121,6 +131,10 @@ impl RobotModel for PlantRobot {
         if !(v > 0.0 && vr > 0.0) {
             return Err(MotionError::Speed("speed 0".into()));
         }
+        if m.ramped && !self.moving() {
+            self.vel_m_s = 0.0;
+        }
+        self.ramped = m.ramped;
         self.speed_m_s = v;
         self.rot_speed_rad_s = vr;
         self.goal = pose_from_mm_deg(&c);
@@ -133,7 +147,17 @@ impl RobotModel for PlantRobot {
         while self.carry_s >= h {
             self.carry_s -= h;
             let d = self.goal.translation.vector - self.cmd.translation.vector;
-            let step = self.speed_m_s * h;
+            let step = if self.ramped {
+                // Up at the controller's rate, down so as to stop at the goal.
+                let v = (self.vel_m_s + JOB_ACCEL_M_S2 * h)
+                    .min(self.speed_m_s)
+                    .min((2.0 * JOB_ACCEL_M_S2 * d.norm()).sqrt());
+                self.vel_m_s = v;
+                // At least a µm a step, so that the last of the way is covered.
+                (v * h).max(1e-6)
+            } else {
+                self.speed_m_s * h
+            };
             let t = if d.norm() <= step {
                 self.goal.translation.vector
             } else {

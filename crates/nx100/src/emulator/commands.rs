@@ -238,6 +238,7 @@ impl Controller {
             kind,
             target: MoveTarget::Cartesian(flange),
             speed: m.speed,
+            ramped: false,
         });
         if r.is_ok() {
             self.active_tool = tool;
@@ -260,6 +261,7 @@ impl Controller {
             kind,
             target: MoveTarget::Pulse(m.axes),
             speed: m.speed,
+            ramped: false,
         })
     }
 

@@ -282,6 +282,7 @@ impl JobRun {
                         kind,
                         target,
                         speed,
+                        ramped: true,
                     };
                     if let Err(e) = robot.start(&spec) {
                         return Outcome::Alarm {

@@ -34,6 +34,9 @@ pub struct MoveSpec {
     pub target: MoveTarget,
     /// Speed as commanded.
     pub speed: Speed,
+    /// A job's move step: from rest to rest at the controller's acceleration. An HSES move
+    /// command (which a streaming client replaces every cycle) runs at its speed at once.
+    pub ramped: bool,
 }
 
 /// Why a motion cannot be done.
