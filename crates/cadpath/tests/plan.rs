@@ -286,3 +286,101 @@ fn unreachable_poses_say_why() {
     );
     assert!(e.contains("off vertical"), "{e}");
 }
+
+/// `motion.press_mm` and `motion.release_input` (examples/cell/supervised.toml): each release
+/// waits for the input, and its pose is the CAD contact pressed along the tool axis (down here);
+/// the rest of the job is the example's.
+#[test]
+fn a_supervised_cell_presses_its_places_and_waits_for_the_interlock_before_each_release() {
+    use cadpath::jbi::Inst;
+    let plain = plan_file(&example()).unwrap();
+    let sup = plan_file(&example().with_file_name("supervised.toml")).unwrap();
+    assert_eq!(sup.job.positions.len(), plain.job.positions.len());
+    let mut releases = 0;
+    for (i, inst) in sup.job.instructions.iter().enumerate() {
+        if let Inst::Dout {
+            output: 1,
+            on: false,
+        } = inst
+        {
+            releases += 1;
+            assert_eq!(
+                sup.job.instructions[i - 1],
+                Inst::Other("WAIT IN#(9)=ON".into()),
+                "before release {releases}"
+            );
+            let Inst::MovL { pos, .. } = sup.job.instructions[i - 2] else {
+                panic!("{:?}", sup.job.instructions[i - 2])
+            };
+            let (a, b) = (
+                &plain.job.positions[pos].values,
+                &sup.job.positions[pos].values,
+            );
+            assert!((b[2] - (a[2] - 2.5)).abs() < 1e-9, "{a:?} {b:?}");
+            assert_eq!(
+                (a[0], a[1], a[3], a[4], a[5]),
+                (b[0], b[1], b[3], b[4], b[5])
+            );
+        }
+    }
+    assert_eq!(releases, 4);
+    // Every other position (picks, approaches, retreats) is the example's.
+    let pressed: Vec<usize> = sup
+        .job
+        .instructions
+        .windows(3)
+        .filter_map(|w| match (&w[0], &w[2]) {
+            (Inst::MovL { pos, .. }, Inst::Dout { on: false, .. }) => Some(*pos),
+            _ => None,
+        })
+        .collect();
+    for (i, (a, b)) in plain
+        .job
+        .positions
+        .iter()
+        .zip(&sup.job.positions)
+        .enumerate()
+    {
+        if !pressed.contains(&i) {
+            assert_eq!(a.values, b.values, "C{i:05}");
+        }
+    }
+    // The job parses back with its WAITs.
+    let text = sup.job.write(Target::Dx100).unwrap();
+    assert_eq!(text.matches("WAIT IN#(9)=ON").count(), 4);
+    assert_eq!(Job::parse(&text, "PICKSUP.JBI").unwrap(), sup.job);
+}
+
+#[test]
+fn a_release_input_without_a_press_is_refused_naming_the_field() {
+    let dir = std::env::temp_dir().join(format!("cadpath-interlock-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(example()).unwrap();
+    let text = text
+        .replace(
+            "assembly = \"cell.gltf\"",
+            &format!("assembly = {:?}", example().with_file_name("cell.gltf")),
+        )
+        .replace(
+            "urdf = \"../robots/motoman_hp6.urdf\"",
+            &format!(
+                "urdf = {:?}",
+                example().with_file_name("../robots/motoman_hp6.urdf")
+            ),
+        )
+        .replace("vacuum_output = 1", "vacuum_output = 1\nrelease_input = 9");
+    let cell = dir.join("cell.toml");
+    // The same cell with a press plans: the refusal is the missing press, nothing else.
+    std::fs::write(
+        &cell,
+        text.replace("release_input = 9", "release_input = 9\npress_mm = 1.0"),
+    )
+    .unwrap();
+    plan_file(&cell).unwrap();
+    std::fs::write(&cell, text).unwrap();
+    let e = plan_file(&cell).unwrap_err().to_string();
+    assert!(
+        e.contains("motion.release_input") && e.contains("press_mm"),
+        "{e}"
+    );
+}

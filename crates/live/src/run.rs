@@ -596,3 +596,98 @@ pub fn run_job(
         stream: sub.stats,
     })
 }
+
+#[cfg(test)]
+mod job_plan_tests {
+    use super::*;
+
+    fn job(text_inst: &str, pulse: bool) -> cadpath::jbi::Job {
+        let (kind, p) = if pulse {
+            ("///PULSE", "C00000=0,0,0,0,0,0\r\nC00001=10,0,0,0,0,0\r\n")
+        } else {
+            (
+                "///RECTAN\r\n///RCONF 0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0",
+                "C00000=500.000,0.000,100.000,180.0000,0.0000,0.0000\r\n\
+                 C00001=500.000,0.000,80.000,180.0000,0.0000,0.0000\r\n",
+            )
+        };
+        let text = format!(
+            "/JOB\r\n//NAME T\r\n//POS\r\n///NPOS 2,0,0,0,0,0\r\n///TOOL 0\r\n///POSTYPE {}\r\n{kind}\r\n{p}\
+             //INST\r\n///DATE 2026/12/23 09:00\r\n///ATTR SC,RW,RJ\r\n////FRAME BASE\r\n///GROUP1 RB1\r\nNOP\r\n\
+             {text_inst}END\r\n",
+            if pulse { "PULSE" } else { "BASE" }
+        );
+        cadpath::jbi::Job::parse(&text, "T.JBI").unwrap()
+    }
+
+    #[test]
+    fn the_planned_supervised_job_has_four_interlocked_releases_at_its_pressed_places() {
+        let cell =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/cell/supervised.toml");
+        let plan = cadpath::plan::plan_file(&cell).unwrap();
+        let jp = job_plan(&plan.job, &cell).unwrap();
+        assert_eq!(jp.releases.len(), 4);
+        assert_eq!(jp.checked_releases(), 4);
+        assert_eq!(jp.picks_m.len(), 4);
+        for (r, part) in jp.releases.iter().zip(&plan.parts) {
+            assert_eq!(r.interlock, Some(9));
+            // The plan's place (CAD contact, robot frame, mm) pressed 2.5 mm down.
+            for i in 0..2 {
+                assert!(
+                    (r.point_m[i] * 1e3 - part.place[i]).abs() < 1e-3,
+                    "{r:?} {part:?}"
+                );
+            }
+            assert!(
+                (r.point_m[2] * 1e3 - (part.place[2] - 2.5)).abs() < 1e-3,
+                "{r:?}"
+            );
+        }
+        for (p, part) in jp.picks_m.iter().zip(&plan.parts) {
+            assert!((p[2] * 1e3 - part.pick[2]).abs() < 1e-3);
+        }
+    }
+
+    #[test]
+    fn only_an_untimed_wait_just_before_the_release_is_an_interlock() {
+        let on = "DOUT OT#(1) ON\r\nMOVL C00000 V=50.0\r\nMOVL C00001 V=20.0\r\n";
+        for (inst, want) in [
+            ("WAIT IN#(9)=ON\r\nDOUT OT#(1) OFF\r\n", Some(9)),
+            ("WAIT IN#(9)=ON T=2.00\r\nDOUT OT#(1) OFF\r\n", None),
+            (
+                "WAIT IN#(9)=ON\r\nTIMER T=0.30\r\nDOUT OT#(1) OFF\r\n",
+                None,
+            ),
+            ("WAIT IN#(9)=OFF\r\nDOUT OT#(1) OFF\r\n", None),
+            (
+                "'A NOTE\r\nWAIT IN#(12)=ON\r\n'ANOTHER\r\nDOUT OT#(1) OFF\r\n",
+                Some(12),
+            ),
+        ] {
+            let jp = job_plan(&job(&format!("{on}{inst}"), false), Path::new("T.JBI")).unwrap();
+            assert_eq!(jp.releases.len(), 1, "{inst}");
+            assert_eq!(jp.releases[0].interlock, want, "{inst}");
+            assert_eq!(jp.releases[0].point_m, [0.5, 0.0, 0.08]);
+        }
+        // An output never switched on is no release.
+        let jp = job_plan(
+            &job("MOVL C00001 V=20.0\r\nDOUT OT#(2) OFF\r\n", false),
+            Path::new("T.JBI"),
+        )
+        .unwrap();
+        assert!(jp.releases.is_empty());
+    }
+
+    #[test]
+    fn an_interlocked_release_at_a_pulse_position_is_refused_naming_it() {
+        let text =
+            "DOUT OT#(1) ON\r\nMOVJ C00001 VJ=10.00\r\nWAIT IN#(9)=ON\r\nDOUT OT#(1) OFF\r\n";
+        let e = job_plan(&job(text, true), Path::new("T.JBI"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("T.JBI") && e.contains("C00001") && e.contains("rectangular"),
+            "{e}"
+        );
+    }
+}
