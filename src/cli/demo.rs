@@ -41,7 +41,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<i32> {
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let live_view = a.live_view.spec()?;
+    let live_view = a.live_view.sink()?;
     let d = run_demo(&a.out, &cell, &cfg, live_view, &|what, done| {
         bar.inc(done);
         bar.set_message(what.to_string());

@@ -251,6 +251,31 @@ fn server_config(a: &EmulateArgs) -> ServerConfig {
     }
 }
 
+/// The rapier plant of `scenario` as the controller's robot, its raw F/T published on the live
+/// stream's plant service.
+fn plant_robot(
+    scenario: cellctl_lab::experiment::Scenario,
+    a: &EmulateArgs,
+) -> anyhow::Result<Box<dyn RobotModel>> {
+    let service = cellctl_live::source::plant_service(&a.plant_name);
+    let mut stream = cellctl_live::stream::FtPublisher::new(&service)?;
+    let publisher: cellctl_lab::plantrobot::RawPublisher = Box::new(move |t_ns, wrench| {
+        stream
+            .publish(t_ns, wrench, 0)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    });
+    Ok(Box::new(cellctl_lab::plantrobot::for_scenario(
+        scenario,
+        a.plant_cell.as_deref(),
+        a.stiffness,
+        a.plant_seed,
+        Some(publisher),
+        a.link.unwrap_or_default(),
+        a.cad_error_mm,
+    )?))
+}
+
 pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     for (name, v) in [
         ("--drop-pct", a.drop_pct),
@@ -286,15 +311,7 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
     }
     let cfg = emulator_config(&a);
     let robot: Box<dyn RobotModel> = match a.plant {
-        Some(scenario) => Box::new(cellctl_lab::plantrobot::for_scenario(
-            scenario,
-            a.plant_cell.as_deref(),
-            a.stiffness,
-            a.plant_seed,
-            &a.plant_name,
-            a.link.unwrap_or_default(),
-            a.cad_error_mm,
-        )?),
+        Some(scenario) => plant_robot(scenario, &a)?,
         None => robot_model(&a.robot)?,
     };
     let described = robot.describe();

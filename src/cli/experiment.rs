@@ -158,7 +158,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
             (text, path.display().to_string())
         };
         let mut spec = cellctl_lab::trial::spec_from_json(&text, &origin)?;
-        spec.live_view = a.live.spec()?;
+        spec.live_view = a.live.sink()?;
         return finish(&spec, &a);
     }
     if let Some(k) = a.stiffness {
@@ -191,7 +191,7 @@ pub fn run(a: ExperimentArgs) -> anyhow::Result<i32> {
             sensor_bias_n: a.sensor_bias_n,
             ..Default::default()
         },
-        live_view: a.live.spec()?,
+        live_view: a.live.sink()?,
     };
     spec.variant.validate()?;
     finish(&spec, &a)

@@ -58,4 +58,15 @@ impl LiveViewArgs {
             }
         }))
     }
+
+    /// The live view as the lab's per-run sink (a view started for each simulated run).
+    pub fn sink(&self) -> anyhow::Result<Option<cellctl_lab::experiment::LiveSink>> {
+        Ok(self.spec()?.map(|v| {
+            cellctl_lab::experiment::LiveSink::new(move || {
+                v.start()
+                    .map(|view| Box::new(view) as Box<dyn cellctl_runtime::record::RecordSink>)
+                    .map_err(|e| e.to_string())
+            })
+        }))
+    }
 }

@@ -31,7 +31,7 @@ pub fn run_demo(
     out: &Path,
     cell: &Path,
     cfg: &LoopConfig,
-    live_view: Option<crate::experiment::LiveViewSpec>,
+    live_view: Option<crate::experiment::LiveSink>,
     step: &(dyn Fn(&str, u64) + Sync),
 ) -> Result<Demo> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
@@ -68,7 +68,7 @@ pub fn run_demo(
     for scenario in [Scenario::Free, Scenario::Offset] {
         let mut spec = ExperimentSpec::new(scenario, ControllerKind::FuzzyPi);
         spec.config = cfg.clone();
-        spec.live_view = live_view;
+        spec.live_view.clone_from(&live_view);
         let log = out.join(format!("{}-fuzzy-pi.mcap", scenario.name()));
         let r = run_experiment(&spec, Some(&log))?;
         crate::report::write_report(&log, &out.join(format!("report-{}", scenario.name())))?;

@@ -9,9 +9,9 @@ pub enum Error {
     /// The runtime failed (configuration, log, cell).
     #[error(transparent)]
     Runtime(#[from] cellctl_runtime::Error),
-    /// The plant's sensor stream failed.
-    #[error(transparent)]
-    Live(Box<cellctl_live::Error>),
+    /// A run's extra sink (the live view) could not be opened.
+    #[error("live view: {0}")]
+    Sink(String),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -81,12 +81,6 @@ pub enum Error {
 
 /// Result alias for this crate.
 pub type Result<T> = std::result::Result<T, Error>;
-
-impl From<cellctl_live::Error> for Error {
-    fn from(e: cellctl_live::Error) -> Error {
-        Error::Live(Box::new(e))
-    }
-}
 
 impl Error {
     /// A file error.

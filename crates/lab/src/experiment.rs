@@ -14,7 +14,7 @@ use cellctl_runtime::config::{ControllerKind, LoopConfig};
 use cellctl_runtime::force_loop::{run, RunOutcome};
 use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
 use cellctl_runtime::path::{NominalPath, Waypoints};
-use cellctl_runtime::record::{MemoryLog, Tee};
+use cellctl_runtime::record::{MemoryLog, RecordSink, Tee};
 use cellctl_runtime::recorder::{Backpressure, McapRecorder};
 
 pub use crate::scenarios::Scenario;
@@ -40,11 +40,36 @@ pub struct ExperimentSpec {
     pub cell: Option<std::path::PathBuf>,
     /// The link, the tool and the CAD error.
     pub variant: crate::scenarios::Variant,
-    /// Serve the run live to the Foxglove app (`None`: no server).
-    pub live_view: Option<LiveViewSpec>,
+    /// A sink each run's records also go to, opened at the run's start (the CLI's live view).
+    pub live_view: Option<LiveSink>,
 }
 
-pub use cellctl_live::view::LiveViewSpec;
+/// Opens the sink of one run (a live view). Kept a callback so that the lab, and the Python wheel
+/// above it, link no I/O: `cellctl` hands in the live view of `cellctl-live`.
+#[derive(Clone)]
+pub struct LiveSink(
+    #[allow(clippy::type_complexity)]
+    pub  std::sync::Arc<dyn Fn() -> std::result::Result<Box<dyn RecordSink>, String> + Send + Sync>,
+);
+
+impl LiveSink {
+    /// A sink opened by `open` at the start of each run.
+    pub fn new(
+        open: impl Fn() -> std::result::Result<Box<dyn RecordSink>, String> + Send + Sync + 'static,
+    ) -> Self {
+        LiveSink(std::sync::Arc::new(open))
+    }
+
+    fn open(&self) -> Result<Box<dyn RecordSink>> {
+        (self.0)().map_err(crate::Error::Sink)
+    }
+}
+
+impl std::fmt::Debug for LiveSink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("LiveSink")
+    }
+}
 
 impl ExperimentSpec {
     /// A spec with the scenario's defaults and the default loop configuration.
@@ -187,7 +212,7 @@ pub fn run_cell(
     cfg.controller.kind = spec.controller;
     let mut clock = SimClock::new(cfg.schedule.tick_us as u64 * 1000);
     let mut log = MemoryLog::new(false);
-    let mut live = spec.live_view.map(|v| v.start()).transpose()?;
+    let mut live = spec.live_view.as_ref().map(LiveSink::open).transpose()?;
     let mut mcap = record
         .map(|p| McapRecorder::create(p, Backpressure::Lossless))
         .transpose()?;

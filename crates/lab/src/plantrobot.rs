@@ -2,7 +2,8 @@
 //! emulator a full virtual cell. Moves drive the plant's commanded TCP toward the target at the
 //! commanded speed (the plant's own servo delay and lag follow); position reads report the measured
 //! TCP; network input byte 2701 bit 0 is the vacuum valve; every physics step's F/T reading is
-//! published raw on an iceoryx2 service for the sensor driver (`cellctl sensor --source sim`).
+//! handed to a publisher (`cellctl emulate` gives the live stream's, on an iceoryx2 service for the
+//! sensor driver `cellctl sensor --source sim`).
 
 use cellsim::Plant;
 use nalgebra::{Translation3, UnitQuaternion};
@@ -10,26 +11,26 @@ use nx100::emulator::{MotionError, MoveSpec, MoveTarget, RobotModel};
 use nx100::pose::{cartesian_pulses, mm_deg_from_pose, pose_from_mm_deg};
 use nx100::units::Speed;
 
-use cellctl_live::stream::FtPublisher;
 use cellctl_runtime::cell::Pose;
+pub use cellctl_runtime::cell::VACUUM_IO_BYTE;
 
-pub use cellctl_live::livecell::VACUUM_IO_BYTE;
-
-pub use cellctl_live::source::plant_service;
+/// Where the plant's raw F/T readings go, one call per physics step: the time (ns) and the
+/// wrench. The emulate command hands in the live stream's publisher; the lab itself has no I/O.
+pub type RawPublisher = Box<dyn FnMut(u64, &[f64; 6]) -> Result<(), String> + Send>;
 
 /// Longest simulated time one `step` call integrates (s): a stalled host catches up in bounded
 /// bursts rather than all at once.
 const MAX_CATCH_UP_S: f64 = 0.05;
 
 /// The plant of `scenario` (built in, or from the cell file `cell`) at stiffness `k` (default: the
-/// scenario's) with sensor seed `seed`, its servo behaving as `link`, publishing its raw F/T on the
-/// service of `plant_name`.
+/// scenario's) with sensor seed `seed`, its servo behaving as `link`, its raw F/T readings handed
+/// to `publisher`.
 pub fn for_scenario(
     scenario: crate::scenarios::Scenario,
     cell: Option<&std::path::Path>,
     k: Option<f64>,
     seed: u64,
-    plant_name: &str,
+    publisher: Option<RawPublisher>,
     link: crate::link::LinkProfile,
     cad_error_mm: f64,
 ) -> crate::Result<PlantRobot> {
@@ -55,7 +56,7 @@ pub fn for_scenario(
         None => crate::scenarios::build_with(scenario, k, 0.0, [0.0; 3], seed, &cfg, &variant)?,
     };
     let plant = Plant::new(built.plant)?;
-    PlantRobot::new(plant, Some(&plant_service(plant_name)))
+    Ok(PlantRobot::new(plant, publisher))
 }
 
 /// Acceleration of a job's move steps (m/s²): an arm of the HP6's class reaches 1 m/s in about
@@ -74,16 +75,15 @@ pub struct PlantRobot {
     /// The move is a job's step, ramped at [`JOB_ACCEL_M_S2`]; its speed now (m/s).
     ramped: bool,
     vel_m_s: f64,
-    publisher: Option<FtPublisher>,
+    publisher: Option<RawPublisher>,
     publish_error: Option<String>,
 }
 
 impl PlantRobot {
-    /// Wraps `plant`; publishes its raw sensor on `service` if given.
-    pub fn new(plant: Plant, service: Option<&str>) -> crate::Result<PlantRobot> {
+    /// Wraps `plant`; hands its raw sensor readings to `publisher` if given.
+    pub fn new(plant: Plant, publisher: Option<RawPublisher>) -> PlantRobot {
         let start = plant.tcp();
-        let publisher = service.map(FtPublisher::new).transpose()?;
-        Ok(PlantRobot {
+        PlantRobot {
             plant,
             goal: start,
             cmd: start,
@@ -94,7 +94,7 @@ impl PlantRobot {
             vel_m_s: 0.0,
             publisher,
             publish_error: None,
-        })
+        }
     }
 
     /// The plant.
@@ -179,8 +179,8 @@ impl RobotModel for PlantRobot {
             }
             let r = self.plant.read_sensor();
             if let Some(p) = &mut self.publisher {
-                if let Err(e) = p.publish((r.t_s * 1e9).round() as u64, &r.wrench, 0) {
-                    self.publish_error = Some(e.to_string());
+                if let Err(e) = p((r.t_s * 1e9).round() as u64, &r.wrench) {
+                    self.publish_error = Some(e);
                 }
             }
         }

@@ -21,9 +21,7 @@ use cellctl_runtime::cell::{
 use cellctl_runtime::force_loop::VACUUM_OUTPUT;
 use cellctl_runtime::{Error, Result};
 
-/// The I/O byte whose bit 0 drives the vacuum: a network input, the one I/O area HSES may write
-/// (the controller's ladder maps it to the valve).
-pub const VACUUM_IO_BYTE: u16 = 2701;
+pub use cellctl_runtime::cell::VACUUM_IO_BYTE;
 
 /// The robot and sensor of a real (or emulated) cell.
 pub struct LiveCell {

@@ -1059,6 +1059,19 @@ impl RecordSink for Tee<'_> {
     }
 }
 
+/// An output chosen at run time (a live view handed in from above).
+impl<S: RecordSink + ?Sized> RecordSink for Box<S> {
+    fn record(&mut self, r: &Record) {
+        (**self).record(r);
+    }
+    fn scene(&mut self, scene: &Scene) {
+        (**self).scene(scene);
+    }
+    fn dropped(&self) -> u64 {
+        (**self).dropped()
+    }
+}
+
 /// An output that may not have been asked for: records go to it when it is there.
 impl<S: RecordSink> RecordSink for Option<S> {
     fn record(&mut self, r: &Record) {
