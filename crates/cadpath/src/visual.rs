@@ -9,7 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::robot::Pose;
+use crate::Pose;
 
 /// The shape of one visual element.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,7 +6,7 @@ use cellctl_runtime::cell::Pose;
 use nx100::pose::{mm_deg_from_pose, pose_from_mm_deg};
 pub use nx100::robot::{Robot, RobotError};
 
-use crate::livecell::VACUUM_IO_BYTE;
+use cellctl_runtime::cell::VACUUM_IO_BYTE;
 
 /// A robot-link error.
 pub type LinkError = RobotError;

@@ -423,7 +423,7 @@ impl EsClient {
     }
 
     /// RJSEQ: the executing (or selected) job, its line and step.
-    pub fn executing_job(&mut self) -> Result<crate::robot::JobPosition> {
+    pub fn executing_job(&mut self) -> Result<crate::reply::JobPosition> {
         let a = self.command(&Command::Rjseq)?;
         let bad = || EsClientError::BadAnswer {
             command: "RJSEQ",
@@ -438,7 +438,7 @@ impl EsClient {
             return Err(bad());
         };
         match (line.parse(), step.parse()) {
-            (Ok(line), Ok(step)) => Ok(crate::robot::JobPosition {
+            (Ok(line), Ok(step)) => Ok(crate::reply::JobPosition {
                 name: name.to_string(),
                 line,
                 step,

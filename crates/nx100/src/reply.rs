@@ -391,3 +391,38 @@ pub fn encode_plural(values: &[Value]) -> Result<Vec<u8>, CodecError> {
     }
     Ok(out)
 }
+
+/// The executing (or selected) job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobPosition {
+    /// Job name (empty if none).
+    pub name: String,
+    /// Line number.
+    pub line: u32,
+    /// Step number.
+    pub step: u32,
+    /// Speed override (%), when the protocol carries it.
+    pub speed_override_pct: Option<f64>,
+}
+
+/// The reasons the status words forbid a move (§10 of either spec: play, remote, servo on, no
+/// hold, no alarm); empty when a move may be sent.
+pub fn not_ready_reasons(s: &Status) -> Vec<&'static str> {
+    let mut why = Vec::new();
+    if !s.play() {
+        why.push("not in play mode");
+    }
+    if !s.remote() {
+        why.push("command remote off");
+    }
+    if !s.servo_on() {
+        why.push("servo off");
+    }
+    if s.hold_pendant() || s.hold_external() || s.hold_command() {
+        why.push("hold");
+    }
+    if s.alarm() || s.error() {
+        why.push("alarm or error");
+    }
+    why
+}

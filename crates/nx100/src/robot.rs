@@ -13,6 +13,7 @@ use crate::command::{Cycle, MoveCartesian, Value, Var};
 use crate::es::{self, Command, VarType};
 use crate::es_client::{EsClient, EsClientError};
 use crate::reply::Status;
+pub use crate::reply::{not_ready_reasons, JobPosition};
 
 pub use crate::url::Protocol;
 
@@ -100,19 +101,6 @@ pub struct ActiveAlarm {
     pub name: Option<String>,
 }
 
-/// The executing (or selected) job.
-#[derive(Debug, Clone, PartialEq)]
-pub struct JobPosition {
-    /// Job name (empty if none).
-    pub name: String,
-    /// Line number.
-    pub line: u32,
-    /// Step number.
-    pub step: u32,
-    /// Speed override (%), when the protocol carries it.
-    pub speed_override_pct: Option<f64>,
-}
-
 /// Round trips of the cheapest status read on one session, timed after a warm-up.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinkBench {
@@ -132,28 +120,6 @@ pub struct LinkBench {
     pub retries: u64,
     /// Sessions reopened (Ethernet Server; always 0 over UDP, which has none).
     pub reconnects: u64,
-}
-
-/// The reasons the status words forbid a move (§10 of either spec: play, remote, servo on, no
-/// hold, no alarm); empty when a move may be sent.
-pub fn not_ready_reasons(s: &Status) -> Vec<&'static str> {
-    let mut why = Vec::new();
-    if !s.play() {
-        why.push("not in play mode");
-    }
-    if !s.remote() {
-        why.push("command remote off");
-    }
-    if !s.servo_on() {
-        why.push("servo off");
-    }
-    if s.hold_pendant() || s.hold_external() || s.hold_command() {
-        why.push("hold");
-    }
-    if s.alarm() || s.error() {
-        why.push("alarm or error");
-    }
-    why
 }
 
 /// A Motoman controller, whichever protocol reaches it.

@@ -604,7 +604,7 @@ impl Client {
     /// Checks 0x72 before a move (§10 rule 9): play, command remote, servo on, no hold or alarm.
     pub fn check_ready(&mut self) -> Result<Status, ClientError> {
         let s = self.status()?;
-        let why = crate::robot::not_ready_reasons(&s);
+        let why = crate::reply::not_ready_reasons(&s);
         if why.is_empty() {
             Ok(s)
         } else {
