@@ -671,7 +671,9 @@ fn plan<'py>(
     d.set_item("cycle_time_s", p.cycle_time_s)?;
     d.set_item(
         "jbi",
-        p.job.write(cadpath::jbi::Target::Dx100).map_err(err)?,
+        p.job
+            .write(cadpath::jbi::Target::Dx100)
+            .map_err(|e| err(e.into()))?,
     )?;
     d.set_item(
         "t",

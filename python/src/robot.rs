@@ -2,10 +2,11 @@
 
 use std::time::Duration;
 
+use cadpath::arm::ArmRobot;
 use nx100::client::{Client, ClientConfig, ClientError};
 use nx100::command::{parse_var_name, MoveCartesian, Value, Var};
 use nx100::emulator::server::{Emulator, Faults, ServerConfig};
-use nx100::emulator::{ArmRobot, Controller, EmulatorConfig, PointRobot, RobotModel};
+use nx100::emulator::{Controller, EmulatorConfig, PointRobot, RobotModel};
 use nx100::reply::Status;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};

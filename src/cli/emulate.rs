@@ -5,9 +5,10 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
+use cadpath::arm::ArmRobot;
 use clap::{Args, ValueEnum};
 use nx100::emulator::server::{Emulator, Faults, ServerConfig};
-use nx100::emulator::{ArmRobot, Controller, EmulatorConfig, Family, PointRobot, RobotModel};
+use nx100::emulator::{Controller, EmulatorConfig, Family, PointRobot, RobotModel};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum FamilyArg {

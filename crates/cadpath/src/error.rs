@@ -85,17 +85,8 @@ pub enum CadError {
         message: String,
     },
     /// A JBI job is malformed.
-    #[error("{file}:{line}:{column}: {message}")]
-    Jbi {
-        /// File name.
-        file: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What is wrong and what was expected.
-        message: String,
-    },
+    #[error(transparent)]
+    Jbi(#[from] nx100::jbi::JbiError),
     /// The swept path collides.
     #[error("move {segment} ({label}) collides at t = {time_s:.3} s: {moving} hits `{obstacle}`")]
     Collision {

@@ -5,11 +5,13 @@
 //! ([`trajectory`]), the swept-path collision check ([`collision`], parry) and INFORM `.JBI` jobs
 //! ([`jbi`], writer and parser; facts in `docs/jbi.md`).
 
+#[cfg(feature = "emulator")]
+pub mod arm;
 pub mod assembly;
 pub mod collision;
 mod error;
 pub mod generate;
-pub mod jbi;
+pub use nx100::jbi;
 pub mod kinematics;
 pub mod mesh;
 pub mod opw;

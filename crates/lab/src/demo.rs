@@ -42,7 +42,10 @@ pub fn run_demo(
     };
     let plan = cadpath::plan::plan_file(cell).map_err(cad)?;
     let jbi = out.join(format!("{}.JBI", plan.job.name));
-    let text = plan.job.write(cadpath::jbi::Target::Dx100).map_err(cad)?;
+    let text = plan
+        .job
+        .write(cadpath::jbi::Target::Dx100)
+        .map_err(|e| cad(e.into()))?;
     std::fs::write(&jbi, text).map_err(|e| Error::io(&jbi, e))?;
 
     step(
@@ -185,9 +188,10 @@ fn summary_md(s: &Summary<'_>) -> String {
 /// Uploads the planned job to an in-process emulated controller (HP6 arm, 20× simulated time) over
 /// loopback HSES, runs it, and says how it went.
 fn run_on_emulator(plan: &cadpath::plan::Plan) -> std::result::Result<String, String> {
+    use cadpath::arm::ArmRobot;
     use nx100::client::{Client, ClientConfig};
     use nx100::emulator::server::{Emulator, ServerConfig};
-    use nx100::emulator::{ArmRobot, Controller, EmulatorConfig};
+    use nx100::emulator::{Controller, EmulatorConfig};
     let s = |e: &dyn std::fmt::Display| e.to_string();
     let kin = cadpath::hp6().map_err(|e| s(&e))?;
     let first = plan

@@ -15,8 +15,10 @@
 //! - [`exchange`]: the robot-port request/reply exchange as a socket-free state machine.
 //! - `client` (default feature): the blocking UDP client over the codec, the Ethernet Server's
 //!   blocking TCP client, and [`robot::Robot`], the one interface both implement.
+//! - [`jbi`]: the INFORM job model — writer, validator and parser — for the planner that writes
+//!   jobs and the emulator that loads and runs them.
 //! - `emulator` (default feature): an emulated controller with a file store, INFORM job execution
-//!   and robot models; the only part that uses kinematics and the JBI parser (cadpath).
+//!   and a point robot; other robot models (an arm's kinematics, a plant) are handed in.
 //!
 //! Section references (`§n`) in this crate are to `docs/hses.md`, the facts it relies on (in
 //! [`es`], to `docs/nx100-ethernet-server.md`).
@@ -36,6 +38,7 @@ pub mod es_client;
 pub mod exchange;
 pub mod file;
 pub mod header;
+pub mod jbi;
 #[cfg(feature = "client")]
 pub mod latency;
 pub mod pose;

@@ -2,9 +2,9 @@
 //! emulated controller as a controller would load them, and the ways a load must fail fail with
 //! the documented codes (docs/jbi.md §9).
 
-use cadpath::jbi::Job;
 use nx100::emulator::job::load_check;
 use nx100::emulator::Family;
+use nx100::jbi::Job;
 
 fn jobs() -> Vec<(String, String)> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/jobs");

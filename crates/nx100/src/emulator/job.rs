@@ -3,7 +3,7 @@
 
 use std::collections::HashMap;
 
-use cadpath::jbi::{Inst, Job, Target};
+use crate::jbi::{Inst, Job, Target};
 
 use super::robot::{MoveKind, MoveSpec, MoveTarget, RobotModel};
 use super::{general_input_byte, general_output_byte, Family, ALARM_MOTION, ALARM_UNSUPPORTED};

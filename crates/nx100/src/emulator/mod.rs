@@ -2,7 +2,7 @@
 //!
 //! [`Controller`] is pure: it takes datagrams and simulated time and returns reply datagrams, so
 //! it is tested without sockets and is deterministic. [`server`] puts it on two UDP ports with
-//! optional fault injection. The robot behind it is a [`RobotModel`]: a point, the cadpath arm,
+//! optional fault injection. The robot behind it is a [`RobotModel`]: a point, an arm (cadpath's `arm`),
 //! or (in the root crate) the rapier plant.
 //!
 //! (Longer than 600 lines: the controller's configuration, state, clock and the robot-port
@@ -30,7 +30,7 @@ use crate::units::Speed;
 use crate::CodecError;
 
 pub use job::{load_check, JobRun};
-pub use robot::{ArmRobot, MotionError, MoveKind, MoveSpec, MoveTarget, PointRobot, RobotModel};
+pub use robot::{MotionError, MoveKind, MoveSpec, MoveTarget, PointRobot, RobotModel};
 
 /// Controller family: decides the S-variable width and whether 0x8C / 0x30C exist (§9 rule 14).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -4,8 +4,6 @@
 //! (Longer than 600 lines: the writer, the validator and the parser of one format, kept side by
 //! side so they read as one grammar.)
 
-use crate::CadError;
-
 /// Which controller generation the job is written for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Target {
@@ -95,8 +93,22 @@ pub struct KeptPositions {
     pub variables: [usize; 3],
 }
 
-fn bad(file: &str, line: usize, column: usize, message: impl Into<String>) -> CadError {
-    CadError::Jbi {
+/// A malformed or refused job: where, and what is wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{file}:{line}:{column}: {message}")]
+pub struct JbiError {
+    /// File name.
+    pub file: String,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+fn bad(file: &str, line: usize, column: usize, message: impl Into<String>) -> JbiError {
+    JbiError {
         file: file.to_string(),
         line,
         column,
@@ -106,19 +118,19 @@ fn bad(file: &str, line: usize, column: usize, message: impl Into<String>) -> Ca
 
 impl Job {
     /// Checks the generator rules that do not need a controller (G2, G5, G10, G11, G14).
-    pub fn validate(&self, target: Target) -> Result<(), CadError> {
+    pub fn validate(&self, target: Target) -> Result<(), JbiError> {
         self.check(target, true)
     }
 
     /// The same rules as a controller's load check applies them to a file it is given: a
     /// position that no move uses, or that two moves share, is the generator's rule (G5), not a
     /// reason to refuse a job — files exported from controllers have both.
-    pub fn validate_loaded(&self, target: Target) -> Result<(), CadError> {
+    pub fn validate_loaded(&self, target: Target) -> Result<(), JbiError> {
         self.check(target, false)
     }
 
     /// G2: 1–8 (NX100) or 1–32 characters of A-Z 0-9 - _.
-    fn check_name(&self, target: Target, file: &str) -> Result<(), CadError> {
+    fn check_name(&self, target: Target, file: &str) -> Result<(), JbiError> {
         let max = if target == Target::Nx100 { 8 } else { 32 };
         let ok_char =
             |c: char| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '-' || c == '_';
@@ -136,7 +148,7 @@ impl Job {
         Ok(())
     }
 
-    fn check(&self, target: Target, one_move_per_position: bool) -> Result<(), CadError> {
+    fn check(&self, target: Target, one_move_per_position: bool) -> Result<(), JbiError> {
         let file = format!("{}.JBI", self.name);
         self.check_name(target, &file)?;
         if let Some(c) = &self.comment {
@@ -228,7 +240,7 @@ impl Job {
     }
 
     /// Writes the job (CR LF line ends) after [`Job::validate`].
-    pub fn write(&self, target: Target) -> Result<String, CadError> {
+    pub fn write(&self, target: Target) -> Result<String, JbiError> {
         self.validate(target)?;
         let mut l: Vec<String> = vec![
             "/JOB".into(),
@@ -314,7 +326,7 @@ impl Job {
         clippy::too_many_lines,
         reason = "one pass over the sections of a job file, in file order"
     )]
-    pub fn parse(text: &str, file: &str) -> Result<Job, CadError> {
+    pub fn parse(text: &str, file: &str) -> Result<Job, JbiError> {
         let lines: Vec<&str> = text
             .split('\n')
             .map(|l| l.trim_end_matches(['\r', ' ', '\t']))
@@ -327,7 +339,7 @@ impl Job {
             .collect();
         let mut cursor = 0usize;
         let end_line = lines.len();
-        let next = |cursor: &mut usize, want: &str| -> Result<(usize, &str), CadError> {
+        let next = |cursor: &mut usize, want: &str| -> Result<(usize, &str), JbiError> {
             let r = body.get(*cursor).copied().ok_or_else(|| {
                 bad(
                     file,
@@ -578,7 +590,7 @@ fn check_pos(
     pos: usize,
     used: &mut [usize],
     pl: Option<u8>,
-) -> Result<(), CadError> {
+) -> Result<(), JbiError> {
     if pl.is_some_and(|p| p > 8) {
         return Err(bad(
             file,
@@ -601,13 +613,13 @@ fn check_pos(
     }
 }
 
-fn parse_inst(l: &str, file: &str, n: usize, npos: usize) -> Result<Inst, CadError> {
+fn parse_inst(l: &str, file: &str, n: usize, npos: usize) -> Result<Inst, JbiError> {
     if let Some(c) = l.strip_prefix('\'') {
         return Ok(Inst::Comment(c.to_string()));
     }
     let words: Vec<&str> = l.split_whitespace().collect();
     let tag = |prefix: &str| words.iter().find_map(|w| w.strip_prefix(prefix));
-    let num = |prefix: &str, what: &str| -> Result<f64, CadError> {
+    let num = |prefix: &str, what: &str| -> Result<f64, JbiError> {
         let v = tag(prefix)
             .ok_or_else(|| bad(file, n, 1, format!("{what}: expected {prefix}<value>")))?;
         v.parse().map_err(|_| {
@@ -619,7 +631,7 @@ fn parse_inst(l: &str, file: &str, n: usize, npos: usize) -> Result<Inst, CadErr
             )
         })
     };
-    let pl = || -> Result<Option<u8>, CadError> {
+    let pl = || -> Result<Option<u8>, JbiError> {
         tag("PL=")
             .map(|v| {
                 v.parse()
@@ -627,7 +639,7 @@ fn parse_inst(l: &str, file: &str, n: usize, npos: usize) -> Result<Inst, CadErr
             })
             .transpose()
     };
-    let pos = || -> Result<usize, CadError> {
+    let pos = || -> Result<usize, JbiError> {
         let w = words.get(1).copied().unwrap_or("");
         let i: usize = w
             .strip_prefix('C')
