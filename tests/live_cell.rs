@@ -72,16 +72,20 @@ fn run_cmd(robot: &str, file: &str, service: &str, record: &std::path::Path) -> 
     c
 }
 
-/// The emulated robot is held (HOLD ON) and not moving.
-fn assert_held(robot: &str, file: &str) {
-    let mut c = nx100::client::Client::connect_ports(
+/// An HSES client of the emulator on these ports.
+fn controller(robot: &str, file: &str) -> nx100::client::Client {
+    nx100::client::Client::connect_ports(
         "127.0.0.1",
         robot.parse().unwrap(),
         file.parse().unwrap(),
         Default::default(),
     )
-    .unwrap();
-    let s = c.status().unwrap();
+    .unwrap()
+}
+
+/// The emulated robot is held (HOLD ON) and not moving.
+fn assert_held(robot: &str, file: &str) {
+    let s = controller(robot, file).status().unwrap();
     assert!(s.hold_command() && !s.running(), "{s:?}");
 }
 
@@ -405,14 +409,7 @@ fn free_job_motion_is_not_a_collision() {
 
 /// The vacuum output OT#(1) (I/O byte 1001, bit 0): still on means the part was not released.
 fn vacuum_on(robot: &str, file: &str) -> bool {
-    let mut c = nx100::client::Client::connect_ports(
-        "127.0.0.1",
-        robot.parse().unwrap(),
-        file.parse().unwrap(),
-        Default::default(),
-    )
-    .unwrap();
-    c.read_io(1001).unwrap() & 1 != 0
+    controller(robot, file).read_io(1001).unwrap() & 1 != 0
 }
 
 /// The release interlock over the emulator, with the surface where the CAD says, missing, and

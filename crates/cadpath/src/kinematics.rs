@@ -22,17 +22,8 @@ pub struct Kinematics {
 
 /// A pose as `[x, y, z mm, rx, ry, rz deg]`.
 pub(crate) fn describe(p: &Pose) -> String {
-    let t = p.translation.vector * 1000.0;
-    let (r, pi, y) = p.rotation.euler_angles();
-    format!(
-        "[{:.3}, {:.3}, {:.3} mm, {:.3}, {:.3}, {:.3} deg]",
-        t.x,
-        t.y,
-        t.z,
-        r.to_degrees(),
-        pi.to_degrees(),
-        y.to_degrees()
-    )
+    let [x, y, z, rx, ry, rz] = nx100::pose::mm_deg_from_pose(p);
+    format!("[{x:.3}, {y:.3}, {z:.3} mm, {rx:.3}, {ry:.3}, {rz:.3} deg]")
 }
 
 impl Kinematics {

@@ -125,19 +125,18 @@ impl Plan {
         for s in self.trajectory.samples(kin, rate_hz) {
             let s = s?;
             let tcp = self.in_robot_frame(&s.tcp);
-            let t = tcp.translation.vector * 1000.0;
-            let (r, p, y) = tcp.rotation.euler_angles();
+            let [x, y, z, rx, ry, rz] = nx100::pose::mm_deg_from_pose(&tcp);
             let q = s.joints.map(f64::to_degrees);
             writeln!(
                 out,
                 "{:.4},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{}",
                 s.t_s,
-                t.x,
-                t.y,
-                t.z,
-                r.to_degrees(),
-                p.to_degrees(),
-                y.to_degrees(),
+                x,
+                y,
+                z,
+                rx,
+                ry,
+                rz,
                 q[0],
                 q[1],
                 q[2],
@@ -164,8 +163,6 @@ pub enum CsvError {
 }
 
 fn mm_deg(p: &Pose) -> [f64; 6] {
-    let t = p.translation.vector * 1000.0;
-    let (r, pi, y) = p.rotation.euler_angles();
     // Rounded to 1 nm / 1e-9 degree so JSON and job files show 290, not 290.00000000000006.
     let clean = |v: f64| {
         let r = (v * 1e6).round() / 1e6;
@@ -175,15 +172,7 @@ fn mm_deg(p: &Pose) -> [f64; 6] {
             r
         }
     };
-    [
-        t.x,
-        t.y,
-        t.z,
-        r.to_degrees(),
-        pi.to_degrees(),
-        y.to_degrees(),
-    ]
-    .map(clean)
+    nx100::pose::mm_deg_from_pose(p).map(clean)
 }
 
 /// Reads and plans a cell file.

@@ -7,12 +7,12 @@
 //! The flange is `tool0` when present; otherwise the last link, with its Z replaced by the flange
 //! normal (the last joint's axis, pointing away from the wrist centre) where the two disagree.
 
-use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::CadError;
 
-/// A pose (base frame, metres).
-pub type Pose = Isometry3<f64>;
+/// A pose (base frame, metres): the workspace's one alias, nx100's.
+pub use nx100::pose::Pose;
 
 /// Joint values of a 6-axis arm (rad).
 pub type Joints = [f64; 6];

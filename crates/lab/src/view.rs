@@ -25,11 +25,10 @@ use foxglove::messages::{
     SpherePrimitive, Timestamp, Vector3,
 };
 use foxglove::Encode;
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3 as V3};
+use nalgebra::{Translation3, UnitQuaternion, Vector3 as V3};
+use nx100::pose::{pose_from_mm_deg, Pose};
 
 use crate::{Error, Result};
-
-type Pose = Isometry3<f64>;
 
 /// The frame the trajectory and the cell are in.
 pub const WORLD: &str = "world";
@@ -158,13 +157,6 @@ fn tool_arrow(tcp: &Pose, rgba: Option<Color>) -> ArrowPrimitive {
     }
 }
 
-fn pose_mm_deg(p: &[f64; 6]) -> Pose {
-    Pose::from_parts(
-        Translation3::new(p[0] * 1e-3, p[1] * 1e-3, p[2] * 1e-3),
-        UnitQuaternion::from_euler_angles(p[3].to_radians(), p[4].to_radians(), p[5].to_radians()),
-    )
-}
-
 struct Out {
     writer: mcap::Writer<std::io::BufWriter<std::fs::File>>,
     path: std::path::PathBuf,
@@ -279,11 +271,11 @@ fn first_scene(
     let mut poses = entity(0.0, WORLD, "poses".into());
     for p in &plan.parts {
         poses.arrows.push(tool_arrow(
-            &pose_mm_deg(&p.pick_mount),
+            &pose_from_mm_deg(&p.pick_mount),
             color(0.1, 0.7, 0.2, 1.0),
         ));
         poses.arrows.push(tool_arrow(
-            &pose_mm_deg(&p.place_mount),
+            &pose_from_mm_deg(&p.place_mount),
             color(0.15, 0.3, 0.9, 1.0),
         ));
     }
