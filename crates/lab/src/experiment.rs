@@ -49,7 +49,7 @@ pub struct ExperimentSpec {
 #[derive(Clone)]
 pub struct LiveSink(
     #[allow(clippy::type_complexity)]
-    pub  std::sync::Arc<dyn Fn() -> std::result::Result<Box<dyn RecordSink>, String> + Send + Sync>,
+    std::sync::Arc<dyn Fn() -> std::result::Result<Box<dyn RecordSink>, String> + Send + Sync>,
 );
 
 impl LiveSink {

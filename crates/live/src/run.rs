@@ -429,13 +429,18 @@ pub fn job_plan(job: &cadpath::jbi::Job, file: &Path) -> Result<JobPlan> {
     let mut last_move = None;
     let mut on = Vec::new();
     let mut wait = None;
-    let point = |pos: Option<usize>, what: &str| -> Result<Option<[f64; 3]>> {
+    // A point the supervisor must compare the TCP with (`needed`) cannot be a pulse position; any
+    // other is left out then.
+    let point = |pos: Option<usize>, needed: bool| -> Result<Option<[f64; 3]>> {
         let Some(i) = pos else { return Ok(None) };
         let p = &job.positions[i];
         if p.pulse {
-            return if what == "interlocked release" {
+            return if needed {
                 Err(Error::Invalid {
-                    what: format!("{}: C{i:05}, the {what}'s position", file.display()),
+                    what: format!(
+                        "{}: C{i:05}, the interlocked release's position",
+                        file.display()
+                    ),
                     expected: "a rectangular position (///RECTAN) the TCP can be compared with"
                         .into(),
                 })
@@ -457,18 +462,13 @@ pub fn job_plan(job: &cadpath::jbi::Job, file: &Path) -> Result<JobPlan> {
             }
             Inst::Dout { output, on: true } => {
                 on.push(*output);
-                if let Some(p) = point(last_move, "grip")? {
+                if let Some(p) = point(last_move, false)? {
                     plan.picks_m.push(p);
                 }
                 wait = None;
             }
             Inst::Dout { output, on: false } if on.contains(output) => {
-                let what = if wait.is_some() {
-                    "interlocked release"
-                } else {
-                    "release"
-                };
-                if let Some(p) = point(last_move, what)? {
+                if let Some(p) = point(last_move, wait.is_some())? {
                     plan.releases.push(Release {
                         point_m: p,
                         interlock: wait,

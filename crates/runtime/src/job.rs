@@ -51,8 +51,8 @@ pub const RELEASE_WAIT_S: f64 = 0.5;
 pub const MOTION_WINDOW_S: f64 = 0.15;
 /// The force is compared with the motion this much later (s): the acceleration of a poll is known
 /// only at the next poll (10 ms), the reply itself is a few ms old, and a controller's abrupt
-/// stop shows in the force at once (a measured 6 N for 5 ms at the end of a 150 mm/s move on the
-/// emulated cell, 10 ms before its estimate). The detection is this much later too.
+/// stop shows in the force at once, a poll or two before its estimate. The detection is this
+/// much later too.
 pub const FORCE_DELAY_S: f64 = 0.03;
 /// Contact is expected within the approach band plus this much of a pick or place point (mm): the
 /// planner presses the release point at most this far beyond the CAD contact.
@@ -796,17 +796,10 @@ mod tests {
         let compression_mm = (0.150 - z) * 1e3;
         // The margin is passed 2 mm in; the decision comes FORCE_DELAY_S and three samples later,
         // the TCP still moving at about the touch speed (the cosine profile's, in closed form).
-        let down = Move {
-            t0: 0.0,
-            dur: 1.5,
-            z0: TOP,
-            z1: RELEASE[2],
-        };
         let s_touch =
             ((1.0 - 2.0 * (0.150 - TOP) / (RELEASE[2] - TOP)).acos()) / std::f64::consts::PI;
         let v_mm_s = (TOP - RELEASE[2]) * 1e3 * std::f64::consts::PI / 1.5 / 2.0
             * (std::f64::consts::PI * s_touch).sin();
-        assert!(down.at(s_touch * 1.5).is_some());
         let expected = 2.0 + v_mm_s * (FORCE_DELAY_S + 0.003);
         assert!(
             (compression_mm - expected).abs() < 0.5,

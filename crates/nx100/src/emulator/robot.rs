@@ -32,8 +32,10 @@ pub struct MoveSpec {
     pub target: MoveTarget,
     /// Speed as commanded.
     pub speed: Speed,
-    /// A job's move step: from rest to rest at the controller's acceleration. An HSES move
-    /// command (which a streaming client replaces every cycle) runs at its speed at once.
+    /// A job's move step, which a controller runs from rest to rest at its acceleration: a robot
+    /// model that models acceleration ramps it (the lab's plant does; the point and the arm models
+    /// move at the commanded speed either way). An HSES move command (which a streaming client
+    /// replaces every cycle) is not ramped.
     pub ramped: bool,
 }
 
