@@ -13,7 +13,9 @@ fn example_dir() -> PathBuf {
 fn cell_with(case: &str, from: &str, to: &str) -> PathBuf {
     let text = std::fs::read_to_string(example_dir().join("cell.toml")).unwrap();
     assert!(text.contains(from), "{from}");
-    let dir = std::env::temp_dir().join(format!("cadpath-checks-{}", std::process::id()));
+    // One directory per case: the tests run in parallel, and a copy of the glTF being written
+    // while another case reads it is a torn file.
+    let dir = std::env::temp_dir().join(format!("cadpath-checks-{}-{case}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::copy(example_dir().join("cell.gltf"), dir.join("cell.gltf")).unwrap();
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/motoman_hp6.urdf");
