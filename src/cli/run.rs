@@ -11,6 +11,7 @@ use cellctl_live::run::{connect_ready, connect_ready_es, run_job, run_path, Path
 use cellctl_live::signals::StopFlag;
 use cellctl_runtime::config::{ControllerKind, LoopConfig, Shipped};
 use cellctl_runtime::exit;
+use cellctl_runtime::task::RunSettings;
 use clap::Args;
 use nx100::client::FILE_PORT;
 
@@ -85,12 +86,10 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
             a.move_speed_mm_s
         );
     }
-    if a.sensor_timeout_ms.is_nan() || a.sensor_timeout_ms <= 0.0 {
-        bail!("--sensor-timeout-ms {}: expected > 0", a.sensor_timeout_ms);
-    }
     let stop = StopFlag::on_signals()?;
-    let base = LoopConfig::load(a.config.as_deref(), Shipped::Tuned)?;
-    let (cfg, _, _) = build(&a, &base, None)?;
+    // The configuration with the run's own settings, checked once before anything connects: a
+    // bad value never moves the robot.
+    let base = LoopConfig::load_with(a.config.as_deref(), Shipped::Tuned, &settings(&a))?;
 
     let rt = a.rt.then(|| {
         let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -112,7 +111,16 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
     }
     let robot = connect_ready(&url, a.file_port, timeout)?;
     if let Some(job) = &a.job {
-        let s = run_job(robot, job, &a.sensor, &cfg, a.record.as_deref(), &stop)?;
+        // The scenario's configuration for the tool it carries; the controller owns the path.
+        let task = cellctl_lab::scenarios::task(a.scenario, a.plan.as_deref(), &base, None)?;
+        let s = run_job(
+            robot,
+            job,
+            &a.sensor,
+            task.config(),
+            a.record.as_deref(),
+            &stop,
+        )?;
         if a.json {
             println!("{}", serde_json::to_value(&s)?);
         } else {
@@ -150,36 +158,13 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
     run_path_and_print(Box::new(robot), &a, &base, stop, rt)
 }
 
-/// The scenario's loop configuration and path, its guarded speed for `link` (the default
-/// simulated link when none is known yet).
-fn build(
-    a: &RunArgs,
-    base: &LoopConfig,
-    link: Option<cellctl_runtime::cell::LinkInfo>,
-) -> anyhow::Result<(
-    LoopConfig,
-    cellctl_runtime::path::Waypoints,
-    cellsim::PlantConfig,
-)> {
-    let k = a.scenario.default_stiffness_n_per_m();
-    let variant = cellctl_lab::scenarios::Variant {
-        assumed_link: link,
-        ..Default::default()
-    };
-    let built = match &a.plan {
-        Some(cell) => cellctl_lab::scenarios::build_from_cell_with(
-            a.scenario, cell, k, 0.0, [0.0; 3], 1, base, &variant,
-        )?,
-        None => {
-            cellctl_lab::scenarios::build_with(a.scenario, k, 0.0, [0.0; 3], 1, base, &variant)?
-        }
-    };
-    let mut cfg = built.config;
-    cfg.controller.kind = a.controller;
-    cfg.safety.sensor_timeout_ms = a.sensor_timeout_ms;
-    cfg.contact.axes = a.contact_axes;
-    cfg.validate()?;
-    Ok((cfg, built.path, built.plant))
+/// The run's own settings over the loaded configuration.
+fn settings(a: &RunArgs) -> RunSettings {
+    RunSettings {
+        controller: Some(a.controller),
+        sensor_timeout_ms: Some(a.sensor_timeout_ms),
+        contact_axes: Some(a.contact_axes),
+    }
 }
 
 fn run_path_and_print(
@@ -208,11 +193,9 @@ fn run_path_and_print(
             (p.link, Some(p))
         }
     };
-    let (cfg, path, plant) = build(a, base, Some(link))?;
-    let scene = cellctl_lab::simcell::planned_scene(&plant)?;
+    let task = cellctl_lab::scenarios::task(a.scenario, a.plan.as_deref(), base, Some(link))?;
     let run = PathRun {
-        cfg: &cfg,
-        path: &path,
+        task: &task,
         sensor: &a.sensor,
         move_speed_mm_s: a.move_speed_mm_s,
         record: a.record.as_deref(),
@@ -220,7 +203,6 @@ fn run_path_and_print(
         stop,
         rt,
         link,
-        scene: Some(scene),
     };
     let Some(mut s) = run_path(robot, run)? else {
         return Ok(exit::INTERRUPTED);

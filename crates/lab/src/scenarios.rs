@@ -802,3 +802,31 @@ fn cell_scene(
     }
     tray_found
 }
+
+/// The task of running `scenario`'s nominal path on a real cell (planned from `cell` when given):
+/// the scenario at its default stiffness with no CAD or calibration error, its guarded speed
+/// planned for `link` (the simulated link when none is known yet), the loop configuration `base`
+/// with the scenario's settings (checked when the task is made); the scene the plan describes (no
+/// physics is built).
+pub fn task(
+    scenario: Scenario,
+    cell: Option<&std::path::Path>,
+    base: &LoopConfig,
+    link: Option<cellctl_runtime::cell::LinkInfo>,
+) -> Result<cellctl_runtime::task::Task> {
+    let k = scenario.default_stiffness_n_per_m();
+    let variant = Variant {
+        assumed_link: link,
+        ..Default::default()
+    };
+    let built = match cell {
+        Some(cell) => build_from_cell_with(scenario, cell, k, 0.0, [0.0; 3], 1, base, &variant)?,
+        None => build_with(scenario, k, 0.0, [0.0; 3], 1, base, &variant)?,
+    };
+    let scene = crate::simcell::planned_scene(&built.plant);
+    Ok(cellctl_runtime::task::Task::new(
+        built.config,
+        built.path,
+        scene,
+    )?)
+}

@@ -40,7 +40,15 @@ impl SimCell {
 
 /// The plant's bodies as a scene (the shapes rapier simulates).
 pub fn scene_of(plant: &Plant) -> Scene {
-    let bodies = plant.bodies().into_iter().map(|b| SceneBody {
+    Scene {
+        robot_base: plant.config().robot_base,
+        bodies: plant.bodies().into_iter().map(scene_body).collect(),
+    }
+}
+
+/// A plant body as the runtime's scene body.
+fn scene_body(b: cellsim::BodyView) -> SceneBody {
+    SceneBody {
         name: b.name,
         role: match b.kind {
             cellsim::BodyKind::Fixed => BodyRole::Fixed,
@@ -61,25 +69,20 @@ pub fn scene_of(plant: &Plant) -> Scene {
                 (s, at)
             })
             .collect(),
-    });
-    Scene {
-        robot_base: plant.config().robot_base,
-        bodies: bodies.collect(),
     }
 }
 
-/// The cell a real run expects, from the scenario's plant: the fixed bodies and obstacles where
-/// the plan has them and the tool on the measured TCP; no parts (where a part really is, a real
-/// cell does not tell).
-pub fn planned_scene(cfg: &cellsim::PlantConfig) -> crate::Result<PlannedScene> {
-    let plant = Plant::new(cfg.clone())?;
-    let all = scene_of(&plant);
+/// The cell a real run expects, from the scenario's plant configuration (no physics is built:
+/// [`cellsim::PlantConfig::layout`]): the fixed bodies and obstacles where the plan has them and
+/// the tool on the measured TCP; no parts (where a part really is, a real cell does not tell).
+pub fn planned_scene(cfg: &cellsim::PlantConfig) -> PlannedScene {
     let mut scene = Scene {
-        robot_base: all.robot_base,
+        robot_base: cfg.robot_base,
         bodies: Vec::new(),
     };
     let (mut poses, mut tool) = (Vec::new(), None);
-    for (i, b) in all.bodies.into_iter().enumerate() {
+    for (b, pose) in cfg.layout() {
+        let b = scene_body(b);
         if b.role == BodyRole::Part {
             continue;
         }
@@ -88,10 +91,10 @@ pub fn planned_scene(cfg: &cellsim::PlantConfig) -> crate::Result<PlannedScene> 
             let in_tcp = Pose::translation(0.0, 0.0, -cfg.tool.length_m);
             tool = Some((scene.bodies.len(), in_tcp));
         }
-        poses.push(plant.body_pose(i).unwrap_or_else(Pose::identity));
+        poses.push(pose);
         scene.bodies.push(b);
     }
-    Ok(PlannedScene { scene, poses, tool })
+    PlannedScene { scene, poses, tool }
 }
 
 /// What the plant's servo is, as the loop sees it.

@@ -17,7 +17,7 @@ use cellctl_runtime::exit;
 use cellctl_runtime::force_loop::{self, RunOutcome};
 use cellctl_runtime::job::{self, JobOutcome, JobPlan, JobRobot, JobState, Release, WrenchSource};
 use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
-use cellctl_runtime::path::{NominalPath, Waypoints};
+use cellctl_runtime::path::NominalPath;
 use cellctl_runtime::record::{EndReason, MemoryLog, Tee};
 use cellctl_runtime::recorder::{Backpressure, McapRecorder};
 use nx100::client::{Client, ClientConfig};
@@ -152,10 +152,8 @@ pub fn press_cell(
 /// A force-loop run on the live cell.
 #[derive(Debug)]
 pub struct PathRun<'a> {
-    /// The loop configuration (validated by the run).
-    pub cfg: &'a LoopConfig,
-    /// The nominal path.
-    pub path: &'a Waypoints,
+    /// What to run: the path, the checked loop configuration, the cell as planned.
+    pub task: &'a cellctl_runtime::task::Task,
     /// The F/T stream's service.
     pub sensor: &'a str,
     /// Highest speed of a corrective move (mm/s).
@@ -170,8 +168,6 @@ pub struct PathRun<'a> {
     pub rt: Option<RtReport>,
     /// The robot link the loop commands by (measured with [`crate::probe::probe`], or assumed).
     pub link: cellctl_runtime::cell::LinkInfo,
-    /// The cell as planned, for the log's 3D scene.
-    pub scene: Option<cellctl_runtime::cell::PlannedScene>,
 }
 
 /// What a live force-loop run did (the JSON of `cellctl run --json`).
@@ -251,11 +247,11 @@ fn move_to_start(robot: &mut dyn RobotLink, start: &Pose, stop: &StopFlag) -> Re
 /// HOLD ON after a fault, a cell error or a stop request. `Ok(None)` when a stop request came
 /// during the move to the start (robot held, no loop run).
 pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<PathSummary>> {
-    r.cfg.validate()?;
+    let cfg = r.task.config();
     // The view (and its wait for the app) before anything runs: once the real clock is made,
     // a wait would be lateness the loop catches up on, and the path would jump ahead.
     let mut live = r.live_view.map(|v| v.start()).transpose()?;
-    let start = r.path.sample(0.0).pose;
+    let start = r.task.path().sample(0.0).pose;
     if !move_to_start(robot.as_mut(), &start, &r.stop)? {
         return Ok(None);
     }
@@ -263,12 +259,12 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
     let sensor = subscribe_live(r.sensor)?;
     let mut cell = LiveCell::new(robot, sensor, r.move_speed_mm_s, r.stop.clone())?
         .with_link(link)
-        .with_scene(r.scene);
-    let mut clock = RealClock::new(r.cfg.schedule.tick_us as u64 * 1000);
+        .with_scene(Some(r.task.scene().clone()));
+    let mut clock = RealClock::new(cfg.schedule.tick_us as u64 * 1000);
     let mut memory = MemoryLog::new(false);
     eprintln!(
         "control loop running: {} Hz, {} via {}",
-        1_000_000 / r.cfg.schedule.tick_us.max(1),
+        1_000_000 / cfg.schedule.tick_us.max(1),
         match link.semantics {
             cellctl_runtime::cell::MoveSemantics::Replace => "streaming moves",
             cellctl_runtime::cell::MoveSemantics::Wait => "one move at a time",
@@ -283,7 +279,7 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
     let outcome = {
         let mut outputs = Tee(&mut mcap, &mut live);
         let mut tee = Tee(&mut memory, &mut outputs);
-        force_loop::run(r.cfg, &mut cell, r.path, &mut clock, &mut tee)
+        force_loop::run_task(r.task, &mut cell, &mut clock, &mut tee)
     };
     if let Some(m) = mcap {
         m.finish()?;
@@ -304,7 +300,7 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
     }
     let series = LogSeries::from_records(&memory.records);
     Ok(Some(PathSummary {
-        controller: r.cfg.controller.kind.name(),
+        controller: cfg.controller.kind.name(),
         end: outcome.end,
         exit_code: if interrupted {
             exit::INTERRUPTED

@@ -434,12 +434,18 @@ impl Default for Record {
 impl LoopConfig {
     /// Parses TOML; `origin` names the file or string in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<LoopConfig> {
-        let cfg: LoopConfig = toml::from_str(text).map_err(|e| Error::Config {
-            path: origin.to_string(),
-            message: e.to_string(),
-        })?;
+        let cfg = LoopConfig::parse_toml(text, origin)?;
         cfg.validate()?;
         Ok(cfg)
+    }
+
+    /// Parses TOML without checking ranges: for a caller that changes the configuration further
+    /// and checks it once when it is final.
+    fn parse_toml(text: &str, origin: &str) -> Result<LoopConfig> {
+        toml::from_str(text).map_err(|e| Error::Config {
+            path: origin.to_string(),
+            message: e.to_string(),
+        })
     }
 
     /// Checks ranges the types cannot express.
@@ -577,12 +583,34 @@ impl LoopConfig {
 
     /// Loads a configuration: the file at `path` if one is given, else the shipped `fallback`.
     pub fn load(path: Option<&Path>, fallback: Shipped) -> Result<LoopConfig> {
+        let cfg = LoopConfig::read(path, fallback)?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// [`LoopConfig::load`] with a run's own `settings` over the file's values, checked once with
+    /// them in it.
+    pub fn load_with(
+        path: Option<&Path>,
+        fallback: Shipped,
+        settings: &crate::task::RunSettings,
+    ) -> Result<LoopConfig> {
+        let cfg = settings.applied_to(LoopConfig::read(path, fallback)?);
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// `path`, or `fallback` without one, parsed and not checked.
+    fn read(path: Option<&Path>, fallback: Shipped) -> Result<LoopConfig> {
         match path {
             Some(p) => {
                 let text = std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?;
-                LoopConfig::from_toml(&text, &p.display().to_string())
+                LoopConfig::parse_toml(&text, &p.display().to_string())
             }
-            None => fallback.config(),
+            None => match fallback {
+                Shipped::Default => Ok(LoopConfig::default()),
+                Shipped::Tuned => LoopConfig::parse_toml(TUNED_TOML, "examples/tuned.toml"),
+            },
         }
     }
 }

@@ -959,6 +959,27 @@ pub fn run(
     sink: &mut dyn RecordSink,
 ) -> Result<RunOutcome> {
     cfg.validate()?;
+    run_checked(cfg, cell, path, clock, sink)
+}
+
+/// [`run`] for a [`Task`](crate::task::Task): its path with its configuration, which was checked
+/// when the task was made and is not checked again.
+pub fn run_task(
+    task: &crate::task::Task,
+    cell: &mut dyn Cell,
+    clock: &mut dyn Clock,
+    sink: &mut dyn RecordSink,
+) -> Result<RunOutcome> {
+    run_checked(task.config(), cell, task.path(), clock, sink)
+}
+
+fn run_checked(
+    cfg: &LoopConfig,
+    cell: &mut dyn Cell,
+    path: &dyn NominalPath,
+    clock: &mut dyn Clock,
+    sink: &mut dyn RecordSink,
+) -> Result<RunOutcome> {
     let period_ns = cfg.schedule.tick_us as u64 * 1000;
     if clock.period_ns() != period_ns {
         return Err(crate::Error::ConfigValue {

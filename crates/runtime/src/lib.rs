@@ -31,5 +31,6 @@ pub mod record;
 pub mod recorder;
 pub mod safety;
 pub mod scheduler;
+pub mod task;
 
 pub use error::{Error, Result};

@@ -27,6 +27,7 @@
 
 mod convert;
 mod error;
+mod layout;
 mod plant;
 mod scene;
 mod servo;
