@@ -3,8 +3,7 @@
 use cellsim::Plant;
 
 use cellctl_runtime::cell::{
-    BodyRole, Cell, LinkInfo, MoveSemantics, PlannedScene, Pose, Scene, SceneBody, Solid,
-    WrenchSample,
+    BodyRole, Cell, LinkInfo, MoveSemantics, PlannedScene, Pose, Scene, SceneBody, WrenchSample,
 };
 use cellctl_runtime::force_loop::VACUUM_OUTPUT;
 use cellctl_runtime::{Error, Result};
@@ -56,19 +55,7 @@ fn scene_body(b: cellsim::BodyView) -> SceneBody {
             cellsim::BodyKind::Part => BodyRole::Part,
             cellsim::BodyKind::Obstacle => BodyRole::Obstacle,
         },
-        solids: b
-            .solids
-            .into_iter()
-            .map(|(s, at)| {
-                let s = match s {
-                    cellsim::Solid::Box { size_m } => Solid::Box { size_m },
-                    cellsim::Solid::Cylinder { radius_m, height_m } => {
-                        Solid::Cylinder { radius_m, height_m }
-                    }
-                };
-                (s, at)
-            })
-            .collect(),
+        solids: b.solids,
     }
 }
 

@@ -2,10 +2,10 @@
 //! integer steps of a Cartesian position record. Shared by the client side (the live cell) and the
 //! emulator.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use nalgebra::{Translation3, UnitQuaternion};
 
-/// A rigid pose in metres and radians.
-pub type Pose = Isometry3<f64>;
+/// A rigid pose in metres and radians (the workspace's one pose type).
+pub use cellctl_geom::Pose;
 
 /// "Pulses" of a model without joints: the pose in 1 µm / 0.0001° steps (X Y Z Rx Ry Rz, then 0).
 pub fn cartesian_pulses(c: &[f64; 6]) -> [i32; 8] {

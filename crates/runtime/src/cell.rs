@@ -11,10 +11,8 @@
 //!   Fz = +5 N, so e = f_d − f_a > 0 asks for more pressure and a positive correction moves the TCP
 //!   along +axis of the sensor frame, which increases the contact force.
 
-use nalgebra::Isometry3;
-
-/// A TCP pose in the robot base frame.
-pub type Pose = Isometry3<f64>;
+/// A TCP pose in the robot base frame (the workspace's one pose type).
+pub use cellctl_geom::Pose;
 
 /// The controller I/O byte whose bit 0 drives the vacuum on a live cell: a network input, the one
 /// I/O area HSES may write (the controller's ladder maps it to the valve). The emulated plant reads
@@ -66,22 +64,8 @@ impl LinkInfo {
     };
 }
 
-/// A solid of the cell's scene, centred on its pose; a cylinder's axis is its local Z.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Solid {
-    /// A box of these edge lengths (m).
-    Box {
-        /// x, y, z edge lengths.
-        size_m: [f64; 3],
-    },
-    /// A cylinder.
-    Cylinder {
-        /// Radius (m).
-        radius_m: f64,
-        /// Height (m).
-        height_m: f64,
-    },
-}
+/// A solid of the cell's scene (the workspace's one solid primitive).
+pub use cellctl_geom::Solid;
 
 /// What a body of the scene is (a view colours it by this).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -3,9 +3,9 @@
 
 use nalgebra::Translation3;
 
-use crate::plant::{BodyKind, BodyView, Solid};
+use crate::plant::{BodyKind, BodyView};
 use crate::scene::{Mount, ObstacleShape, PlantConfig};
-use crate::Pose;
+use crate::{Pose, Solid};
 
 impl PlantConfig {
     /// Each body [`crate::Plant::bodies`] lists — the same order, names, kinds and solids — with

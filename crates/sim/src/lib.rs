@@ -33,12 +33,12 @@ mod scene;
 mod servo;
 
 pub use error::SimError;
-pub use plant::{BodyKind, BodyView, Plant, Solid, SplitMix64, WrenchReading, STROKE_TOLERANCE_M};
+pub use plant::{BodyKind, BodyView, Plant, SplitMix64, WrenchReading, STROKE_TOLERANCE_M};
 pub use scene::{
     Bellows, CupSpec, Mount, MoveProfile, ObstacleShape, ObstacleSpec, PlantConfig, SensorConfig,
     ServoConfig, ServoMotion, SuctionConfig, TableSpec, ToolSpec,
 };
 pub use servo::Servo;
 
-/// A pose in the cell (nalgebra).
-pub type Pose = nalgebra::Isometry3<f64>;
+/// A pose in the cell, and a body's solid: the workspace's one type each.
+pub use cellctl_geom::{Pose, Solid};

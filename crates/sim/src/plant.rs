@@ -7,7 +7,7 @@ use rapier3d::prelude::*;
 use crate::convert::{from_rapier, nvec, to_rapier};
 use crate::scene::{Mount, ObstacleShape, PlantConfig};
 use crate::servo::Servo;
-use crate::{Pose, SimError};
+use crate::{Pose, SimError, Solid};
 
 /// One sensor sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -765,23 +765,6 @@ pub enum BodyKind {
     Part,
     /// An obstacle on its spring mount.
     Obstacle,
-}
-
-/// A solid, centred on its pose; a cylinder's axis is its local Z.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Solid {
-    /// A box of these edge lengths (m).
-    Box {
-        /// x, y, z edge lengths.
-        size_m: [f64; 3],
-    },
-    /// A cylinder.
-    Cylinder {
-        /// Radius (m).
-        radius_m: f64,
-        /// Height (m).
-        height_m: f64,
-    },
 }
 
 /// A body of the plant: its name, kind and solids (each with its pose in the body's frame).
