@@ -2,7 +2,9 @@
 
 use serde::Serialize;
 
-use crate::record::{decode_as, Decoded, Event, Record};
+#[cfg(feature = "foxglove")]
+use crate::record::{decode_as, Decoded};
+use crate::record::{Event, Record};
 
 /// Metrics of one force-controlled axis after contact.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -198,6 +200,7 @@ impl LogSeries {
 
     /// From messages read back from an MCAP log; a malformed message is an error naming its
     /// channel and index.
+    #[cfg(feature = "foxglove")]
     pub fn from_messages(messages: &[LoggedMessage]) -> Result<LogSeries, String> {
         let mut s = LogSeries::default();
         for (i, m) in messages.iter().enumerate() {

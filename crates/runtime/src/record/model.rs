@@ -3,6 +3,10 @@
 
 use super::*;
 
+/// How often the loop records the scene's body poses and the log shows the contact-force arrow:
+/// 50 Hz, a view's frame rate; the numbers are on the 1 kHz channels.
+pub const SCENE_PERIOD_NS: u64 = 20_000_000;
+
 /// The loop's operating mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -236,6 +240,7 @@ pub(super) struct Time {
     nsec: u32,
 }
 
+#[cfg(feature = "foxglove")]
 impl Time {
     pub(super) fn from_ns(t: u64) -> Time {
         Time {

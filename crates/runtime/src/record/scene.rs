@@ -3,10 +3,6 @@
 
 use super::*;
 
-/// How often the loop records the scene's body poses and the log shows the contact-force arrow:
-/// 50 Hz, a view's frame rate; the numbers are on the 1 kHz channels.
-pub const SCENE_PERIOD_NS: u64 = 20_000_000;
-
 /// Length of the contact-force arrow per newton (m/N): 10 mm per N, so the paper's 5 N setpoint
 /// is a 5 cm arrow.
 pub const ARROW_M_PER_N: f64 = 0.01;

@@ -2,6 +2,7 @@
 
 use super::*;
 
+#[cfg(feature = "foxglove")]
 /// SHA-256 over the encoded message stream: for each message the topic, a 0 byte, the log time
 /// (u64 LE), the payload length (u64 LE) and the payload. Independent of MCAP chunking.
 #[derive(Clone, Default)]
@@ -10,6 +11,7 @@ pub struct StreamDigest {
     messages: u64,
 }
 
+#[cfg(feature = "foxglove")]
 impl StreamDigest {
     /// Adds one message.
     pub fn update(&mut self, topic: &str, log_time_ns: u64, payload: &[u8]) {
@@ -53,7 +55,9 @@ pub struct MemoryLog {
     /// The records, in order (raw wrench samples only if `keep_raw`).
     pub records: Vec<Record>,
     keep_raw: bool,
+    #[cfg(feature = "foxglove")]
     digest: StreamDigest,
+    #[cfg(feature = "foxglove")]
     encoder: LogEncoder,
 }
 
@@ -69,10 +73,13 @@ impl MemoryLog {
         MemoryLog {
             records: Vec::new(),
             keep_raw,
+            #[cfg(feature = "foxglove")]
             digest: StreamDigest::default(),
+            #[cfg(feature = "foxglove")]
             encoder: LogEncoder::new(RAW_BATCH),
         }
     }
+    #[cfg(feature = "foxglove")]
     /// Digest of everything recorded so far, as the recorder's file would have it if the run
     /// ended now (the raw batch being filled included).
     pub fn digest(&self) -> String {
@@ -86,6 +93,7 @@ impl MemoryLog {
 }
 
 /// Adds a message numbered as [`LogEncoder`] numbers them to `d`.
+#[cfg(feature = "foxglove")]
 pub fn digest_into(
     d: &mut StreamDigest,
     ch: usize,
@@ -97,6 +105,7 @@ pub fn digest_into(
 }
 
 impl RecordSink for MemoryLog {
+    #[cfg(feature = "foxglove")]
     fn scene(&mut self, scene: &Scene) {
         let d = &mut self.digest;
         let _ = self
@@ -104,10 +113,13 @@ impl RecordSink for MemoryLog {
             .scene(scene, |ch, t_ns, data| digest_into(d, ch, t_ns, data));
     }
     fn record(&mut self, r: &Record) {
-        let d = &mut self.digest;
-        let _ = self
-            .encoder
-            .push(r, |ch, t_ns, data| digest_into(d, ch, t_ns, data));
+        #[cfg(feature = "foxglove")]
+        {
+            let d = &mut self.digest;
+            let _ = self
+                .encoder
+                .push(r, |ch, t_ns, data| digest_into(d, ch, t_ns, data));
+        }
         if self.keep_raw || !matches!(r, Record::RawWrench { .. }) {
             self.records.push(*r);
         }
@@ -161,6 +173,7 @@ impl<S: RecordSink> RecordSink for Option<S> {
     }
 }
 
+#[cfg(feature = "foxglove")]
 impl std::fmt::Debug for StreamDigest {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("StreamDigest")
