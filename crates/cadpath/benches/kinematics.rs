@@ -40,8 +40,12 @@ fn bench(c: &mut Criterion) {
         toml::from_str(&std::fs::read_to_string(&cell_path).unwrap()).unwrap();
     // Read the assembly once: the bench measures planning (IK, trajectory, collision check at
     // 100 Hz, job), not file reading.
-    let nodes =
-        cadpath::assembly::load(&cell_path.with_file_name("cell.gltf"), spec.up_axis, 1.0).unwrap();
+    let nodes = cadpath::assembly::load(
+        &cell_path.with_file_name("cell.gltf"),
+        spec.up_axis.unwrap_or_default(),
+        1.0,
+    )
+    .unwrap();
     spec.part = cadpath::plan::parts_from_assembly(&nodes);
     c.bench_function("plan_example_cell", |b| {
         b.iter(|| black_box(cadpath::plan::plan(&spec, &k).unwrap()))

@@ -39,6 +39,21 @@ pub struct AssemblyNode {
     pub pose: Pose,
     /// Bounding box of the node's own mesh in the robot base frame (min, max), if it has one.
     pub aabb: Option<([f64; 3], [f64; 3])>,
+    /// What a STEP file says of the instance (none for glTF).
+    pub step: Option<StepInstance>,
+}
+
+/// A STEP node's instance and product, and which name it goes by.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StepInstance {
+    /// The instance's own name (the component's; a top-level shape's is its product's).
+    pub instance: String,
+    /// The product (part or sub-assembly definition) it is an instance of.
+    pub product: String,
+    /// Named by its path: its instance name is used by another instance too.
+    pub named_by_path: bool,
+    /// Triangles of its tessellation (0 without a solid).
+    pub triangles: usize,
 }
 
 fn io(path: &Path, message: impl Into<String>) -> CadError {
@@ -183,6 +198,7 @@ pub fn load(path: &Path, up: UpAxis, metres_per_unit: f64) -> Result<Vec<Assembl
             group,
             pose,
             aabb,
+            step: None,
         });
     }
     out.sort_by(|a, b| a.name.cmp(&b.name).then(a.path.cmp(&b.path)));

@@ -62,6 +62,7 @@ impl GridCell {
             rpy_deg: [0.0; 3],
             quat_xyzw: None,
             origin: None,
+            aliases: Vec::new(),
         }];
         for i in 0..self.parts {
             part.push(inline(
@@ -118,5 +119,6 @@ fn inline(name: String, shape: Shape, xyz_m: [f64; 3]) -> PartSpec {
         rpy_deg: [0.0; 3],
         quat_xyzw: None,
         origin: None,
+        aliases: Vec::new(),
     }
 }

@@ -18,6 +18,7 @@ pub mod opw;
 pub mod plan;
 pub mod robot;
 pub mod spec;
+pub mod step;
 pub mod trajectory;
 pub mod visual;
 

@@ -214,12 +214,12 @@ fn assign_roles(spec: &CellSpec) -> Result<Roled<'_>, CadError> {
     let mut picks: Vec<&PartSpec> = spec
         .part
         .iter()
-        .filter(|p| matches(&spec.roles.pick, &p.name))
+        .filter(|p| p.answers(&spec.roles.pick))
         .collect();
     let mut places: Vec<&PartSpec> = spec
         .part
         .iter()
-        .filter(|p| matches(&spec.roles.place, &p.name))
+        .filter(|p| p.answers(&spec.roles.place))
         .collect();
     picks.sort_by(|a, b| a.name.cmp(&b.name));
     places.sort_by(|a, b| a.name.cmp(&b.name));
@@ -242,9 +242,8 @@ fn assign_roles(spec: &CellSpec) -> Result<Roled<'_>, CadError> {
     let mut obstacles = Vec::new();
     let mut unmatched = Vec::new();
     for p in &spec.part {
-        let obstacle = spec.roles.obstacles.iter().any(|o| matches(o, &p.name));
-        let known =
-            matches(&spec.roles.pick, &p.name) || matches(&spec.roles.place, &p.name) || obstacle;
+        let obstacle = spec.roles.obstacles.iter().any(|o| p.answers(o));
+        let known = p.answers(&spec.roles.pick) || p.answers(&spec.roles.place) || obstacle;
         if obstacle {
             obstacles.push(p);
         }

@@ -65,9 +65,17 @@ pub struct PartSpec {
     /// written in the cell file.
     #[serde(skip)]
     pub origin: Option<String>,
+    /// The other names roles match besides `name`: a STEP instance's product name and path.
+    #[serde(skip)]
+    pub aliases: Vec<String>,
 }
 
 impl PartSpec {
+    /// Whether the role pattern `pattern` matches the part: its name, or one of its aliases.
+    pub fn answers(&self, pattern: &str) -> bool {
+        matches(pattern, &self.name) || self.aliases.iter().any(|a| matches(pattern, a))
+    }
+
     /// `part `name`` and, for an imported part, where it came from.
     pub fn describe(&self) -> String {
         match &self.origin {
@@ -241,13 +249,14 @@ pub struct CellSpec {
     /// Job name.
     #[serde(default = "default_job")]
     pub job: String,
-    /// A glTF assembly (relative to the cell file) whose named nodes are the parts.
+    /// A glTF or STEP assembly (relative to the cell file) whose named nodes (instances) are the
+    /// parts.
     #[serde(default)]
     pub assembly: Option<String>,
-    /// Up axis of the assembly file.
+    /// Up axis of the assembly file (default: Y for glTF, Z for STEP).
     #[serde(default)]
-    pub up_axis: crate::assembly::UpAxis,
-    /// Length unit of the assembly file.
+    pub up_axis: Option<crate::assembly::UpAxis>,
+    /// Length unit of the assembly file (glTF; a STEP file carries its own).
     #[serde(default)]
     pub unit: Unit,
     /// Robot.
@@ -292,7 +301,21 @@ pub fn parts_from_assembly(nodes: &[crate::assembly::AssemblyNode]) -> Vec<PartS
         .filter(|n| !n.group)
         .map(|n| {
             let mut p = part_of_node(n);
-            p.origin = Some(format!("glTF node `{}`", n.path));
+            match &n.step {
+                Some(s) => {
+                    let by = if s.named_by_path {
+                        format!("named by its path: instance name `{}` repeats", s.instance)
+                    } else {
+                        "named by its instance name".to_string()
+                    };
+                    p.origin = Some(format!(
+                        "STEP instance `{}` of product `{}`, {by}",
+                        n.path, s.product
+                    ));
+                    p.aliases = vec![s.product.clone(), n.path.clone()];
+                }
+                None => p.origin = Some(format!("glTF node `{}`", n.path)),
+            }
             p
         })
         .collect()
@@ -311,6 +334,7 @@ fn part_of_node(n: &crate::assembly::AssemblyNode) -> PartSpec {
                 rpy_deg: [0.0; 3],
                 quat_xyzw: None,
                 origin: None,
+                aliases: Vec::new(),
             },
             None => {
                 let t = n.pose.translation.vector;
@@ -323,6 +347,7 @@ fn part_of_node(n: &crate::assembly::AssemblyNode) -> PartSpec {
                     rpy_deg: [r.to_degrees(), p.to_degrees(), y.to_degrees()],
                     quat_xyzw: None,
                     origin: None,
+                    aliases: Vec::new(),
                 }
             }
         }
@@ -396,6 +421,7 @@ pub(crate) fn box_part(name: &str, lo: [f64; 3], hi: [f64; 3]) -> PartSpec {
         rpy_deg: [0.0; 3],
         quat_xyzw: None,
         origin: None,
+        aliases: Vec::new(),
     }
 }
 
@@ -463,7 +489,7 @@ pub(crate) fn read_spec(path: &Path) -> Result<(CellSpec, std::path::PathBuf), C
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    if matches!(ext.as_deref(), Some("gltf") | Some("glb")) {
+    if matches!(ext.as_deref(), Some("gltf") | Some("glb")) || crate::step::is_step(path) {
         if !path.exists() {
             return Err(CadError::Io {
                 path: path.display().to_string(),
@@ -677,7 +703,7 @@ pub fn resolved_parts(path: &Path) -> Result<(Vec<PartSpec>, usize), CadError> {
         .part
         .iter()
         .enumerate()
-        .filter(|(_, p)| matches(&spec.roles.pick, &p.name))
+        .filter(|(_, p)| p.answers(&spec.roles.pick))
         .collect();
     picks.sort_by(|a, b| a.1.name.cmp(&b.1.name));
     let first = picks
@@ -695,15 +721,20 @@ pub(crate) fn read_resolved(path: &Path) -> Result<(CellSpec, std::path::PathBuf
     let (mut spec, dir) = read_spec(path)?;
     let scale = if spec.unit == Unit::Mm { 1e-3 } else { 1.0 };
     if let Some(a) = &spec.assembly {
-        let bare = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
+        let bare = crate::step::is_step(path)
+            || path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
         let file = if bare {
             path.to_path_buf()
         } else {
             dir.join(a)
         };
-        let nodes = crate::assembly::load(&file, spec.up_axis, scale)?;
+        let nodes = if crate::step::is_step(&file) {
+            crate::step::load(&file, spec.up_axis.unwrap_or(crate::assembly::UpAxis::Z))?
+        } else {
+            crate::assembly::load(&file, spec.up_axis.unwrap_or_default(), scale)?
+        };
         let mut parts = parts_from_assembly(&nodes);
         parts.append(&mut spec.part);
         spec.part = parts;

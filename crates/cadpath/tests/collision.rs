@@ -167,7 +167,12 @@ fn example_spec() -> CellSpec {
     let cell = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/cell");
     let mut spec: CellSpec =
         toml::from_str(&std::fs::read_to_string(cell.join("cell.toml")).unwrap()).unwrap();
-    let nodes = cadpath::assembly::load(&cell.join("cell.gltf"), spec.up_axis, 1.0).unwrap();
+    let nodes = cadpath::assembly::load(
+        &cell.join("cell.gltf"),
+        spec.up_axis.unwrap_or_default(),
+        1.0,
+    )
+    .unwrap();
     spec.part = cadpath::plan::parts_from_assembly(&nodes);
     spec
 }
