@@ -61,6 +61,26 @@ fn bad_input_exits_1_and_names_the_file() {
     assert_eq!(err.matches(bad.to_str().unwrap()).count(), 1, "{err}");
 }
 
+/// A STEP cell: planned with the `step` feature (the example cell's job, as from its glTF), and
+/// without it refused, exit 1, saying how to enable it.
+#[test]
+fn plan_takes_a_step_cell_or_says_how_to_enable_it() {
+    let step = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/cell/cell.step");
+    let out = cellctl(&["plan", step, "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    if cfg!(feature = "step") {
+        assert_eq!(out.status.code(), Some(0), "{err}");
+        let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(s["parts"].as_array().map(Vec::len), Some(4), "{s}");
+    } else {
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(step) && err.contains("--features step"),
+            "{err}"
+        );
+    }
+}
+
 #[test]
 fn fuzzy_surface_prints_the_grid() {
     let out = cellctl(&[

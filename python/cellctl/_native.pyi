@@ -11,6 +11,8 @@ class Error(Exception):
 class SimError(Error):
     """A simulated run could not be set up or failed."""
 
+STEP: bool
+
 class PlanError(Error):
     """A cell could not be planned (file, robot, reach, collision)."""
 

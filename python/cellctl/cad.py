@@ -2,7 +2,7 @@
 
 import json as _json
 
-from ._native import hp6_fk, hp6_ik
+from ._native import STEP, hp6_fk, hp6_ik
 from ._native import plan as _plan
 
 
@@ -41,8 +41,10 @@ class Plan:
 
 
 def plan(cell, rate_hz=100.0, robot=None):
-    """Plans a cell file (``cell.toml``, ``.gltf`` or ``.glb``); raises :class:`cellctl.PlanError`."""
+    """Plans a cell file (``cell.toml``, ``.gltf``, ``.glb``, or a STEP assembly ``.step``/``.stp``
+    when the wheel was built with the ``step`` feature: :data:`STEP`); raises
+    :class:`cellctl.PlanError`."""
     return Plan(_plan(str(cell), rate_hz, None if robot is None else str(robot)))
 
 
-__all__ = ["plan", "Plan", "hp6_fk", "hp6_ik"]
+__all__ = ["plan", "Plan", "hp6_fk", "hp6_ik", "STEP"]

@@ -625,7 +625,8 @@ fn contact_chain_json(
     serde_json::to_string(&chain).map_err(value_err)
 }
 
-/// Plans a cell file (`cell.toml`, `.gltf`, `.glb`): a dict with parts, moves, cycle time, the job
+/// Plans a cell file (`cell.toml`, `.gltf`, `.glb`, and `.step`/`.stp` in a wheel built with the
+/// `step` feature): a dict with parts, moves, cycle time, the job
 /// text and the trajectory sampled at `rate_hz` as arrays.
 #[pyfunction]
 #[pyo3(signature = (cell, rate_hz=100.0, robot=None))]
@@ -774,6 +775,8 @@ fn read_log<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // Whether this wheel reads STEP cells (built with the `step` feature).
+    m.add("STEP", cfg!(feature = "step"))?;
     m.add("Error", py.get_type::<Error>())?;
     m.add("SimError", py.get_type::<SimError>())?;
     m.add("PlanError", py.get_type::<PlanError>())?;

@@ -7,6 +7,8 @@ plain matrix arithmetic (not by OCCT).
                                          {file: {"unit": ..., "leaves": [...]}}
     python write_cells.py --example examples/cell/cell.step
                                     ->  the shipped example cell (cell.gltf's geometry) as STEP
+    python write_cells.py --many 100 crates/cadpath/benches/data/cell100.step
+                                    ->  the reader's benchmark cell: 100 instances of ten products
 
 `unicode_x2.step` is `unicode_names.step` with every non-ASCII character of its strings written
 as an ISO 10303-21 `\X2\` escape (the writer itself writes UTF-8).
@@ -228,9 +230,32 @@ def example_cell():
     return d
 
 
+def many(n):
+    """`n` instances of ten products (five boxes, five cylinders) in four sub-assemblies, each
+    rotated: the STEP reader's benchmark cell."""
+    d = Doc()
+    root = d.assembly("cell")
+    solids = [Box(40.0 + 10 * k, 30.0 + 5 * k, 20.0 + 8 * k) for k in range(5)]
+    solids += [Cylinder(15.0 + 4 * k, 50.0 + 10 * k) for k in range(5)]
+    groups = []
+    for g in range(4):
+        label = d.assembly(f"bay{g + 1}")
+        d.place(root, label, f"bay{g + 1}", mat((0, 0, 1), 15.0 * g, (1000.0 * g, 0.0, 0.0)))
+        groups.append(label)
+    for k in range(n):
+        solid = solids[k % len(solids)]
+        product = d.product(f"part{k % len(solids)}", solid)
+        m = mat((0, 0, 1), 7.0 * k, (120.0 * (k % 5), 120.0 * ((k // 5) % 5), 0.0))
+        d.place(groups[k % 4], product, f"p{k + 1}", m)
+    return d
+
+
 def main():
     if sys.argv[1] == "--example":
         example_cell().write(Path(sys.argv[2]), "MM")
+        return
+    if sys.argv[1] == "--many":
+        many(int(sys.argv[2])).write(Path(sys.argv[3]), "MM")
         return
     out = Path(sys.argv[1])
     out.mkdir(parents=True, exist_ok=True)
