@@ -13,7 +13,8 @@ use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
 use nx100::client::{job_stem, Client, ClientConfig, ClientError, FILE_PORT, ROBOT_PORT};
 use nx100::command::{Cycle, Value, Var};
-use nx100::es_client::{EsClient, EsClientError, EsConfig};
+use nx100::connect::{ConnectOptions, Connection};
+use nx100::es_client::{EsClientError, EsConfig};
 use nx100::reply::Status;
 use nx100::robot::{ActiveAlarm, Protocol, Robot, RobotError};
 use nx100::url::RobotUrl;
@@ -292,32 +293,6 @@ impl Out {
     }
 }
 
-/// A connected controller: the protocol-specific client behind the [`Robot`] interface.
-enum Link {
-    Hses(Client),
-    Es(EsClient),
-}
-
-impl Link {
-    fn robot(&mut self) -> &mut dyn Robot {
-        match self {
-            Link::Hses(c) => c,
-            Link::Es(c) => c,
-        }
-    }
-
-    /// The HSES client, for what only HSES has.
-    fn hses(&mut self, operation: &'static str) -> Result<&mut Client, RobotError> {
-        match self {
-            Link::Hses(c) => Ok(c),
-            Link::Es(_) => Err(RobotError::Unsupported {
-                operation,
-                protocol: Protocol::EthernetServer,
-            }),
-        }
-    }
-}
-
 /// The controller address of `--robot`, or a refusal that names the flag.
 pub(super) fn parse_url(url: &str) -> anyhow::Result<RobotUrl> {
     RobotUrl::parse(url).map_err(|e| anyhow::anyhow!("--robot {e}"))
@@ -342,7 +317,7 @@ fn alarm_text(a: &ActiveAlarm) -> String {
     }
 }
 
-fn connect(a: &RobotArgs, timeout: Duration) -> anyhow::Result<Link> {
+fn connect(a: &RobotArgs, timeout: Duration) -> anyhow::Result<Connection> {
     let url = match (&a.robot, &a.host) {
         (Some(url), _) => parse_url(url)?,
         (None, Some(h)) => RobotUrl {
@@ -352,25 +327,26 @@ fn connect(a: &RobotArgs, timeout: Duration) -> anyhow::Result<Link> {
         },
         (None, None) => bail!("give --host HOST or --robot URL"),
     };
-    Ok(if url.protocol == Protocol::EthernetServer {
-        let cfg = EsConfig {
-            timeout: timeout.max(Duration::from_millis(200)),
-            keep_alive: -1,
-        };
-        Link::Es(EsClient::new(&url.host, url.port_or_default(), cfg)?)
-    } else {
-        let cfg = ClientConfig {
+    let url = RobotUrl {
+        port: url.port.or(match url.protocol {
+            Protocol::Hses => Some(a.port),
+            Protocol::EthernetServer => None,
+        }),
+        ..url
+    };
+    let options = ConnectOptions {
+        hses: ClientConfig {
             timeout,
             busy_poll: a.busy_poll,
             ..ClientConfig::default()
-        };
-        Link::Hses(Client::connect_ports(
-            &url.host,
-            url.port.unwrap_or(a.port),
-            a.file_port,
-            cfg,
-        )?)
-    })
+        },
+        file_port: a.file_port,
+        es: EsConfig {
+            timeout: timeout.max(Duration::from_millis(200)),
+            keep_alive: -1,
+        },
+    };
+    Ok(nx100::connect::connect(&url, &options)?)
 }
 
 pub fn run(a: RobotArgs) -> anyhow::Result<i32> {
@@ -401,7 +377,7 @@ pub fn run(a: RobotArgs) -> anyhow::Result<i32> {
     }
 }
 
-fn var_cmd(link: &mut Link, op: VarOp, out: &Out) -> anyhow::Result<()> {
+fn var_cmd(link: &mut Connection, op: VarOp, out: &Out) -> anyhow::Result<()> {
     match op {
         VarOp::Get { var, count } => {
             let (kind, n) = parse_var(&var)?;
@@ -614,7 +590,7 @@ fn print_status(r: &mut dyn Robot, out: &Out) -> anyhow::Result<()> {
 }
 
 fn download_cmd(
-    link: &mut Link,
+    link: &mut Connection,
     name: &str,
     path: Option<PathBuf>,
     out: &Out,
@@ -645,7 +621,7 @@ fn job_cmd(r: &mut dyn Robot, out: &Out) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn execute(link: &mut Link, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
+fn execute(link: &mut Connection, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
     match cmd {
         RobotCmd::Status => print_status(link.robot(), out)?,
         RobotCmd::Position => position_cmd(link.robot(), out)?,
@@ -696,9 +672,9 @@ fn execute(link: &mut Link, cmd: RobotCmd, out: &Out) -> anyhow::Result<()> {
         RobotCmd::Download { name, out: path } => download_cmd(link, &name, path, out)?,
         RobotCmd::Delete { name } => {
             match link {
-                Link::Hses(c) => c.delete(&name)?,
+                Connection::Hses(c) => c.delete(&name)?,
                 // The Ethernet Server deletes jobs only (DELETE), not arbitrary files.
-                Link::Es(c) => Robot::delete_job(c, &name)?,
+                Connection::Es(c) => Robot::delete_job(c, &name)?,
             }
             out.emit(json!({"deleted": name}), || format!("deleted {name}"));
         }

@@ -7,13 +7,15 @@ use std::time::Duration;
 
 use anyhow::bail;
 use cellctl_lab::scenarios::Scenario;
-use cellctl_live::run::{connect_ready, connect_ready_es, run_job, run_path, PathRun};
+use cellctl_live::run::{connect_ready, into_link, run_job, run_path, PathRun};
 use cellctl_live::signals::StopFlag;
 use cellctl_runtime::config::{ControllerKind, LoopConfig, Shipped};
 use cellctl_runtime::exit;
 use cellctl_runtime::task::RunSettings;
 use clap::Args;
-use nx100::client::FILE_PORT;
+use nx100::client::{ClientConfig, FILE_PORT};
+use nx100::connect::ConnectOptions;
+use nx100::es_client::EsConfig;
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -99,63 +101,81 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         }
         r
     });
-    let timeout = Duration::from_millis(a.timeout_ms.max(1));
     let url = super::robot::parse_url(&a.robot)?;
-    if url.protocol == nx100::url::Protocol::EthernetServer {
-        if a.job.is_some() {
-            bail!("--job needs HSES file transfer; the Ethernet Server has none (load the job from the pendant and use `cellctl robot --robot es://… start`)");
-        }
+    if url.protocol == nx100::url::Protocol::EthernetServer && a.job.is_some() {
+        bail!("--job needs HSES file transfer; the Ethernet Server has none (load the job from the pendant and use `cellctl robot --robot es://… start`)");
+    }
+    let timeout = Duration::from_millis(a.timeout_ms.max(1));
+    let options = ConnectOptions {
+        hses: ClientConfig {
+            timeout,
+            ..ClientConfig::default()
+        },
+        file_port: a.file_port,
         // The Ethernet Server's commands are slower than HSES's: allow it the longer timeout.
-        let robot = connect_ready_es(&url, timeout.max(Duration::from_millis(1000)))?;
-        return run_path_and_print(Box::new(robot), &a, &base, stop, rt);
+        es: EsConfig {
+            timeout: timeout.max(Duration::from_millis(1000)),
+            keep_alive: -1,
+        },
+    };
+    let connection = connect_ready(&url, &options)?;
+    match &a.job {
+        Some(job) => job_and_print(connection.into_hses("--job")?, job, &a, &base, &stop),
+        None => run_path_and_print(into_link(connection), &a, &base, stop, rt),
     }
-    let robot = connect_ready(&url, a.file_port, timeout)?;
-    if let Some(job) = &a.job {
-        // The scenario's configuration for the tool it carries; the controller owns the path.
-        let task = cellctl_lab::scenarios::task(a.scenario, a.plan.as_deref(), &base, None)?;
-        let s = run_job(
-            robot,
-            job,
-            &a.sensor,
-            task.config(),
-            a.record.as_deref(),
-            &stop,
-        )?;
-        if a.json {
-            println!("{}", serde_json::to_value(&s)?);
-        } else {
-            println!(
-                "job {}: {} (exit {}); peak |F| {:.2} N; faults {:?}{}{}",
-                s.job,
-                s.end,
-                s.exit_code,
-                s.peak_force_n,
-                s.faults,
-                s.no_contact_at.map_or(String::new(), |i| format!(
-                    "; no contact at release {i} of {} (held, interlock not set: the part is kept)",
-                    s.releases
-                )),
-                s.alarm
-                    .as_ref()
-                    .map_or(String::new(), |a| format!("; alarm {a}"))
-            );
-            println!(
-                "releases: {} in the job, {} interlocked, {} verified",
-                s.releases, s.releases_interlocked, s.releases_verified
-            );
-        }
-        if s.releases > s.releases_interlocked {
-            eprintln!(
-                "note: {} of the job's {} releases do not wait for an input (`WAIT IN#(n)=ON` before the \
-                 release, as `cellctl plan` writes with motion.release_input): a missing contact there \
-                 cannot be caught before the part is released",
-                s.releases - s.releases_interlocked,
+}
+
+/// `--job`: the job uploaded, run by the controller and supervised; the summary printed.
+fn job_and_print(
+    robot: nx100::client::Client,
+    job: &std::path::Path,
+    a: &RunArgs,
+    base: &LoopConfig,
+    stop: &StopFlag,
+) -> anyhow::Result<i32> {
+    // The scenario's configuration for the tool it carries; the controller owns the path.
+    let task = cellctl_lab::scenarios::task(a.scenario, a.plan.as_deref(), base, None)?;
+    let s = run_job(
+        robot,
+        job,
+        &a.sensor,
+        task.config(),
+        a.record.as_deref(),
+        stop,
+    )?;
+    if a.json {
+        println!("{}", serde_json::to_value(&s)?);
+    } else {
+        println!(
+            "job {}: {} (exit {}); peak |F| {:.2} N; faults {:?}{}{}",
+            s.job,
+            s.end,
+            s.exit_code,
+            s.peak_force_n,
+            s.faults,
+            s.no_contact_at.map_or(String::new(), |i| format!(
+                "; no contact at release {i} of {} (held, interlock not set: the part is kept)",
                 s.releases
-            );
-        }
-        return Ok(s.exit_code);
+            )),
+            s.alarm
+                .as_ref()
+                .map_or(String::new(), |a| format!("; alarm {a}"))
+        );
+        println!(
+            "releases: {} in the job, {} interlocked, {} verified",
+            s.releases, s.releases_interlocked, s.releases_verified
+        );
     }
-    run_path_and_print(Box::new(robot), &a, &base, stop, rt)
+    if s.releases > s.releases_interlocked {
+        eprintln!(
+            "note: {} of the job's {} releases do not wait for an input (`WAIT IN#(n)=ON` before the \
+             release, as `cellctl plan` writes with motion.release_input): a missing contact there \
+             cannot be caught before the part is released",
+            s.releases - s.releases_interlocked,
+            s.releases
+        );
+    }
+    Ok(s.exit_code)
 }
 
 /// The run's own settings over the loaded configuration.

@@ -51,6 +51,10 @@ pub struct PartPlan {
     /// Place TCP [mm, deg] in the URDF root frame.
     #[serde(skip)]
     pub place_mount: [f64; 6],
+    /// Where the part came from, for an imported part: its glTF node, or its STEP instance,
+    /// product and which name it goes by (instance name or path).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub origin: Option<String>,
 }
 
 /// The plan.
@@ -536,6 +540,7 @@ impl<'a> Planner<'a> {
             place: mm_deg(&self.kin.robot.to_robot_frame(&place)),
             pick_mount: mm_deg(&pick),
             place_mount: mm_deg(&place),
+            origin: part.origin.clone(),
         })
     }
 }

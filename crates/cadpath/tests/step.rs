@@ -324,4 +324,12 @@ fn the_example_cell_as_step_plans_to_the_glb_cells_job() {
             .collect()
     };
     assert_eq!(names(&gltf), names(&step));
+    // The plan says which name each STEP part goes by.
+    let origin = step.parts[0].origin.as_deref().unwrap();
+    assert!(origin.contains("named by its instance name"), "{origin}");
+    assert!(gltf.parts[0]
+        .origin
+        .as_deref()
+        .unwrap()
+        .starts_with("glTF node"));
 }

@@ -161,13 +161,19 @@ pub fn calibrate_cell(
     fit(&samples, p.contact_n)
 }
 
-/// Fits the press: contact where the force first exceeds `contact_n`, then two lines, the first
+/// Samples in a row above the threshold that make a contact.
+pub const CONTACT_SAMPLES: usize = 3;
+
+/// Fits the press: contact where the force first stays above `contact_n` ([`CONTACT_SAMPLES`]
+/// samples in a row), then two lines, the first
 /// through the contact point and the second continuous with it, the breakpoint where their squared
 /// residual is least.
 pub fn fit(samples: &[(f64, f64)], contact_n: f64) -> crate::Result<ToolCalibration> {
+    // Contact is a sustained force: the first of CONTACT_SAMPLES samples in a row above the
+    // threshold (one spike — a live link's stalled tick, a late reading — is not a contact).
     let first = samples
-        .iter()
-        .position(|(_, f)| *f > contact_n)
+        .windows(CONTACT_SAMPLES)
+        .position(|w| w.iter().all(|(_, f)| *f > contact_n))
         .ok_or(crate::Error::Value {
             field: "press",
             value: "no contact".into(),

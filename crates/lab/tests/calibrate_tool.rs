@@ -34,3 +34,37 @@ fn the_press_recovers_the_bellows_it_was_built_with() {
         assert!(c.bottomed_stiffness_n_per_m.unwrap() > 100.0 * k, "{c:?}");
     }
 }
+
+/// A closed-form press (no force above the surface, 2000 N/m through an 8 mm stroke, 2·10⁴ N/m
+/// after) sampled every 0.05 mm, with one spurious 1 N reading 2 mm above the surface (a live
+/// link's stalled tick): the fit still finds the contact, the stiffness and the stroke.
+#[test]
+fn one_spurious_reading_above_the_surface_is_not_the_contact() {
+    let (k1, k2, stroke_m, z0) = (2000.0, 2e4, 0.008, 0.1);
+    let force = |z: f64| {
+        let d = z0 - z;
+        if d <= 0.0 {
+            0.0
+        } else if d <= stroke_m {
+            k1 * d
+        } else {
+            k1 * stroke_m + k2 * (d - stroke_m)
+        }
+    };
+    let mut samples: Vec<(f64, f64)> = (0..400)
+        .map(|i| z0 + 0.005 - i as f64 * 5e-5)
+        .map(|z| (z, force(z)))
+        .take_while(|(_, f)| *f < 40.0)
+        .collect();
+    let spike = samples.iter().position(|(z, _)| *z <= z0 + 0.002).unwrap();
+    samples[spike].1 = 1.0;
+    let c = cellctl_lab::calibrate::fit(&samples, 0.2).unwrap();
+    assert!((c.stiffness_n_per_m - k1).abs() < 0.01 * k1, "{c:?}");
+    assert!((c.stroke_mm.unwrap() - stroke_m * 1e3).abs() < 0.1, "{c:?}");
+    // A reading above the threshold now and then, never three in a row: no contact.
+    let flicker: Vec<(f64, f64)> = (0..100)
+        .map(|i| (0.2 - i as f64 * 1e-4, if i % 3 == 0 { 0.5 } else { 0.0 }))
+        .collect();
+    let e = cellctl_lab::calibrate::fit(&flicker, 0.2).unwrap_err();
+    assert!(e.to_string().contains("no contact"), "{e}");
+}

@@ -20,9 +20,9 @@ use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
 use cellctl_runtime::path::NominalPath;
 use cellctl_runtime::record::{EndReason, MemoryLog, Tee};
 use cellctl_runtime::recorder::{Backpressure, McapRecorder};
-use nx100::client::{Client, ClientConfig};
-use nx100::es_client::{EsClient, EsConfig};
-use nx100::url::{Protocol, RobotUrl};
+use nx100::client::Client;
+use nx100::connect::{ConnectOptions, Connection};
+use nx100::url::RobotUrl;
 use serde::Serialize;
 
 use crate::link::{LinkError, RobotLink};
@@ -39,45 +39,23 @@ const MOVE_TO_START_WAIT: Duration = Duration::from_secs(60);
 /// Speed of the move to the path start (mm/s).
 const MOVE_TO_START_MM_S: f64 = 100.0;
 
-/// Connects to the controller at `url` over HSES and makes it ready to move ([`make_ready`]);
-/// `file_port` is its file-control port. An `es://` address is refused (the Ethernet Server is
-/// [`connect_ready_es`]).
-pub fn connect_ready(url: &RobotUrl, file_port: u16, timeout: Duration) -> Result<Client> {
-    if url.protocol != Protocol::Hses {
-        return Err(Error::Invalid {
-            what: format!("--robot {url}"),
-            expected: "an HSES address (hses://HOST[:PORT] or HOST[:PORT])".into(),
-        });
-    }
-    let ccfg = ClientConfig {
-        timeout,
-        ..ClientConfig::default()
-    };
-    let mut robot = Client::connect_ports(&url.host, url.port_or_default(), file_port, ccfg)?;
-    make_ready(&mut robot)?;
-    Ok(robot)
+/// Connects to the controller at `url` over the protocol it names (`hses://`, `es://` or a bare
+/// host: [`nx100::connect::connect`]) and makes it ready to move ([`make_ready`]).
+pub fn connect_ready(url: &RobotUrl, options: &ConnectOptions) -> Result<Connection> {
+    let mut c = nx100::connect::connect(url, options).map_err(|e| match e {
+        nx100::robot::RobotError::Hses(e) => Error::Robot(e),
+        e => link_err(e),
+    })?;
+    make_ready(c.robot())?;
+    Ok(c)
 }
 
-/// Connects to the NX100 Ethernet Server at `url` and makes it ready to move. An HSES address is
-/// refused.
-pub fn connect_ready_es(url: &RobotUrl, timeout: Duration) -> Result<EsClient> {
-    if url.protocol != Protocol::EthernetServer {
-        return Err(Error::Invalid {
-            what: format!("--robot {url}"),
-            expected: "an Ethernet Server address (es://HOST[:PORT])".into(),
-        });
+/// A connection as the live cell's robot link.
+pub fn into_link(c: Connection) -> Box<dyn RobotLink> {
+    match c {
+        Connection::Hses(c) => Box::new(c),
+        Connection::Es(c) => Box::new(c),
     }
-    let mut robot = EsClient::new(
-        &url.host,
-        url.port_or_default(),
-        EsConfig {
-            timeout,
-            keep_alive: -1,
-        },
-    )
-    .map_err(|e| link_err(e.into()))?;
-    make_ready(&mut robot)?;
-    Ok(robot)
 }
 
 /// A link error as the live cell's error, its source kept.
@@ -90,7 +68,7 @@ fn link_err(e: LinkError) -> Error {
 
 /// Play mode, command remote and no alarm are required; the servo is switched on and HOLD
 /// released.
-pub fn make_ready(robot: &mut dyn RobotLink) -> Result<()> {
+pub fn make_ready<R: RobotLink + ?Sized>(robot: &mut R) -> Result<()> {
     let s = robot.status().map_err(link_err)?;
     if !s.remote() || !s.play() {
         return Err(Error::Invalid {

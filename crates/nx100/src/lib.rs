@@ -29,6 +29,8 @@
 pub mod client;
 pub mod codes;
 pub mod command;
+#[cfg(feature = "client")]
+pub mod connect;
 #[cfg(feature = "emulator")]
 pub mod emulator;
 mod error;

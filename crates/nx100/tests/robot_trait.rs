@@ -207,3 +207,44 @@ fn a_move_whose_answer_is_lost_is_not_sent_again() {
     );
     assert_eq!(ok + lost, attempts);
 }
+
+/// `connect` takes either address form and returns the client the scheme names; what only HSES
+/// has is refused over the Ethernet Server, naming the operation.
+#[test]
+fn one_connect_for_hses_and_es_addresses() {
+    use nx100::connect::{connect, ConnectOptions, Connection};
+    use nx100::url::RobotUrl;
+    let e = emulator(0.0);
+    let options = ConnectOptions {
+        file_port: e.file_addr.port(),
+        ..ConnectOptions::default()
+    };
+    let hses = format!("hses://127.0.0.1:{}", e.robot_addr.port());
+    let bare = format!("127.0.0.1:{}", e.robot_addr.port());
+    let es = format!("es://127.0.0.1:{}", e.es_addr.unwrap().port());
+    for (url, protocol) in [
+        (&hses, Protocol::Hses),
+        (&bare, Protocol::Hses),
+        (&es, Protocol::EthernetServer),
+    ] {
+        let mut c = connect(&RobotUrl::parse(url).unwrap(), &options).unwrap();
+        assert_eq!(c.protocol(), protocol, "{url}");
+        assert_eq!(c.robot().protocol(), protocol, "{url}");
+        let s = c.robot().status().unwrap();
+        assert!(s.remote() && s.play(), "{url}: {s:?}");
+        let over_es = matches!(c, Connection::Es(_));
+        match c.hses("plural variable read") {
+            Ok(_) => assert!(!over_es, "{url}"),
+            Err(e) => {
+                assert!(over_es, "{url}");
+                assert!(e.to_string().contains("plural variable read"), "{e}");
+            }
+        }
+    }
+    // Nothing listening: the client's own error (the Ethernet Server client opens its session
+    // with the first command), a link error.
+    let refused = RobotUrl::parse("es://127.0.0.1:1").unwrap();
+    let mut c = connect(&refused, &options).unwrap();
+    let e = c.robot().status().unwrap_err();
+    assert!(e.is_link(), "{e}");
+}

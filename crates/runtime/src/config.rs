@@ -593,7 +593,7 @@ impl LoopConfig {
     pub fn load_with(
         path: Option<&Path>,
         fallback: Shipped,
-        settings: &crate::task::RunSettings,
+        settings: &RunSettings,
     ) -> Result<LoopConfig> {
         let cfg = settings.applied_to(LoopConfig::read(path, fallback)?);
         cfg.validate()?;
@@ -676,5 +676,33 @@ impl DefuzzName {
             DefuzzName::Singleton => Defuzz::Singleton,
             DefuzzName::Centroid => Defuzz::Centroid,
         }
+    }
+}
+
+/// The run's own choices over a loaded configuration (what `cellctl run` takes as flags); `None`
+/// leaves the configuration's value.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunSettings {
+    /// The controller on the force-controlled axes (`controller.kind`).
+    pub controller: Option<ControllerKind>,
+    /// The sensor deadline (ms; `safety.sensor_timeout_ms`).
+    pub sensor_timeout_ms: Option<f64>,
+    /// The force components contact detection looks at (`contact.axes`).
+    pub contact_axes: Option<ContactAxes>,
+}
+
+impl RunSettings {
+    /// `cfg` with these settings in it (unchecked: [`LoopConfig::load_with`] checks the result).
+    pub fn applied_to(&self, mut cfg: LoopConfig) -> LoopConfig {
+        if let Some(k) = self.controller {
+            cfg.controller.kind = k;
+        }
+        if let Some(t) = self.sensor_timeout_ms {
+            cfg.safety.sensor_timeout_ms = t;
+        }
+        if let Some(a) = self.contact_axes {
+            cfg.contact.axes = a;
+        }
+        cfg
     }
 }

@@ -9,37 +9,11 @@
 //! holds no simulator: its scene is a description ([`PlannedScene`]).
 
 use crate::cell::PlannedScene;
-use crate::config::{ContactAxes, ControllerKind, LoopConfig};
+use crate::config::LoopConfig;
 use crate::path::Waypoints;
 use crate::Result;
 
-/// The run's own choices over a loaded configuration (what `cellctl run` takes as flags); `None`
-/// leaves the configuration's value.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct RunSettings {
-    /// The controller on the force-controlled axes (`controller.kind`).
-    pub controller: Option<ControllerKind>,
-    /// The sensor deadline (ms; `safety.sensor_timeout_ms`).
-    pub sensor_timeout_ms: Option<f64>,
-    /// The force components contact detection looks at (`contact.axes`).
-    pub contact_axes: Option<ContactAxes>,
-}
-
-impl RunSettings {
-    /// `cfg` with these settings in it (unchecked: [`LoopConfig::load_with`] checks the result).
-    pub fn applied_to(&self, mut cfg: LoopConfig) -> LoopConfig {
-        if let Some(k) = self.controller {
-            cfg.controller.kind = k;
-        }
-        if let Some(t) = self.sensor_timeout_ms {
-            cfg.safety.sensor_timeout_ms = t;
-        }
-        if let Some(a) = self.contact_axes {
-            cfg.contact.axes = a;
-        }
-        cfg
-    }
-}
+pub use crate::config::RunSettings;
 
 /// One run's path, configuration and planned cell, its configuration checked.
 #[derive(Debug, Clone)]
@@ -80,6 +54,7 @@ impl Task {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::{ContactAxes, ControllerKind};
     use crate::path::Interp;
 
     fn path() -> Waypoints {
