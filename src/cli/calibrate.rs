@@ -115,17 +115,7 @@ pub fn run(c: CalibrateCmd) -> anyhow::Result<i32> {
 fn live(a: &ToolArgs, url: &str) -> anyhow::Result<cellctl_lab::calibrate::ToolCalibration> {
     let timeout = std::time::Duration::from_millis(a.timeout_ms.max(1));
     let url = super::robot::parse_url(url)?;
-    let options = nx100::connect::ConnectOptions {
-        hses: nx100::client::ClientConfig {
-            timeout,
-            ..Default::default()
-        },
-        file_port: a.file_port,
-        es: nx100::es_client::EsConfig {
-            timeout: timeout.max(std::time::Duration::from_millis(1000)),
-            keep_alive: -1,
-        },
-    };
+    let options = cellctl_live::run::live_options(timeout, a.file_port);
     let robot = cellctl_live::run::into_link(cellctl_live::run::connect_ready(&url, &options)?);
     let link = match a.link.as_str() {
         "stream" => cellctl_live::livecell::STREAMING_LINK,

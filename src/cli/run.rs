@@ -7,15 +7,13 @@ use std::time::Duration;
 
 use anyhow::bail;
 use cellctl_lab::scenarios::Scenario;
-use cellctl_live::run::{connect_ready, into_link, run_job, run_path, PathRun};
+use cellctl_live::run::{connect_ready, into_link, live_options, run_job, run_path, PathRun};
 use cellctl_live::signals::StopFlag;
 use cellctl_runtime::config::{ControllerKind, LoopConfig, Shipped};
 use cellctl_runtime::exit;
 use cellctl_runtime::task::RunSettings;
 use clap::Args;
-use nx100::client::{ClientConfig, FILE_PORT};
-use nx100::connect::ConnectOptions;
-use nx100::es_client::EsConfig;
+use nx100::client::FILE_PORT;
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -106,18 +104,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
         bail!("--job needs HSES file transfer; the Ethernet Server has none (load the job from the pendant and use `cellctl robot --robot es://… start`)");
     }
     let timeout = Duration::from_millis(a.timeout_ms.max(1));
-    let options = ConnectOptions {
-        hses: ClientConfig {
-            timeout,
-            ..ClientConfig::default()
-        },
-        file_port: a.file_port,
-        // The Ethernet Server's commands are slower than HSES's: allow it the longer timeout.
-        es: EsConfig {
-            timeout: timeout.max(Duration::from_millis(1000)),
-            keep_alive: -1,
-        },
-    };
+    let options = live_options(timeout, a.file_port);
     let connection = connect_ready(&url, &options)?;
     match &a.job {
         Some(job) => job_and_print(connection.into_hses("--job")?, job, &a, &base, &stop),

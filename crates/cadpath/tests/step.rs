@@ -305,7 +305,7 @@ fn bad_step_files_are_refused_naming_the_file_and_what_is_wrong() {
 }
 
 #[test]
-fn the_example_cell_as_step_plans_to_the_glb_cells_job() {
+fn the_example_cell_as_step_plans_to_the_gltf_cells_job() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/cell");
     let gltf = cadpath::plan::plan_file(&dir.join("cell.gltf")).unwrap();
     let step = cadpath::plan::plan_file(&dir.join("cell.step")).unwrap();

@@ -50,6 +50,22 @@ pub fn connect_ready(url: &RobotUrl, options: &ConnectOptions) -> Result<Connect
     Ok(c)
 }
 
+/// The live cell's connection settings: the HSES reply `timeout` and `file_port`, and the
+/// Ethernet Server (whose commands are slower than HSES's) at least 1 s.
+pub fn live_options(timeout: Duration, file_port: u16) -> ConnectOptions {
+    ConnectOptions {
+        hses: nx100::client::ClientConfig {
+            timeout,
+            ..Default::default()
+        },
+        file_port,
+        es: nx100::es_client::EsConfig {
+            timeout: timeout.max(Duration::from_millis(1000)),
+            keep_alive: -1,
+        },
+    }
+}
+
 /// A connection as the live cell's robot link.
 pub fn into_link(c: Connection) -> Box<dyn RobotLink> {
     match c {

@@ -1,8 +1,6 @@
 //! The plant's bodies as its configuration lays them out, computed without building the physics:
 //! what a real cell's log shows as planned, where no plant runs.
 
-use nalgebra::Translation3;
-
 use crate::plant::{BodyKind, BodyView};
 use crate::scene::{Mount, ObstacleShape, PlantConfig};
 use crate::{Pose, Solid};
@@ -106,9 +104,6 @@ fn body(name: &str, kind: BodyKind, solids: Vec<(Solid, Pose)>) -> BodyView {
 fn cylinder(radius_m: f64, height_m: f64) -> (Solid, Pose) {
     (
         Solid::Cylinder { radius_m, height_m },
-        Pose::from_parts(
-            Translation3::new(0.0, 0.0, 0.5 * height_m),
-            nalgebra::UnitQuaternion::identity(),
-        ),
+        Pose::translation(0.0, 0.0, 0.5 * height_m),
     )
 }

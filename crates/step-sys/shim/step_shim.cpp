@@ -213,14 +213,11 @@ extern "C" CsAssembly *cs_read(const char *path, char *err, size_t err_len) {
   const std::string file = path ? path : "";
   try {
     {
-      std::ifstream probe(file, std::ios::binary);
+      std::ifstream probe(file, std::ios::binary | std::ios::ate);
       if (!probe) {
         fill(err, err_len, "cannot be opened");
         return nullptr;
       }
-    }
-    {
-      std::ifstream probe(file, std::ios::binary | std::ios::ate);
       if (probe.tellg() == 0) {
         fill(err, err_len, "the file is empty");
         return nullptr;
