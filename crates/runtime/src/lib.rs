@@ -25,8 +25,6 @@ pub mod metrics;
 pub mod named;
 pub mod path;
 pub mod record;
-/// The MCAP log writer and reader (feature `mcap`, on by default: a controller that embeds the
-/// runtime without logs to files leaves it, and its C zstd build, out).
 #[cfg(feature = "mcap")]
 pub mod recorder;
 pub mod safety;

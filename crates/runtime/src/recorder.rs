@@ -1,5 +1,6 @@
 //! The MCAP recorder: a writer thread fed through a bounded queue, so the control task never waits
-//! on the disk.
+//! on the disk. Feature `mcap`, on by default: a controller that embeds the runtime without logs
+//! to files leaves it, and its C zstd build, out.
 //!
 //! - [`Backpressure::Lossless`] blocks the sender when the queue is full; simulated runs use it so
 //!   the log (and its digest) is complete and deterministic — simulated time does not suffer from
