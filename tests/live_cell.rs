@@ -73,8 +73,8 @@ fn run_cmd(robot: &str, file: &str, service: &str, record: &std::path::Path) -> 
 }
 
 /// An HSES client of the emulator on these ports.
-fn controller(robot: &str, file: &str) -> nx100::client::Client {
-    nx100::client::Client::connect_ports(
+fn controller(robot: &str, file: &str) -> nx100::hses::client::Client {
+    nx100::hses::client::Client::connect_ports(
         "127.0.0.1",
         robot.parse().unwrap(),
         file.parse().unwrap(),
@@ -631,7 +631,7 @@ fn the_live_press_recovers_the_emulated_bellows() {
     let stroke = c["stroke_mm"].as_f64().unwrap();
     assert!((k - 2000.0).abs() < 0.05 * 2000.0, "{c}");
     assert!((stroke - 8.15).abs() < 0.3, "{c}");
-    let mut client = nx100::client::Client::connect_ports(
+    let mut client = nx100::hses::client::Client::connect_ports(
         "127.0.0.1",
         robot.parse().unwrap(),
         file.parse().unwrap(),
@@ -705,7 +705,7 @@ fn a_plan_whose_contact_never_comes_ends_no_contact_with_the_robot_held() {
     assert_eq!(summary["contact"], false, "{summary}");
     assert_held(&robot, &file);
     // The vacuum (network input byte 2701, bit 0) is still on: the part is kept.
-    let mut c = nx100::client::Client::connect_ports(
+    let mut c = nx100::hses::client::Client::connect_ports(
         "127.0.0.1",
         robot.parse().unwrap(),
         file.parse().unwrap(),
@@ -792,7 +792,7 @@ fn a_surface_above_the_band_is_met_on_the_transfer_and_handled_as_configured() {
             vec![]
         };
         assert_eq!(faults, expected, "{summary}");
-        let mut c = nx100::client::Client::connect_ports(
+        let mut c = nx100::hses::client::Client::connect_ports(
             "127.0.0.1",
             robot.parse().unwrap(),
             file.parse().unwrap(),

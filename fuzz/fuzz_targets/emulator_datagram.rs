@@ -4,7 +4,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot};
-use nx100::header::ReplyHeader;
+use nx100::hses::header::ReplyHeader;
 
 fuzz_target!(|b: &[u8]| {
     let mut c = Controller::new(

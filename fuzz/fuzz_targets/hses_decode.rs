@@ -2,16 +2,16 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use nx100::command::{Position, Value, Var};
-use nx100::header::{ReplyHeader, RequestHeader};
-use nx100::reply;
+use nx100::hses::command::{Position, Value, Var};
+use nx100::hses::header::{ReplyHeader, RequestHeader};
+use nx100::hses::reply;
 
 
 fuzz_target!(|b: &[u8]| {
-    if let Ok((_, req)) = nx100::Request::decode(b) {
+    if let Ok((_, req)) = nx100::hses::command::Request::decode(b) {
         // What decodes must encode back to a datagram that decodes to the same request.
         if let Ok(again) = req.encode(b[11]) {
-            let (_, r2) = nx100::Request::decode(&again).expect("re-decode");
+            let (_, r2) = nx100::hses::command::Request::decode(&again).expect("re-decode");
             assert_eq!(format!("{req:?}"), format!("{r2:?}"));
         }
     }
@@ -33,5 +33,5 @@ fuzz_target!(|b: &[u8]| {
             let _ = reply::plural(v, count, d);
         }
     }
-    let _ = nx100::file::parse_list(b);
+    let _ = nx100::hses::file::parse_list(b);
 });

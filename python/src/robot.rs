@@ -3,11 +3,11 @@
 use std::time::Duration;
 
 use cadpath::arm::ArmRobot;
-use nx100::client::{Client, ClientConfig, ClientError};
-use nx100::command::{parse_var_name, MoveCartesian, Value, Var};
 use nx100::emulator::server::{Emulator, Faults, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot, RobotModel};
-use nx100::reply::Status;
+use nx100::hses::client::{Client, ClientConfig, ClientError};
+use nx100::hses::command::{parse_var_name, MoveCartesian, Value, Var};
+use nx100::hses::reply::Status;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
@@ -314,24 +314,24 @@ impl PyClient {
 /// A client of the NX100's Ethernet Server (TCP text protocol).
 #[pyclass(name = "EsClient", module = "cellctl._native")]
 pub struct PyEsClient {
-    c: nx100::es_client::EsClient,
+    c: nx100::es::client::EsClient,
 }
 
-fn es_err(e: nx100::es_client::EsClientError) -> PyErr {
+fn es_err(e: nx100::es::client::EsClientError) -> PyErr {
     RobotError::new_err(e.to_string())
 }
 
 #[pymethods]
 impl PyEsClient {
     #[new]
-    #[pyo3(signature = (host, port = nx100::es_client::EMULATOR_PORT, timeout_ms = 2000, keep_alive = -1))]
+    #[pyo3(signature = (host, port = nx100::es::client::EMULATOR_PORT, timeout_ms = 2000, keep_alive = -1))]
     fn new(host: &str, port: u16, timeout_ms: u64, keep_alive: i32) -> PyResult<Self> {
-        let cfg = nx100::es_client::EsConfig {
+        let cfg = nx100::es::client::EsConfig {
             timeout: Duration::from_millis(timeout_ms.max(1)),
             keep_alive,
         };
         Ok(PyEsClient {
-            c: nx100::es_client::EsClient::new(host, port, cfg).map_err(es_err)?,
+            c: nx100::es::client::EsClient::new(host, port, cfg).map_err(es_err)?,
         })
     }
 

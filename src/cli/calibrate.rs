@@ -21,7 +21,7 @@ pub struct ToolArgs {
     #[arg(long, requires = "sensor", conflicts_with_all = ["bellows_stiffness", "stroke_mm"])]
     robot: Option<String>,
     /// HSES file-control port (with `--robot`).
-    #[arg(long, default_value_t = nx100::client::FILE_PORT)]
+    #[arg(long, default_value_t = nx100::hses::client::FILE_PORT)]
     file_port: u16,
     /// The F/T stream's iceoryx2 service (with `--robot`).
     #[arg(long, requires = "robot")]

@@ -76,7 +76,7 @@ pub struct EmulateArgs {
     #[arg(long, default_value = "hses", value_parser = ["hses", "es", "both"])]
     protocol: String,
     /// Ethernet Server port (a controller uses 80, which needs privileges; 0 = any free port).
-    #[arg(long, default_value_t = nx100::es_client::EMULATOR_PORT)]
+    #[arg(long, default_value_t = nx100::es::client::EMULATOR_PORT)]
     es_port: u16,
     /// Product letters of the Ethernet Server banner.
     #[arg(long, default_value = "NX", value_parser = ["NX", "DX", "YR"])]

@@ -11,11 +11,11 @@ use std::time::Duration;
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
-use nx100::client::{job_stem, Client, ClientConfig, ClientError, FILE_PORT, ROBOT_PORT};
-use nx100::command::{Cycle, Value, Var};
 use nx100::connect::{ConnectOptions, Connection};
-use nx100::es_client::{EsClientError, EsConfig};
-use nx100::reply::Status;
+use nx100::es::client::{EsClientError, EsConfig};
+use nx100::hses::client::{job_stem, Client, ClientConfig, ClientError, FILE_PORT, ROBOT_PORT};
+use nx100::hses::command::{Cycle, Value, Var};
+use nx100::hses::reply::Status;
 use nx100::robot::{ActiveAlarm, Protocol, Robot, RobotError};
 use nx100::url::RobotUrl;
 use serde_json::json;
@@ -186,7 +186,7 @@ pub(super) enum IoOp {
 }
 
 fn parse_var(s: &str) -> anyhow::Result<(Var, u16)> {
-    nx100::command::parse_var_name(s).map_err(anyhow::Error::msg)
+    nx100::hses::command::parse_var_name(s).map_err(anyhow::Error::msg)
 }
 
 fn parse_value(var: Var, s: &str) -> anyhow::Result<Value> {

@@ -13,7 +13,7 @@ use cellctl_runtime::config::{ControllerKind, LoopConfig, Shipped};
 use cellctl_runtime::exit;
 use cellctl_runtime::task::RunSettings;
 use clap::Args;
-use nx100::client::FILE_PORT;
+use nx100::hses::client::FILE_PORT;
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -114,7 +114,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
 
 /// `--job`: the job uploaded, run by the controller and supervised; the summary printed.
 fn job_and_print(
-    robot: nx100::client::Client,
+    robot: nx100::hses::client::Client,
     job: &std::path::Path,
     a: &RunArgs,
     base: &LoopConfig,

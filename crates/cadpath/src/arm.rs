@@ -5,8 +5,8 @@
 use nalgebra::{Translation3, Vector3};
 use nx100::emulator::robot::{linear_speed_mm_s, rotation_speed_deg_s};
 use nx100::emulator::{MotionError, MoveKind, MoveSpec, MoveTarget, RobotModel};
+use nx100::hses::units::Speed;
 use nx100::pose::{mm_deg_from_pose, pose_from_mm_deg};
-use nx100::units::Speed;
 
 use crate::{Joints, Kinematics, Pose};
 

@@ -189,9 +189,9 @@ fn summary_md(s: &Summary<'_>) -> String {
 /// loopback HSES, runs it, and says how it went.
 fn run_on_emulator(plan: &cadpath::plan::Plan) -> std::result::Result<String, String> {
     use cadpath::arm::ArmRobot;
-    use nx100::client::{Client, ClientConfig};
     use nx100::emulator::server::{Emulator, ServerConfig};
     use nx100::emulator::{Controller, EmulatorConfig};
+    use nx100::hses::client::{Client, ClientConfig};
     let s = |e: &dyn std::fmt::Display| e.to_string();
     let kin = cadpath::hp6().map_err(|e| s(&e))?;
     let first = plan
@@ -221,7 +221,7 @@ fn run_on_emulator(plan: &cadpath::plan::Plan) -> std::result::Result<String, St
     sc.time_scale = 20.0;
     let emu =
         Emulator::spawn(ctl, sc).map_err(|e| format!("starting the emulated controller: {e}"))?;
-    let robot = |e: nx100::client::ClientError| e.to_string();
+    let robot = |e: nx100::hses::client::ClientError| e.to_string();
     let mut c = Client::with_addrs(emu.robot_addr, emu.file_addr, ClientConfig::default())
         .map_err(robot)?;
     let name = format!("{}.JBI", plan.job.name);

@@ -8,8 +8,8 @@
 use cellsim::Plant;
 use nalgebra::{Translation3, UnitQuaternion};
 use nx100::emulator::{MotionError, MoveSpec, MoveTarget, RobotModel};
+use nx100::hses::units::Speed;
 use nx100::pose::{cartesian_pulses, mm_deg_from_pose, pose_from_mm_deg};
-use nx100::units::Speed;
 
 use cellctl_runtime::cell::Pose;
 pub use cellctl_runtime::cell::VACUUM_IO_BYTE;

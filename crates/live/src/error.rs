@@ -11,7 +11,7 @@ pub enum Error {
     Runtime(#[from] cellctl_runtime::Error),
     /// The robot link failed or the controller refused.
     #[error("robot: {0}")]
-    Robot(#[from] nx100::client::ClientError),
+    Robot(#[from] nx100::hses::client::ClientError),
     /// The sensor stream (iceoryx2) failed.
     #[error("sensor stream `{service}`: {message}")]
     Stream {

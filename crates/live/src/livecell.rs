@@ -63,7 +63,7 @@ fn robot_err(what: &'static str) -> impl FnOnce(LinkError) -> Error {
 }
 
 /// TCP pose from a base-frame HSES position record.
-pub fn pose_of(p: &nx100::command::Position) -> Pose {
+pub fn pose_of(p: &nx100::hses::command::Position) -> Pose {
     let (xyz, r) = p.mm_deg();
     pose_from_mm_deg(&[xyz[0], xyz[1], xyz[2], r[0], r[1], r[2]])
 }

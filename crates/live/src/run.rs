@@ -20,8 +20,8 @@ use cellctl_runtime::metrics::{AxisMetrics, LogSeries};
 use cellctl_runtime::path::NominalPath;
 use cellctl_runtime::record::{EndReason, MemoryLog, Tee};
 use cellctl_runtime::recorder::{Backpressure, McapRecorder};
-use nx100::client::Client;
 use nx100::connect::{ConnectOptions, Connection};
+use nx100::hses::client::Client;
 use nx100::url::RobotUrl;
 use serde::Serialize;
 
@@ -54,12 +54,12 @@ pub fn connect_ready(url: &RobotUrl, options: &ConnectOptions) -> Result<Connect
 /// Ethernet Server (whose commands are slower than HSES's) at least 1 s.
 pub fn live_options(timeout: Duration, file_port: u16) -> ConnectOptions {
     ConnectOptions {
-        hses: nx100::client::ClientConfig {
+        hses: nx100::hses::client::ClientConfig {
             timeout,
             ..Default::default()
         },
         file_port,
-        es: nx100::es_client::EsConfig {
+        es: nx100::es::client::EsConfig {
             timeout: timeout.max(Duration::from_millis(1000)),
             keep_alive: -1,
         },

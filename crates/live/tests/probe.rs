@@ -5,9 +5,9 @@ use std::time::Duration;
 
 use cellctl_live::probe::probe;
 use cellctl_runtime::cell::MoveSemantics;
-use nx100::client::{Client, ClientConfig};
 use nx100::emulator::server::{Emulator, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot};
+use nx100::hses::client::{Client, ClientConfig};
 
 const HOME: [f64; 6] = [400.0, 0.0, 300.0, 180.0, 0.0, 0.0];
 

@@ -4,12 +4,12 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nx100::client::{Client, ClientConfig};
-use nx100::command::{MoveCartesian, Record, Request};
 use nx100::emulator::server::{Emulator, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot};
-use nx100::header::ReplyHeader;
-use nx100::units::{Micrometres, Speed, TenThousandthDeg};
+use nx100::hses::client::{Client, ClientConfig};
+use nx100::hses::command::{MoveCartesian, Record, Request};
+use nx100::hses::header::ReplyHeader;
+use nx100::hses::units::{Micrometres, Speed, TenThousandthDeg};
 
 fn codec(c: &mut Criterion) {
     c.bench_function("status_read_encode_decode", |b| {
@@ -37,7 +37,7 @@ fn codec(c: &mut Criterion) {
         })
     });
     let reply = ReplyHeader {
-        division: nx100::Division::Robot,
+        division: nx100::hses::header::Division::Robot,
         request_id: 1,
         block: 0x8000_0000,
         service: 0x81,
@@ -49,7 +49,7 @@ fn codec(c: &mut Criterion) {
     c.bench_function("position_reply_decode", |b| {
         b.iter(|| {
             let (h, d) = ReplyHeader::decode(black_box(&reply)).unwrap();
-            black_box((h, nx100::reply::position(d).unwrap()))
+            black_box((h, nx100::hses::reply::position(d).unwrap()))
         })
     });
 }

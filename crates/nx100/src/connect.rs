@@ -3,8 +3,8 @@
 //! connected client as a [`Connection`], which is a [`Robot`] for what both protocols do and the
 //! HSES [`Client`] for what only HSES has.
 
-use crate::client::{Client, ClientConfig};
-use crate::es_client::{EsClient, EsConfig};
+use crate::es::client::{EsClient, EsConfig};
+use crate::hses::client::{Client, ClientConfig};
 use crate::robot::{Robot, RobotError};
 use crate::url::{Protocol, RobotUrl};
 
@@ -24,7 +24,7 @@ impl Default for ConnectOptions {
     fn default() -> Self {
         ConnectOptions {
             hses: ClientConfig::default(),
-            file_port: crate::client::FILE_PORT,
+            file_port: crate::hses::client::FILE_PORT,
             es: EsConfig::default(),
         }
     }

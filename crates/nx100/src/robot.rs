@@ -8,12 +8,12 @@
 
 use std::time::Duration;
 
-use crate::client::{job_stem, Client, ClientError};
-use crate::command::{Cycle, MoveCartesian, Value, Var};
+use crate::es::client::{EsClient, EsClientError};
 use crate::es::{self, Command, VarType};
-use crate::es_client::{EsClient, EsClientError};
-use crate::reply::Status;
-pub use crate::reply::{not_ready_reasons, JobPosition};
+use crate::hses::client::{job_stem, Client, ClientError};
+use crate::hses::command::{Cycle, MoveCartesian, Value, Var};
+use crate::hses::reply::Status;
+pub use crate::hses::reply::{not_ready_reasons, JobPosition};
 
 pub use crate::url::Protocol;
 
@@ -298,10 +298,10 @@ impl Robot for Client {
         check_speed("pulse move", speed_pct, true)?;
         let mut axes = [0i32; 8];
         axes[..6].copy_from_slice(pulses);
-        Ok(self.move_pulse(crate::command::MovePulse {
+        Ok(self.move_pulse(crate::hses::command::MovePulse {
             kind: 1,
             robot_group: 1,
-            speed: crate::units::Speed::joint_pct(speed_pct),
+            speed: crate::hses::units::Speed::joint_pct(speed_pct),
             axes,
             tool: 0,
         })?)

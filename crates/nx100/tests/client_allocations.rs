@@ -6,11 +6,11 @@
 mod counting_alloc;
 use counting_alloc::{allocs, assert_counting};
 
-use nx100::client::{Client, ClientConfig};
-use nx100::command::MoveCartesian;
 use nx100::emulator::server::{Emulator, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot};
-use nx100::units::{Micrometres, Speed, TenThousandthDeg};
+use nx100::hses::client::{Client, ClientConfig};
+use nx100::hses::command::MoveCartesian;
+use nx100::hses::units::{Micrometres, Speed, TenThousandthDeg};
 
 #[test]
 fn moves_and_position_reads_do_not_allocate() {

@@ -1,11 +1,11 @@
 //! HSES codec: the reference's example packets byte for byte, round trips of generated requests,
 //! and decoders that never panic on any byte sequence.
 
-use nx100::command::{AxisRecord, MoveCartesian, MovePulse, Position, Record, Value, Var};
-use nx100::header::{Division, ReplyHeader, RequestHeader};
-use nx100::reply::{check, Status};
-use nx100::units::{Micrometres, Speed, TenThousandthDeg};
-use nx100::{CodecError, Request};
+use nx100::hses::command::{AxisRecord, MoveCartesian, MovePulse, Position, Record, Value, Var};
+use nx100::hses::header::{Division, ReplyHeader, RequestHeader};
+use nx100::hses::reply::{check, Status};
+use nx100::hses::units::{Micrometres, Speed, TenThousandthDeg};
+use nx100::hses::{command::Request, error::CodecError};
 use proptest::prelude::*;
 
 fn hex(s: &str) -> Vec<u8> {
@@ -332,7 +332,7 @@ proptest! {
         let _ = ReplyHeader::decode(&b);
         let _ = Status::decode(&b);
         let _ = Position::decode(&b);
-        let _ = nx100::reply::Alarm::decode(&b);
+        let _ = nx100::hses::reply::Alarm::decode(&b);
         for v in Var::ALL {
             let _ = Value::decode(v, &b);
         }

@@ -3,10 +3,10 @@
 
 use std::net::SocketAddr;
 
-use nx100::command::{Record, Request};
 use nx100::emulator::{Controller, EmulatorConfig, Family, PointRobot};
-use nx100::file::{self, FileService, LAST_BLOCK};
-use nx100::header::{Division, ReplyHeader, RequestHeader};
+use nx100::hses::command::{Record, Request};
+use nx100::hses::file::{self, FileService, LAST_BLOCK};
+use nx100::hses::header::{Division, ReplyHeader, RequestHeader};
 use proptest::prelude::*;
 
 fn hex(s: &str) -> Vec<u8> {
@@ -155,7 +155,7 @@ fn strict_mode_uses_bare_status_bytes_and_dx100_lacks_0x8c() {
     b[24] = 0x99;
     assert_eq!(added(&c.handle_robot(&b).unwrap()), (0x08, None));
     let s32 = Request::ReadVar {
-        var: nx100::command::Var::S32,
+        var: nx100::hses::command::Var::S32,
         index: 0,
         element: 0,
     }
@@ -191,7 +191,7 @@ fn lenient_writes_take_the_low_bytes_and_strict_sizes_refuse_them() {
     let r = c.handle_robot(&b_write(&[0x34, 0x12, 0, 0])).unwrap();
     assert_eq!(ReplyHeader::decode(&r).unwrap().0.status, 0);
     let read = Request::ReadVar {
-        var: nx100::command::Var::B,
+        var: nx100::hses::command::Var::B,
         index: 3,
         element: 0,
     }

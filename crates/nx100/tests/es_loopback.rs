@@ -5,10 +5,10 @@
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
-use nx100::client::{Client, ClientConfig};
 use nx100::emulator::server::{Emulator, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot};
-use nx100::es_client::{EsClient, EsConfig};
+use nx100::es::client::{EsClient, EsConfig};
+use nx100::hses::client::{Client, ClientConfig};
 
 fn emulator(cfg: EmulatorConfig) -> Emulator {
     let ctl = Controller::new(
@@ -179,7 +179,7 @@ fn a_slow_server_gives_a_clear_timeout_and_the_move_is_not_retried() {
     let t0 = Instant::now();
     let err = c.move_incremental(&[50.0, 0.0, -50.0, 0.0, 0.0, 0.0], 50.0, 0);
     assert!(
-        matches!(err, Err(nx100::es_client::EsClientError::Timeout { .. })),
+        matches!(err, Err(nx100::es::client::EsClientError::Timeout { .. })),
         "{err:?}"
     );
     // The banner and the `OK:` come at once, the answer late: the client gives up within one line

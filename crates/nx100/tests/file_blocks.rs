@@ -8,9 +8,9 @@
 use std::net::UdpSocket;
 use std::time::{Duration, Instant};
 
-use nx100::client::{Client, ClientConfig, ClientError};
 use nx100::emulator::server::{Emulator, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot};
+use nx100::hses::client::{Client, ClientConfig, ClientError};
 
 const JOB: &str = "/JOB\r\n//NAME SMALL\r\n//POS\r\n///NPOS 0,0,0,0,0,0\r\n//INST\r\n///DATE 2026/01/01 00:00\r\n///ATTR SC,RW\r\nNOP\r\nEND\r\n";
 

@@ -4,11 +4,11 @@
 use std::time::Duration;
 
 use cadpath::arm::ArmRobot;
-use nx100::client::{Client, ClientConfig, ClientError};
-use nx100::command::{AxisRecord, Cycle, MoveCartesian, MovePulse, Position, Value, Var};
 use nx100::emulator::server::{Emulator, Faults, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot};
-use nx100::units::{Micrometres, Speed, TenThousandthDeg};
+use nx100::hses::client::{Client, ClientConfig, ClientError};
+use nx100::hses::command::{AxisRecord, Cycle, MoveCartesian, MovePulse, Position, Value, Var};
+use nx100::hses::units::{Micrometres, Speed, TenThousandthDeg};
 
 const HOME: [f64; 6] = [400.0, 0.0, 300.0, 180.0, 0.0, 0.0];
 

@@ -6,11 +6,11 @@
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
-use nx100::client::{Client, ClientConfig};
-use nx100::command::{Value, Var};
 use nx100::emulator::server::{Emulator, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot};
-use nx100::es_client::{EsClient, EsConfig};
+use nx100::es::client::{EsClient, EsConfig};
+use nx100::hses::client::{Client, ClientConfig};
+use nx100::hses::command::{Value, Var};
 use nx100::robot::{Protocol, Robot, RobotError};
 
 const HOME: [f64; 6] = [400.0, 0.0, 300.0, 180.0, 0.0, 0.0];

@@ -6,10 +6,10 @@
 use std::collections::BTreeMap;
 use std::time::Duration;
 
-use nx100::client::{Client, ClientConfig};
-use nx100::command::MoveCartesian;
 use nx100::emulator::server::{Emulator, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, PointRobot};
+use nx100::hses::client::{Client, ClientConfig};
+use nx100::hses::command::MoveCartesian;
 
 fn emulator(tools: BTreeMap<u8, [f64; 6]>) -> (Emulator, Client) {
     let ctl = Controller::new(

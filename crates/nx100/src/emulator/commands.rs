@@ -100,7 +100,7 @@ impl Controller {
                 Ok(self.get_var(var, i))
             })
             .collect::<Result<_, Refusal>>()?;
-        crate::reply::encode_plural(&values).map_err(|_| refuse(code::DATA_SIZE))
+        crate::hses::reply::encode_plural(&values).map_err(|_| refuse(code::DATA_SIZE))
     }
 
     pub(super) fn write_vars(

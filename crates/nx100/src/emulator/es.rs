@@ -12,8 +12,8 @@
 //! reads one `recv` per protocol step gets exactly one step per `recv`.
 
 use super::*;
-use crate::command::MoveCartesian;
 use crate::es::{self, Answer, Command, EsError};
+use crate::hses::command::MoveCartesian;
 
 /// Where a connection is.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -385,13 +385,15 @@ impl Controller {
             } => {
                 let mut axes = [0i32; 8];
                 axes[..6].copy_from_slice(pulses);
-                done(self.execute(Request::MovePulse(crate::command::MovePulse {
-                    kind: 1,
-                    robot_group: 1,
-                    speed: Speed::joint_pct(*speed_pct),
-                    axes,
-                    tool: u32::from(*tool),
-                })))
+                done(
+                    self.execute(Request::MovePulse(crate::hses::command::MovePulse {
+                        kind: 1,
+                        robot_group: 1,
+                        speed: Speed::joint_pct(*speed_pct),
+                        axes,
+                        tool: u32::from(*tool),
+                    })),
+                )
             }
             _ => Err(refuse(code::UNDEFINED)),
         }
@@ -478,9 +480,11 @@ impl Controller {
             0 | 1 => 16,
             _ => 18,
         };
-        let um = |v: f64| crate::units::Micrometres::from_mm(v).ok_or_else(|| refuse(code::RANGE));
-        let deg =
-            |v: f64| crate::units::TenThousandthDeg::from_deg(v).ok_or_else(|| refuse(code::RANGE));
+        let um =
+            |v: f64| crate::hses::units::Micrometres::from_mm(v).ok_or_else(|| refuse(code::RANGE));
+        let deg = |v: f64| {
+            crate::hses::units::TenThousandthDeg::from_deg(v).ok_or_else(|| refuse(code::RANGE))
+        };
         self.execute(Request::MoveCartesian(MoveCartesian {
             kind,
             robot_group: 1,

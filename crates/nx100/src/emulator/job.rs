@@ -7,8 +7,8 @@ use crate::jbi::{Inst, Job, Target};
 
 use super::robot::{MoveKind, MoveSpec, MoveTarget, RobotModel};
 use super::{general_input_byte, general_output_byte, Family, ALARM_MOTION, ALARM_UNSUPPORTED};
-use crate::command::Cycle;
-use crate::units::Speed;
+use crate::hses::command::Cycle;
+use crate::hses::units::Speed;
 
 /// The controller code for a job-file fault, from the parser's or validator's message (jbi.md
 /// §9.1). The exact code a real controller picks for a file with several faults is unknown.

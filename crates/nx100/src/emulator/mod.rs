@@ -22,12 +22,14 @@ pub mod tools;
 use std::collections::{BTreeMap, HashMap};
 use std::net::SocketAddr;
 
-use crate::command::{Cycle, MoveCartesian, MovePulse, Record, Request, Value, Var};
-use crate::file::{self, FileService, LAST_BLOCK};
-use crate::header::{Division, ReplyHeader, RequestHeader, HEADER_LEN, MAX_DATA};
-use crate::reply::{field, Alarm, AlarmDetailed, ExecutingJob, ManagementTime, Status, SystemInfo};
-use crate::units::Speed;
-use crate::CodecError;
+use crate::hses::command::{Cycle, MoveCartesian, MovePulse, Record, Request, Value, Var};
+use crate::hses::error::CodecError;
+use crate::hses::file::{self, FileService, LAST_BLOCK};
+use crate::hses::header::{Division, ReplyHeader, RequestHeader, HEADER_LEN, MAX_DATA};
+use crate::hses::reply::{
+    field, Alarm, AlarmDetailed, ExecutingJob, ManagementTime, Status, SystemInfo,
+};
+use crate::hses::units::Speed;
 
 pub use job::{load_check, JobRun};
 pub use robot::{MotionError, MoveKind, MoveSpec, MoveTarget, PointRobot, RobotModel};
@@ -158,7 +160,7 @@ fn refuse(code: u16) -> Refusal {
 }
 
 /// Added-status codes the preconditions use (§3.2, §5): the crate's one table.
-pub use crate::codes as code;
+pub use crate::hses::codes as code;
 
 /// Alarm raised when a job reaches an instruction the emulator does not execute (emulator-specific
 /// number; the name says what happened).
@@ -624,7 +626,7 @@ impl Controller {
             Var::R => Value::R(0.0),
             Var::S => Value::S(Vec::new()),
             Var::S32 => Value::S32(Vec::new()),
-            Var::P => Value::P(crate::command::Position::default()),
+            Var::P => Value::P(crate::hses::command::Position::default()),
             Var::Bp => Value::Bp(Default::default()),
             Var::Ex => Value::Ex(Default::default()),
             Var::Io => Value::Io(0),

@@ -99,14 +99,14 @@ impl Controller {
                 }
                 let mut d = Vec::with_capacity(52);
                 let p = if instance == 1 {
-                    crate::command::Position {
+                    crate::hses::command::Position {
                         axes: self.robot.pulses(),
                         ..Default::default()
                     }
                 } else {
                     let t = self.active_tool;
                     let c = tools::tcp_of(&self.cfg.tools, t, &self.robot.cartesian());
-                    crate::command::Position::base_mm_deg(
+                    crate::hses::command::Position::base_mm_deg(
                         [c[0], c[1], c[2]],
                         [c[3], c[4], c[5]],
                         u32::from(t),

@@ -2,8 +2,8 @@
 //! cadpath, the rapier plant from the lab — handed in from above) can stand behind the HSES state
 //! machine.
 
+use crate::hses::units::Speed;
 pub use crate::pose::{cartesian_pulses, mm_deg_from_pose, pose_from_mm_deg};
-use crate::units::Speed;
 
 /// How the tool moves to the target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -9,7 +9,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::Controller;
-use crate::header::{HEADER_LEN, MAX_DATA};
+use crate::hses::header::{HEADER_LEN, MAX_DATA};
 
 /// Faults injected on the replies, for client tests (§9: drop, delay, duplicate, reorder).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

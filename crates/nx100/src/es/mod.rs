@@ -1,7 +1,10 @@
 //! The NX100's own remote interface: the "Ethernet Server" text protocol over TCP
-//! (`docs/nx100-ethernet-server.md`, cited here as §n). Socket-free: this module turns typed
-//! commands into bytes and bytes into typed commands and answers; the client and the emulator
-//! own the sockets. Nothing here panics on any input.
+//! (`docs/nx100-ethernet-server.md`, cited here as §n). The codec is socket-free: `frame`
+//! (lines, the start request, the banner, the command header), `command` (typed commands to
+//! bytes and back) and `answer` (the server's answers) turn typed commands into bytes and bytes
+//! into typed commands and answers; nothing in them panics on any input. [`session`] is one
+//! connection's exchange as a socket-free state machine, and `client` (feature `client`) the
+//! blocking client around it; the emulator owns its own sockets.
 //!
 //! The exchange (§3, §4): the start request `CONNECT Robot_access[ Keep-Alive:n]` and the banner
 //! `OK: NX Information Server(…)`, then per command `HOSTCTRL_REQUEST <CMD> <size>` → `OK: <CMD>`
@@ -9,8 +12,11 @@
 //! ending in CR, `0000` or `ERROR: …(xxxx).` ending in CR LF.
 
 mod answer;
+#[cfg(feature = "client")]
+pub mod client;
 mod command;
 mod frame;
+pub mod session;
 
 pub use answer::{take_answer, Answer};
 pub use command::{Command, CycleMode, MoveTarget, VarType};
@@ -118,7 +124,7 @@ impl EsError {
 /// (2070 ↔ 0x2070, §5).
 pub fn interpreter_meaning(code: u16) -> &'static str {
     let as_hex = u16::from_str_radix(&code.to_string(), 16).unwrap_or(0);
-    crate::codes::added_status_meaning(as_hex)
+    crate::hses::codes::added_status_meaning(as_hex)
 }
 
 /// `s`, cut to 80 characters for messages.

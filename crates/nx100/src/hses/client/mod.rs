@@ -2,21 +2,27 @@
 //! idempotent reads only, request IDs per request, replies matched by ID and sender, sizes
 //! validated, errors with the status and added-status meanings.
 //!
-//! (Longer than 600 lines: the request/reply exchange with its retry, busy and matching rules, and
-//! one typed method per robot-control operation on top of it; file control is in `files`.)
+//! The client is the I/O shell (one UDP socket, the clock) around the socket-free machines:
+//! [`crate::hses::exchange::Exchange`] for each robot-control request and
+//! [`crate::hses::transfer::Transfer`] for each file operation (in `files`).
+//!
+//! (Longer than 600 lines: the shell around the exchange, and one typed method per robot-control
+//! operation on top of it.)
 
 use std::io;
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
 use std::time::{Duration, Instant};
 
-use crate::command::{Cycle, MoveCartesian, MovePulse, Position, Record, Request, Value, Var};
-use crate::exchange::{Event, Exchange, Policy};
-use crate::file::{self, FileService, LAST_BLOCK};
-use crate::header::{Division, ReplyHeader, HEADER_LEN, MAX_DATA};
-use crate::reply::{
+use crate::hses::command::{
+    Cycle, MoveCartesian, MovePulse, Position, Record, Request, Value, Var,
+};
+use crate::hses::error::CodecError;
+use crate::hses::exchange::{Event, Exchange, Policy};
+use crate::hses::file::{self, FileService};
+use crate::hses::header::{HEADER_LEN, MAX_DATA};
+use crate::hses::reply::{
     self, check, Alarm, AlarmDetailed, ExecutingJob, ManagementTime, Refused, Status, SystemInfo,
 };
-use crate::CodecError;
 
 mod files;
 
@@ -25,7 +31,7 @@ pub const ROBOT_PORT: u16 = crate::url::HSES_PORT;
 /// The default file-control port.
 pub const FILE_PORT: u16 = 10041;
 
-pub use crate::codes::BUSY_CODES;
+pub use crate::hses::codes::BUSY_CODES;
 
 /// Client errors.
 #[derive(Debug, thiserror::Error)]
@@ -121,7 +127,7 @@ impl Default for ClientConfig {
     }
 }
 
-pub use crate::exchange::ClientStats;
+pub use crate::hses::exchange::ClientStats;
 
 /// What [`Client::bench_position_reads`] measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -226,60 +232,14 @@ impl Client {
         id
     }
 
-    fn send(&mut self, pkt: &[u8], to: SocketAddr, what: &str) -> Result<(), ClientError> {
-        self.stats.sent += 1;
-        self.sock
-            .send_to(pkt, to)
-            .map_err(|e| io_err(format!("{what}: sending to {to}"))(e))?;
-        Ok(())
-    }
-
-    /// Waits for a reply from `from` in `division` with `id` (everything else is dropped) and
-    /// copies its data part out.
-    fn await_reply(
-        &mut self,
-        from: SocketAddr,
-        division: Division,
-        id: u8,
-        timeout: Duration,
-        what: &str,
-    ) -> Result<Option<(ReplyHeader, Vec<u8>)>, ClientError> {
-        Ok(self
-            .await_reply_into(from, division, id, timeout, &|| what.to_string())?
-            .map(|(h, n)| (h, self.rx[HEADER_LEN..HEADER_LEN + n].to_vec())))
-    }
-
-    /// As `await_reply`, leaving the datagram in `self.rx`: (header, data length).
-    fn await_reply_into(
-        &mut self,
-        from: SocketAddr,
-        division: Division,
-        id: u8,
-        timeout: Duration,
-        what: &dyn Fn() -> String,
-    ) -> Result<Option<(ReplyHeader, usize)>, ClientError> {
-        let deadline = Instant::now() + timeout;
-        loop {
-            let Some((n, peer)) = self
-                .receive_until(deadline)
-                .map_err(|e| io_err(format!("{}: receiving", what()))(e))?
-            else {
-                return Ok(None);
-            };
-            if peer != from {
-                self.stats.foreign += 1;
-                continue;
-            }
-            let Ok((h, data)) = ReplyHeader::decode(&self.rx[..n]) else {
-                self.stats.malformed += 1;
-                continue;
-            };
-            if h.division != division || h.request_id != id {
-                self.stats.stale += 1;
-                continue;
-            }
-            return Ok(Some((h, data.len())));
-        }
+    /// Adds a state machine's counters to the client's.
+    fn add_stats(&mut self, s: &ClientStats) {
+        self.stats.sent += s.sent;
+        self.stats.retries += s.retries;
+        self.stats.busy += s.busy;
+        self.stats.stale += s.stale;
+        self.stats.foreign += s.foreign;
+        self.stats.malformed += s.malformed;
     }
 
     /// Sends `req` and returns the reply's data part (status checked). Idempotent reads are retried
@@ -331,13 +291,7 @@ impl Client {
             }
         };
         self.next_id = ex.next_id();
-        let s = ex.stats;
-        self.stats.sent += s.sent;
-        self.stats.retries += s.retries;
-        self.stats.busy += s.busy;
-        self.stats.stale += s.stale;
-        self.stats.foreign += s.foreign;
-        self.stats.malformed += s.malformed;
+        self.add_stats(&ex.stats);
         match outcome? {
             Event::Reply { header, data_len } => {
                 check(&header).map_err(|refused| ClientError::Refused {
@@ -604,7 +558,7 @@ impl Client {
     /// Checks 0x72 before a move (§10 rule 9): play, command remote, servo on, no hold or alarm.
     pub fn check_ready(&mut self) -> Result<Status, ClientError> {
         let s = self.status()?;
-        let why = crate::reply::not_ready_reasons(&s);
+        let why = crate::hses::reply::not_ready_reasons(&s);
         if why.is_empty() {
             Ok(s)
         } else {

@@ -1,6 +1,6 @@
 //! Codec errors and the meanings of status / added-status codes.
 
-use crate::codes;
+use crate::hses::codes;
 
 /// A datagram that does not decode, with what was wrong and where.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -117,7 +117,9 @@ impl CodecError {
             CodecError::Identifier { .. } => codes::IDENTIFIER,
             CodecError::HeaderSize { .. } => codes::HEADER_SIZE,
             CodecError::DataSize { declared, actual } => {
-                if *declared as usize > crate::sizes::MAX_DATA || *actual > crate::sizes::MAX_DATA {
+                if *declared as usize > crate::hses::sizes::MAX_DATA
+                    || *actual > crate::hses::sizes::MAX_DATA
+                {
                     codes::FRAME_SIZE_OVER
                 } else {
                     codes::COMMAND_SIZE
@@ -130,7 +132,9 @@ impl CodecError {
                 field: "speed class",
                 ..
             } => codes::SPEED,
-            CodecError::Field { offset, .. } if *offset >= crate::sizes::HEADER_LEN => codes::RANGE,
+            CodecError::Field { offset, .. } if *offset >= crate::hses::sizes::HEADER_LEN => {
+                codes::RANGE
+            }
             CodecError::Field { .. } => codes::COMMAND_SIZE,
             CodecError::UnknownCommand { .. } | CodecError::Service { .. } => codes::UNDEFINED,
             CodecError::Instance { .. } => codes::INSTANCE,

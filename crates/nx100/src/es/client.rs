@@ -2,14 +2,16 @@
 //! Keep-Alive session at a time, reopened transparently when the server closes it; a timeout on
 //! every line; one command at a time; only reads are sent again after a lost connection, and a
 //! command that changes state never is once its header has gone out; `ERROR:` answers come back
-//! with the interpreter message and its meaning.
+//! with the interpreter message and its meaning. The protocol is the socket-free
+//! [`Session`]; this client is the I/O shell that connects, writes, reads and keeps the time.
 
 use std::io::{self, Read, Write};
 use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
 use std::time::{Duration, Instant};
 
+use crate::es::session::{Event, Session, SessionError};
 use crate::es::{self, Answer, Command, EsError, MoveTarget};
-use crate::reply::Status;
+use crate::hses::reply::Status;
 
 /// The default Ethernet Server port of `cellctl emulate` (a controller uses 80, which needs
 /// privileges on a PC).
@@ -116,13 +118,11 @@ impl EsClientError {
     }
 }
 
-/// A session and the bytes read ahead on it.
+/// A connection: the stream and the session on it.
 #[derive(Debug)]
-struct Session {
+struct Connection {
     stream: TcpStream,
-    pending: Vec<u8>,
-    /// Commands the server still serves on it (`None`: unlimited).
-    left: Option<u32>,
+    session: Session,
 }
 
 /// A blocking Ethernet Server client.
@@ -130,7 +130,7 @@ struct Session {
 pub struct EsClient {
     addr: SocketAddr,
     cfg: EsConfig,
-    session: Option<Session>,
+    connection: Option<Connection>,
     /// Counters.
     pub stats: EsStats,
 }
@@ -158,7 +158,7 @@ impl EsClient {
         Ok(EsClient {
             addr,
             cfg,
-            session: None,
+            connection: None,
             stats: EsStats::default(),
         })
     }
@@ -168,97 +168,115 @@ impl EsClient {
         self.addr
     }
 
-    fn open(&mut self) -> Result<Session> {
+    fn open(&mut self) -> Result<Connection> {
         let what = format!("connecting to {}", self.addr);
-        let mut stream = TcpStream::connect_timeout(&self.addr, self.cfg.timeout)
+        let stream = TcpStream::connect_timeout(&self.addr, self.cfg.timeout)
             .map_err(io_err(what.clone()))?;
         let _ = stream.set_nodelay(true);
-        let ka = (self.cfg.keep_alive != 0).then_some(self.cfg.keep_alive);
-        stream
-            .write_all(es::start_request(ka).as_bytes())
-            .map_err(io_err(what.clone()))?;
-        let mut s = Session {
+        let mut c = Connection {
             stream,
-            pending: Vec::new(),
-            left: Some(1),
+            session: Session::new(self.cfg.keep_alive, self.cfg.timeout),
         };
-        let line = self.read_line(&mut s, "the banner")?;
-        if line.starts_with("NG") {
-            return Err(EsClientError::Ng {
-                what: "the start request".into(),
-                message: line,
-            });
+        match self.drive(&mut c, [&what, &what], "the banner")? {
+            Event::Opened(_) => {
+                self.stats.sessions += 1;
+                Ok(c)
+            }
+            Event::Failed(e) => Err(self.session_error(e)),
+            Event::Answer(a) => Err(EsClientError::BadAnswer {
+                command: "CONNECT",
+                answer: format!("{a:?}"),
+                expected: "the banner",
+            }),
         }
-        let b = es::parse_banner(&line).map_err(|source| EsClientError::Protocol {
-            what: "the banner".into(),
-            source,
-        })?;
-        s.left = match b.keep_alive.or(ka) {
-            None => Some(1),
-            Some(-1) => None,
-            Some(n) => Some(n.max(1) as u32),
-        };
-        self.stats.sessions += 1;
-        Ok(s)
     }
 
-    /// Reads until `take` finds a complete item in the session's bytes, or the timeout.
-    fn read_until<T>(
-        &self,
-        s: &mut Session,
-        what: &str,
-        mut take: impl FnMut(&[u8], bool) -> std::result::Result<Option<(T, usize)>, EsError>,
-    ) -> Result<T> {
-        let deadline = Instant::now() + self.cfg.timeout;
+    /// The I/O shell around the session: write what it asks for (`writes`: what the first and
+    /// the later writes are, for errors), feed it what the stream reads (`reading`, for errors)
+    /// and the passing of time, until it reports an event.
+    fn drive(&self, c: &mut Connection, writes: [&str; 2], reading: &str) -> Result<Event> {
         let mut buf = [0u8; 1024];
-        let mut at_end = false;
+        let mut written = 0;
         loop {
-            match take(&s.pending, at_end) {
-                Ok(Some((item, used))) => {
-                    s.pending.drain(..used);
-                    return Ok(item);
-                }
-                Ok(None) if at_end => {
-                    return Err(io_err(format!("{what}: the server closed the connection"))(
-                        io::Error::from(io::ErrorKind::UnexpectedEof),
-                    ))
-                }
-                Ok(None) => {}
-                Err(source) => {
-                    return Err(EsClientError::Protocol {
-                        what: what.to_string(),
-                        source,
-                    })
-                }
+            if let Some(bytes) = c.session.poll_transmit(Instant::now()) {
+                c.stream
+                    .write_all(&bytes)
+                    .map_err(io_err(writes[written.min(1)]))?;
+                written += 1;
             }
+            if let Some(e) = c.session.poll_event() {
+                return Ok(e);
+            }
+            let Some(deadline) = c.session.poll_timeout() else {
+                // Neither a read nor a write outstanding, and no event: cannot happen while a
+                // session is opening or a command is outstanding.
+                return Ok(Event::Failed(SessionError::Closed {
+                    what: "the session",
+                }));
+            };
             let left = deadline.saturating_duration_since(Instant::now());
             if left.is_zero() {
-                return Err(EsClientError::Timeout {
-                    what: what.to_string(),
-                    peer: self.addr,
-                    timeout_ms: self.cfg.timeout.as_millis() as u64,
-                });
+                c.session.handle_timeout(Instant::now());
+                continue;
             }
-            s.stream
+            c.stream
                 .set_read_timeout(Some(left.max(Duration::from_millis(1))))
-                .map_err(io_err(what.to_string()))?;
-            match s.stream.read(&mut buf) {
-                Ok(0) => at_end = true,
-                Ok(n) => s.pending.extend_from_slice(&buf[..n]),
+                .map_err(io_err(reading))?;
+            match c.stream.read(&mut buf) {
+                Ok(0) => c.session.handle_close(Instant::now()),
+                Ok(n) => c.session.handle(&buf[..n], Instant::now()),
                 Err(e)
                     if matches!(
                         e.kind(),
                         io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
                     ) => {}
-                Err(e) => return Err(io_err(what.to_string())(e)),
+                Err(e) => return Err(io_err(reading)(e)),
             }
         }
     }
 
-    fn read_line(&self, s: &mut Session, what: &str) -> Result<String> {
-        self.read_until(s, what, |b, end| {
-            Ok(es::take_line(b, end)?.map(|(l, n)| (l.to_string(), n)))
-        })
+    /// The client error for a session's failure.
+    fn session_error(&self, e: SessionError) -> EsClientError {
+        match e {
+            SessionError::Closed { what } => {
+                io_err(format!("{what}: the server closed the connection"))(io::Error::from(
+                    io::ErrorKind::UnexpectedEof,
+                ))
+            }
+            SessionError::TimedOut { what } => EsClientError::Timeout {
+                what: what.to_string(),
+                peer: self.addr,
+                timeout_ms: self.cfg.timeout.as_millis() as u64,
+            },
+            SessionError::Protocol { what, source } => EsClientError::Protocol {
+                what: what.to_string(),
+                source,
+            },
+            SessionError::Ng { what, message } => EsClientError::Ng {
+                what: what.to_string(),
+                message,
+            },
+            SessionError::Refused {
+                command,
+                code,
+                meaning,
+                text,
+            } => EsClientError::Refused {
+                command,
+                code,
+                meaning,
+                text,
+            },
+            SessionError::BadAnswer {
+                command,
+                answer,
+                expected,
+            } => EsClientError::BadAnswer {
+                command,
+                answer,
+                expected,
+            },
+        }
     }
 
     /// Sends `c` and returns its answer (`Done` or `Data`); refusals are errors. A read is sent
@@ -266,7 +284,7 @@ impl EsClient {
     pub fn command(&mut self, c: &Command) -> Result<Answer> {
         match self.try_command(c) {
             Err(EsClientError::Io { .. } | EsClientError::Timeout { .. }) if c.is_read() => {
-                self.session = None;
+                self.connection = None;
                 self.try_command(c)
             }
             r => r,
@@ -274,75 +292,34 @@ impl EsClient {
     }
 
     fn try_command(&mut self, c: &Command) -> Result<Answer> {
-        let mut s = match self.session.take() {
-            Some(s) if s.left != Some(0) => s,
+        let mut conn = match self.connection.take() {
+            Some(conn) if conn.session.is_ready() => conn,
             _ => self.open()?,
         };
-        let wire = c.encode();
         let name = c.name();
-        let r = self.exchange(&mut s, name, &wire);
-        if let Some(n) = &mut s.left {
-            *n = n.saturating_sub(1);
-        }
+        let started = conn.session.command(c);
+        debug_assert!(started, "a fresh or kept session is ready");
+        let writes = [
+            format!("{name}: sending"),
+            format!("{name}: sending its data"),
+        ];
+        let r = match self.drive(&mut conn, [&writes[0], &writes[1]], name)? {
+            Event::Answer(a) => Ok(a),
+            Event::Failed(e) => Err(self.session_error(e)),
+            Event::Opened(_) => Err(EsClientError::BadAnswer {
+                command: name,
+                answer: "a banner".into(),
+                expected: "OK: <command>",
+            }),
+        };
         if r.is_ok() || matches!(r, Err(EsClientError::Refused { .. })) {
             // The session is still good (an ERROR answer does not close it).
-            self.session = Some(s);
+            self.connection = Some(conn);
         }
         if r.is_ok() {
             self.stats.commands += 1;
         }
         r
-    }
-
-    fn exchange(&mut self, s: &mut Session, name: &'static str, wire: &str) -> Result<Answer> {
-        // The header, then the OK, then the data line (if any), then the answer.
-        let (header, data) = match wire.find("\r\n") {
-            Some(i) => (&wire[..i + 2], &wire[i + 2..]),
-            None => (wire, ""),
-        };
-        s.stream
-            .write_all(header.as_bytes())
-            .map_err(io_err(format!("{name}: sending")))?;
-        let ok = self.read_until(s, name, es::take_answer)?;
-        match ok {
-            Answer::Ok(_) => {}
-            Answer::Ng(message) => {
-                return Err(EsClientError::Ng {
-                    what: name.to_string(),
-                    message,
-                })
-            }
-            other => {
-                return Err(EsClientError::BadAnswer {
-                    command: name,
-                    answer: format!("{other:?}"),
-                    expected: "OK: <command>",
-                })
-            }
-        }
-        if !data.is_empty() {
-            s.stream
-                .write_all(data.as_bytes())
-                .map_err(io_err(format!("{name}: sending its data")))?;
-        }
-        match self.read_until(s, name, es::take_answer)? {
-            a @ (Answer::Done | Answer::Data(_)) => Ok(a),
-            Answer::Error { text, code } => Err(EsClientError::Refused {
-                command: name,
-                code: code.unwrap_or(0),
-                meaning: code.map_or("unknown", es::interpreter_meaning),
-                text,
-            }),
-            Answer::Ng(message) => Err(EsClientError::Ng {
-                what: name.to_string(),
-                message,
-            }),
-            Answer::Ok(o) => Err(EsClientError::BadAnswer {
-                command: name,
-                answer: o,
-                expected: "data, 0000 or ERROR",
-            }),
-        }
     }
 
     fn numbers(&mut self, c: &Command, n: usize) -> Result<Vec<f64>> {
@@ -423,7 +400,7 @@ impl EsClient {
     }
 
     /// RJSEQ: the executing (or selected) job, its line and step.
-    pub fn executing_job(&mut self) -> Result<crate::reply::JobPosition> {
+    pub fn executing_job(&mut self) -> Result<crate::hses::reply::JobPosition> {
         let a = self.command(&Command::Rjseq)?;
         let bad = || EsClientError::BadAnswer {
             command: "RJSEQ",
@@ -438,7 +415,7 @@ impl EsClient {
             return Err(bad());
         };
         match (line.parse(), step.parse()) {
-            (Ok(line), Ok(step)) => Ok(crate::reply::JobPosition {
+            (Ok(line), Ok(step)) => Ok(crate::hses::reply::JobPosition {
                 name: name.to_string(),
                 line,
                 step,

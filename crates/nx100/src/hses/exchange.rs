@@ -10,8 +10,8 @@
 
 use std::time::{Duration, Instant};
 
-use crate::codes::BUSY_CODES;
-use crate::header::{Division, ReplyHeader};
+use crate::hses::codes::BUSY_CODES;
+use crate::hses::header::{Division, ReplyHeader};
 
 /// How an exchange retries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -221,7 +221,7 @@ impl Exchange {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::header::{ReplyHeader, HEADER_LEN};
+    use crate::hses::header::{ReplyHeader, HEADER_LEN};
 
     fn policy() -> Policy {
         Policy {

@@ -1,8 +1,9 @@
 //! Reply payloads (§4.2, §4.3) and the status check every client does.
 
-use crate::command::{Position, Value, Var};
-use crate::header::ReplyHeader;
-use crate::{added_status_meaning, CodecError};
+use crate::hses::codes::added_status_meaning;
+use crate::hses::command::{Position, Value, Var};
+use crate::hses::error::CodecError;
+use crate::hses::header::ReplyHeader;
 
 /// Controller status (0x72), decoded bits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -144,7 +145,7 @@ pub fn check(h: &ReplyHeader) -> Result<(), Refused> {
     let added = h.added[0].unwrap_or(0);
     Err(Refused {
         status: h.status,
-        status_text: crate::error::status_meaning(h.status),
+        status_text: crate::hses::error::status_meaning(h.status),
         added,
         added_text: if h.added[0].is_some() {
             added_status_meaning(added)

@@ -1,8 +1,9 @@
 //! File control (division 2, port 10041, §6): requests, the block/ACK packets of a transfer, block
 //! numbering and the list format. No I/O; the client and the emulator drive the exchange.
 
-use crate::header::{Division, ReplyHeader, RequestHeader, SINGLE_REPLY_BLOCK};
-use crate::{CodecError, MAX_DATA};
+use crate::hses::error::CodecError;
+use crate::hses::header::{Division, ReplyHeader, RequestHeader, SINGLE_REPLY_BLOCK};
+use crate::hses::sizes::MAX_DATA;
 
 /// Bit 31 of the block number marks the last block of a transfer.
 pub const LAST_BLOCK: u32 = 0x8000_0000;

@@ -101,7 +101,7 @@ impl Var {
     }
     /// The largest plural count that fits the 479-byte data part.
     pub fn max_plural(self) -> usize {
-        let max = (crate::MAX_DATA - 4) / self.size();
+        let max = (crate::hses::sizes::MAX_DATA - 4) / self.size();
         if self.even_counts() {
             max - max % 2
         } else {

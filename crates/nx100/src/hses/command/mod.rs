@@ -1,9 +1,9 @@
 //! Typed robot-control requests (division 1, §4.1) and their mapping to
 //! (command, instance, attribute, service, data).
 
-use crate::header::{Division, RequestHeader};
-use crate::units::{Micrometres, Speed, TenThousandthDeg};
-use crate::CodecError;
+use crate::hses::error::CodecError;
+use crate::hses::header::{Division, RequestHeader};
+use crate::hses::units::{Micrometres, Speed, TenThousandthDeg};
 
 /// Service codes (§2.4).
 pub mod service {

@@ -1,8 +1,8 @@
 //! The 32-byte HSES header (§2): common part, then the request or reply sub-header.
 
-use crate::CodecError;
+use crate::hses::error::CodecError;
 
-pub use crate::sizes::{HEADER_LEN, MAX_DATA};
+pub use crate::hses::sizes::{HEADER_LEN, MAX_DATA};
 const IDENT: [u8; 4] = *b"YERC";
 const RESERVE2: [u8; 8] = *b"99999999";
 /// Block number of a single (non-file) reply.
