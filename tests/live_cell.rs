@@ -806,3 +806,52 @@ fn a_surface_above_the_band_is_met_on_the_transfer_and_handled_as_configured() {
         );
     }
 }
+
+/// The cell's I/O wiring is configuration: the emulated cell started with a loop configuration
+/// whose vacuum is network input byte 2710 bit 3 holds its cup on that bit (the scenario starts
+/// with the cup held), not on the default byte; a configuration naming a byte a client cannot
+/// write is refused before anything is served, naming the file and the field.
+#[test]
+fn the_emulated_cell_is_wired_as_its_configuration_says() {
+    let _one = serial();
+    let mut procs = Procs::default();
+    let wiring = tmp("wiring.toml");
+    std::fs::write(&wiring, "[io]\nvacuum_byte = 2710\nvacuum_bit = 3\n").unwrap();
+    let config = wiring.to_str().unwrap();
+    let (robot, file) = common::emulate(
+        &[
+            "--plant",
+            "hammer",
+            "--config",
+            config,
+            "--duration-s",
+            "60",
+        ],
+        &mut procs,
+    );
+    let mut c = controller(&robot, &file);
+    assert_eq!(c.read_io(2710).unwrap(), 0b0000_1000);
+    assert_eq!(c.read_io(2701).unwrap(), 0);
+
+    let bad = tmp("bad-wiring.toml");
+    std::fs::write(&bad, "[io]\nvacuum_byte = 1001\n").unwrap();
+    let out = bin()
+        .args([
+            "emulate",
+            "--port",
+            "0",
+            "--file-port",
+            "0",
+            "--plant",
+            "hammer",
+        ])
+        .args(["--config", bad.to_str().unwrap(), "--duration-s", "5"])
+        .output()
+        .expect("run cellctl emulate");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("bad-wiring.toml") && err.contains("io.vacuum_byte"),
+        "{err}"
+    );
+}

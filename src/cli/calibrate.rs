@@ -34,6 +34,10 @@ pub struct ToolArgs {
     /// Reply timeout of the robot controller (ms).
     #[arg(long, default_value_t = 500)]
     timeout_ms: u64,
+    /// The cell's loop configuration (TOML), for its I/O wiring (`io`: where the vacuum valve is);
+    /// the shipped tuned configuration's without it.
+    #[arg(long, requires = "robot")]
+    config: Option<PathBuf>,
     /// The simulated bellows' stiffness (N/m); default: the plant's.
     #[arg(long)]
     bellows_stiffness: Option<f64>,
@@ -114,6 +118,12 @@ pub fn run(c: CalibrateCmd) -> anyhow::Result<i32> {
 /// The press on the live cell at `url`.
 fn live(a: &ToolArgs, url: &str) -> anyhow::Result<cellctl_lab::calibrate::ToolCalibration> {
     let timeout = std::time::Duration::from_millis(a.timeout_ms.max(1));
+    // The cell's wiring, checked before anything connects.
+    let io = cellctl_runtime::config::LoopConfig::load(
+        a.config.as_deref(),
+        cellctl_runtime::config::Shipped::Tuned,
+    )?
+    .io;
     let url = super::robot::parse_url(url)?;
     let options = cellctl_live::run::live_options(timeout, a.file_port);
     let robot = cellctl_live::run::into_link(cellctl_live::run::connect_ready(&url, &options)?);
@@ -123,7 +133,7 @@ fn live(a: &ToolArgs, url: &str) -> anyhow::Result<cellctl_lab::calibrate::ToolC
     };
     let stop = cellctl_live::signals::StopFlag::on_signals()?;
     let sensor = a.sensor.as_deref().unwrap_or_default();
-    let mut cell = cellctl_live::run::press_cell(robot, sensor, link, 50.0, stop)?;
+    let mut cell = cellctl_live::run::press_cell(robot, sensor, link, io, 50.0, stop)?;
     // One command every 20 ms: 0.02 mm steps at 1 mm/s.
     let press = cellctl_lab::calibrate::Press::default();
     Ok(cellctl_lab::calibrate::calibrate_cell(

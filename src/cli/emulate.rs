@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
 use cadpath::arm::ArmRobot;
+use cellctl_runtime::config::{Io, LoopConfig, Shipped};
 use clap::{Args, ValueEnum};
 use nx100::emulator::server::{Emulator, Faults, ServerConfig};
 use nx100::emulator::{Controller, EmulatorConfig, Family, PointRobot, RobotModel};
@@ -122,8 +123,9 @@ pub struct EmulateArgs {
     #[arg(long, default_value_t = 1.0)]
     time_scale: f64,
     /// Put the rapier plant of this scenario behind the controller (a full virtual cell):
-    /// moves drive the plant's TCP, I/O byte 2701 bit 0 is the vacuum, and the raw F/T of every
-    /// physics step is published on `cellctl/plant/<--plant-name>` for `cellctl sensor --source sim`.
+    /// moves drive the plant's TCP, the vacuum is wired as the loop configuration's `io` says
+    /// (`--config`; by default network input byte 2701 bit 0), and the raw F/T of every physics
+    /// step is published on `cellctl/plant/<--plant-name>` for `cellctl sensor --source sim`.
     #[arg(long, value_parser = crate::cli::named::<cellctl_lab::scenarios::Scenario>())]
     plant: Option<cellctl_lab::scenarios::Scenario>,
     /// Build the plant's scene from this cell file (as `cellctl run --plan` plans it).
@@ -152,6 +154,10 @@ pub struct EmulateArgs {
         allow_hyphen_values = true
     )]
     cad_error_mm: f64,
+    /// The loop configuration (TOML) the cell runs with: the plant's vacuum is wired where its
+    /// `io` section says, as `cellctl run --config` drives it.
+    #[arg(long, requires = "plant")]
+    config: Option<PathBuf>,
     /// Stop after this many seconds (default: run until killed).
     #[arg(long)]
     duration_s: Option<f64>,
@@ -257,6 +263,7 @@ fn server_config(a: &EmulateArgs) -> ServerConfig {
 fn plant_robot(
     scenario: cellctl_lab::experiment::Scenario,
     a: &EmulateArgs,
+    io: Io,
 ) -> anyhow::Result<Box<dyn RobotModel>> {
     let service = cellctl_live::source::plant_service(&a.plant_name);
     let mut stream = cellctl_live::stream::FtPublisher::new(&service)?;
@@ -266,15 +273,18 @@ fn plant_robot(
             .map(|_| ())
             .map_err(|e| e.to_string())
     });
-    Ok(Box::new(cellctl_lab::plantrobot::for_scenario(
-        scenario,
-        a.plant_cell.as_deref(),
-        a.stiffness,
-        a.plant_seed,
-        Some(publisher),
-        a.link.unwrap_or_default(),
-        a.cad_error_mm,
-    )?))
+    Ok(Box::new(
+        cellctl_lab::plantrobot::for_scenario(
+            scenario,
+            a.plant_cell.as_deref(),
+            a.stiffness,
+            a.plant_seed,
+            Some(publisher),
+            a.link.unwrap_or_default(),
+            a.cad_error_mm,
+        )?
+        .with_io(io),
+    ))
 }
 
 pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
@@ -311,15 +321,17 @@ pub fn run(a: EmulateArgs) -> anyhow::Result<i32> {
         );
     }
     let cfg = emulator_config(&a);
+    // The cell's wiring, checked before anything is served.
+    let io = LoopConfig::load(a.config.as_deref(), Shipped::Tuned)?.io;
     let robot: Box<dyn RobotModel> = match a.plant {
-        Some(scenario) => plant_robot(scenario, &a)?,
+        Some(scenario) => plant_robot(scenario, &a, io)?,
         None => robot_model(&a.robot)?,
     };
     let described = robot.describe();
     let mut ctl = Controller::new(cfg, robot);
     if a.plant.is_some() {
         // The scenario's cup hangs under the suction cup at the start: the valve is on.
-        ctl.set_io(cellctl_lab::plantrobot::VACUUM_IO_BYTE, 1);
+        ctl.set_io(io.vacuum_byte, io.vacuum_value(true));
     }
     if let Some(dir) = &a.jobs {
         ctl.install_jobs_dir(dir).map_err(anyhow::Error::msg)?;

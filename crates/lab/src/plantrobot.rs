@@ -1,7 +1,8 @@
 //! The rapier plant behind the emulated HSES controller: `cellctl emulate --plant hammer` makes the
 //! emulator a full virtual cell. Moves drive the plant's commanded TCP toward the target at the
 //! commanded speed (the plant's own servo delay and lag follow); position reads report the measured
-//! TCP; network input byte 2701 bit 0 is the vacuum valve; every physics step's F/T reading is
+//! TCP; the vacuum valve is the network input byte and bit `with_io` gives (by default byte 2701
+//! bit 0); every physics step's F/T reading is
 //! handed to a publisher (`cellctl emulate` gives the live stream's, on an iceoryx2 service for the
 //! sensor driver `cellctl sensor --source sim`).
 
@@ -12,7 +13,7 @@ use nx100::hses::units::Speed;
 use nx100::pose::{cartesian_pulses, mm_deg_from_pose, pose_from_mm_deg};
 
 use cellctl_runtime::cell::Pose;
-pub use cellctl_runtime::cell::VACUUM_IO_BYTE;
+use cellctl_runtime::config::Io;
 
 /// Where the plant's raw F/T readings go, one call per physics step: the time (ns) and the
 /// wrench. The emulate command hands in the live stream's publisher; the lab itself has no I/O.
@@ -77,6 +78,8 @@ pub struct PlantRobot {
     vel_m_s: f64,
     publisher: Option<RawPublisher>,
     publish_error: Option<String>,
+    /// Where the vacuum valve is wired.
+    io: Io,
 }
 
 impl PlantRobot {
@@ -94,7 +97,14 @@ impl PlantRobot {
             vel_m_s: 0.0,
             publisher,
             publish_error: None,
+            io: Io::default(),
         }
+    }
+
+    /// The vacuum valve wired as `io` says (by default network input byte 2701 bit 0).
+    pub fn with_io(mut self, io: Io) -> PlantRobot {
+        self.io = io;
+        self
     }
 
     /// The plant.
@@ -196,8 +206,8 @@ impl RobotModel for PlantRobot {
     }
 
     fn io_changed(&mut self, byte: u16, value: u8) {
-        if byte == VACUUM_IO_BYTE {
-            self.plant.set_vacuum(value & 1 != 0);
+        if byte == self.io.vacuum_byte {
+            self.plant.set_vacuum(self.io.vacuum_on(value));
         }
     }
 

@@ -6,7 +6,7 @@ use cellctl_runtime::cell::Pose;
 use nx100::pose::{mm_deg_from_pose, pose_from_mm_deg};
 pub use nx100::robot::{Robot, RobotError};
 
-use cellctl_runtime::cell::VACUUM_IO_BYTE;
+use cellctl_runtime::config::Io;
 
 /// A robot-link error.
 pub type LinkError = RobotError;
@@ -21,9 +21,10 @@ pub trait RobotLink: Robot {
     fn move_linear(&mut self, pose: &Pose, speed_mm_s: f64) -> Result<(), LinkError> {
         self.move_to(&mm_deg_from_pose(pose), speed_mm_s, false)
     }
-    /// The vacuum valve (network input byte 2701 bit 0).
-    fn set_vacuum(&mut self, on: bool) -> Result<(), LinkError> {
-        self.write_io(VACUUM_IO_BYTE, u8::from(on))
+    /// The vacuum valve, wired as `io` says (a network input byte and bit; by default byte 2701
+    /// bit 0).
+    fn set_vacuum(&mut self, io: &Io, on: bool) -> Result<(), LinkError> {
+        self.write_io(io.vacuum_byte, io.vacuum_value(on))
     }
 }
 

@@ -6,8 +6,9 @@
 //! `max_move_speed_mm_s`), so the controller's interpolator moves continuously instead of sprinting
 //! to each target and waiting — a 1 kHz stop-go that would shake the tool and show on the F/T
 //! sensor as inertial force. The controller's reply is the acknowledgement. After each move the
-//! measured TCP is read back (0x75, instance 101). The vacuum valve is network input byte 2701
-//! bit 0 (the only I/O area HSES may write; the controller's ladder maps it to the valve).
+//! measured TCP is read back (0x75, instance 101). The vacuum valve is a network input byte and
+//! bit (the only I/O area a remote client may write; the controller's ladder maps it to the
+//! valve): the loop configuration's `io` (by default byte 2701 bit 0).
 //! A move or read that fails or times out is a cell error, which ends the run.
 
 use nx100::pose::pose_from_mm_deg;
@@ -18,10 +19,9 @@ use crate::stream::{FtSubscriber, StreamStats};
 use cellctl_runtime::cell::{
     Cell, LinkInfo, MoveSemantics, PlannedScene, Pose, Scene, WrenchSample,
 };
+use cellctl_runtime::config::Io;
 use cellctl_runtime::force_loop::VACUUM_OUTPUT;
 use cellctl_runtime::{Error, Result};
-
-pub use cellctl_runtime::cell::VACUUM_IO_BYTE;
 
 /// The robot and sensor of a real (or emulated) cell.
 pub struct LiveCell {
@@ -43,6 +43,8 @@ pub struct LiveCell {
     pub moves: u64,
     /// The cell as planned, shown in the run's log and live view.
     scene: Option<PlannedScene>,
+    /// Where the vacuum valve is wired.
+    io: Io,
 }
 
 /// What the live cell tells the loop about its link: streaming, every move replacing the one in
@@ -94,6 +96,7 @@ impl LiveCell {
             polled: None,
             moves: 0,
             scene: None,
+            io: Io::default(),
         })
     }
 
@@ -107,6 +110,12 @@ impl LiveCell {
     /// move-and-wait link, where the time since the previous move includes the wait.
     pub fn with_fixed_move_speed(mut self, mm_s: f64) -> LiveCell {
         self.fixed_speed_mm_s = Some(mm_s.clamp(0.1, self.move_speed_mm_s));
+        self
+    }
+
+    /// The vacuum valve wired as `io` says (the loop configuration's `io`).
+    pub fn with_io(mut self, io: Io) -> LiveCell {
+        self.io = io;
         self
     }
 
@@ -229,8 +238,9 @@ impl Cell for LiveCell {
                 "digital output {output} is not wired (vacuum is {VACUUM_OUTPUT})"
             )));
         }
+        let io = self.io;
         self.robot
-            .set_vacuum(on)
+            .set_vacuum(&io, on)
             .map_err(robot_err("switching the vacuum"))
     }
 }

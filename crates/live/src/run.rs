@@ -123,19 +123,23 @@ pub fn subscribe_live(service: &str) -> Result<FtSubscriber> {
 }
 
 /// The live cell for a slow calibration press (`cellctl calibrate tool --robot …`): the robot and
-/// the F/T stream ticked every millisecond on the real clock, where the robot stands now (the
+/// the F/T stream ticked every millisecond on the real clock, the vacuum wired as `io` says,
+/// where the robot stands now (the
 /// operator puts the held part a few millimetres above a rigid surface first). The robot is made
 /// ready (alarms reset, servo on) and HOLD is released.
 pub fn press_cell(
     mut robot: Box<dyn RobotLink>,
     sensor: &str,
     link: cellctl_runtime::cell::LinkInfo,
+    io: cellctl_runtime::config::Io,
     move_speed_mm_s: f64,
     stop: StopFlag,
 ) -> Result<crate::livecell::Paced<LiveCell>> {
     make_ready(robot.as_mut())?;
     let sensor = subscribe_live(sensor)?;
-    let mut cell = LiveCell::new(robot, sensor, move_speed_mm_s, stop)?.with_link(link);
+    let mut cell = LiveCell::new(robot, sensor, move_speed_mm_s, stop)?
+        .with_link(link)
+        .with_io(io);
     if link.semantics == cellctl_runtime::cell::MoveSemantics::Wait {
         // Each small step at 10 mm/s: the press's pace is its steps' cadence, every sample at rest.
         cell = cell.with_fixed_move_speed(10.0);
@@ -253,6 +257,7 @@ pub fn run_path(mut robot: Box<dyn RobotLink>, r: PathRun<'_>) -> Result<Option<
     let sensor = subscribe_live(r.sensor)?;
     let mut cell = LiveCell::new(robot, sensor, r.move_speed_mm_s, r.stop.clone())?
         .with_link(link)
+        .with_io(cfg.io)
         .with_scene(Some(r.task.scene().clone()));
     let mut clock = RealClock::new(cfg.schedule.tick_us as u64 * 1000);
     let mut memory = MemoryLog::new(false);

@@ -14,11 +14,6 @@
 /// A TCP pose in the robot base frame (the workspace's one pose type).
 pub use cellctl_geom::Pose;
 
-/// The controller I/O byte whose bit 0 drives the vacuum on a live cell: a network input, the one
-/// I/O area HSES may write (the controller's ladder maps it to the valve). The emulated plant reads
-/// the same byte.
-pub const VACUUM_IO_BYTE: u16 = 2701;
-
 /// One raw F/T sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WrenchSample {

@@ -63,6 +63,8 @@ pub struct LoopConfig {
     pub collision: Collision,
     /// Recording.
     pub record: Record,
+    /// The cell's I/O wiring.
+    pub io: Io,
 }
 
 /// The CAD-aware guarded approach (see [`crate::approach`]).
@@ -417,6 +419,71 @@ impl Default for Safety {
     }
 }
 
+/// A value the file at `path` gave that is out of range, as an error naming the file.
+fn in_file(path: Option<&Path>, e: Error) -> Error {
+    match (path, e) {
+        (Some(p), e @ Error::ConfigValue { .. }) => Error::Config {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        },
+        (_, e) => e,
+    }
+}
+
+/// The first and last network input byte: the one I/O area a remote client may write (HSES and the
+/// Ethernet Server alike); the controller's ladder maps it to the cell's signals.
+pub const NETWORK_INPUT_BYTES: std::ops::RangeInclusive<u16> = 2701..=2956;
+
+/// The cell's I/O wiring: where the loop's vacuum output reaches the controller. The byte is the
+/// cell's own: setting the valve writes the whole byte (its other bits 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Io {
+    /// The network input byte the ladder maps to the vacuum valve ([`NETWORK_INPUT_BYTES`]).
+    pub vacuum_byte: u16,
+    /// Its bit (0–7).
+    pub vacuum_bit: u8,
+}
+
+impl Default for Io {
+    fn default() -> Self {
+        Io {
+            vacuum_byte: *NETWORK_INPUT_BYTES.start(),
+            vacuum_bit: 0,
+        }
+    }
+}
+
+impl Io {
+    /// The byte's value that sets the valve `on`.
+    pub fn vacuum_value(&self, on: bool) -> u8 {
+        u8::from(on) << self.vacuum_bit.min(7)
+    }
+
+    /// Whether `value` written to the vacuum byte has the valve on.
+    pub fn vacuum_on(&self, value: u8) -> bool {
+        value >> self.vacuum_bit.min(7) & 1 != 0
+    }
+
+    fn validate(&self) -> Result<()> {
+        if !NETWORK_INPUT_BYTES.contains(&self.vacuum_byte) {
+            return Err(Error::ConfigValue {
+                field: "io.vacuum_byte",
+                value: self.vacuum_byte.to_string(),
+                expected: "a network input byte, 2701-2956 (the area a remote client may write)",
+            });
+        }
+        if self.vacuum_bit > 7 {
+            return Err(Error::ConfigValue {
+                field: "io.vacuum_bit",
+                value: self.vacuum_bit.to_string(),
+                expected: "a bit of the byte, 0-7",
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Recording.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -530,7 +597,7 @@ impl LoopConfig {
                 expected: "a finite mass >= 0",
             });
         }
-        Ok(())
+        self.io.validate()
     }
 
     /// Tick period (s).
@@ -584,7 +651,7 @@ impl LoopConfig {
     /// Loads a configuration: the file at `path` if one is given, else the shipped `fallback`.
     pub fn load(path: Option<&Path>, fallback: Shipped) -> Result<LoopConfig> {
         let cfg = LoopConfig::read(path, fallback)?;
-        cfg.validate()?;
+        cfg.validate().map_err(|e| in_file(path, e))?;
         Ok(cfg)
     }
 
@@ -596,7 +663,7 @@ impl LoopConfig {
         settings: &RunSettings,
     ) -> Result<LoopConfig> {
         let cfg = settings.applied_to(LoopConfig::read(path, fallback)?);
-        cfg.validate()?;
+        cfg.validate().map_err(|e| in_file(path, e))?;
         Ok(cfg)
     }
 
@@ -704,5 +771,39 @@ impl RunSettings {
             cfg.contact.axes = a;
         }
         cfg
+    }
+}
+
+#[cfg(test)]
+mod io_tests {
+    use super::*;
+
+    #[test]
+    fn the_vacuum_is_wired_where_the_file_says() {
+        let cfg = LoopConfig::from_toml("[io]\nvacuum_byte = 2710\nvacuum_bit = 3\n", "io.toml")
+            .expect("valid");
+        assert_eq!((cfg.io.vacuum_byte, cfg.io.vacuum_bit), (2710, 3));
+        assert_eq!(cfg.io.vacuum_value(true), 0b1000);
+        assert_eq!(cfg.io.vacuum_value(false), 0);
+        assert!(cfg.io.vacuum_on(0b1000));
+        assert!(!cfg.io.vacuum_on(0b0001));
+        // Unset: network input byte 2701, bit 0.
+        let d = LoopConfig::default().io;
+        assert_eq!(
+            (d.vacuum_byte, d.vacuum_bit, d.vacuum_value(true)),
+            (2701, 0, 1)
+        );
+    }
+
+    #[test]
+    fn a_byte_a_client_cannot_write_or_a_ninth_bit_is_refused() {
+        for (toml, field) in [
+            ("[io]\nvacuum_byte = 3001\n", "io.vacuum_byte"),
+            ("[io]\nvacuum_byte = 2700\n", "io.vacuum_byte"),
+            ("[io]\nvacuum_bit = 8\n", "io.vacuum_bit"),
+        ] {
+            let e = LoopConfig::from_toml(toml, "io.toml").expect_err(toml);
+            assert!(e.to_string().contains(field), "{toml}: {e}");
+        }
     }
 }
