@@ -7,7 +7,8 @@ use std::time::Duration;
 
 use anyhow::bail;
 use cellctl_lab::scenarios::Scenario;
-use cellctl_live::run::{connect_ready, into_link, live_options, run_job, run_path, PathRun};
+use cellctl_lab::scenarios::TaskPlan;
+use cellctl_live::run::{connect_ready, live_options, run_cell, run_job, CellRun, LinkChoice};
 use cellctl_live::signals::StopFlag;
 use cellctl_runtime::config::{ControllerKind, LoopConfig, Shipped};
 use cellctl_runtime::exit;
@@ -105,10 +106,12 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
     }
     let timeout = Duration::from_millis(a.timeout_ms.max(1));
     let options = live_options(timeout, a.file_port);
-    let connection = connect_ready(&url, &options)?;
     match &a.job {
-        Some(job) => job_and_print(connection.into_hses("--job")?, job, &a, &base, &stop),
-        None => run_path_and_print(into_link(connection), &a, &base, stop, rt),
+        Some(job) => {
+            let connection = connect_ready(&url, &options)?;
+            job_and_print(connection.into_hses("--job")?, job, &a, &base, &stop)
+        }
+        None => path_and_print(&url, options, &a, &base, stop, rt),
     }
 }
 
@@ -174,53 +177,62 @@ fn settings(a: &RunArgs) -> RunSettings {
     }
 }
 
-fn run_path_and_print(
-    mut robot: Box<dyn cellctl_live::link::RobotLink>,
+/// The force loop on the cell: connected, the link learnt, the task planned for it and run
+/// ([`cellctl_live::run::run_cell`]); the summary printed.
+fn path_and_print(
+    url: &nx100::url::RobotUrl,
+    options: nx100::connect::ConnectOptions,
     a: &RunArgs,
     base: &LoopConfig,
     stop: StopFlag,
     rt: Option<cellctl_live::rt::RtReport>,
 ) -> anyhow::Result<i32> {
-    // Know the link before planning the approach: its guarded speed depends on it.
-    let (link, probe) = match a.link.as_str() {
-        "stream" => (cellctl_live::livecell::STREAMING_LINK, None),
-        "wait" => (cellctl_runtime::cell::LinkInfo::UNKNOWN, None),
-        _ => {
-            let p = cellctl_live::probe::probe(robot.as_mut())?;
-            eprintln!(
-                "link probe: round trip {:.2} ms, feedback {:.1} ms, moves {}; a command every {:.1} ms",
-                p.round_trip_s * 1e3,
-                p.feedback_s * 1e3,
-                match p.link.semantics {
-                    cellctl_runtime::cell::MoveSemantics::Replace => "replace the one running",
-                    cellctl_runtime::cell::MoveSemantics::Wait => "wait for the one running",
-                },
-                p.link.command_period_s * 1e3
-            );
-            (p.link, Some(p))
-        }
+    let planner = TaskPlan {
+        scenario: a.scenario,
+        cell: a.plan.as_deref(),
+        base,
     };
-    let task = cellctl_lab::scenarios::task(a.scenario, a.plan.as_deref(), base, Some(link))?;
-    let run = PathRun {
-        task: &task,
+    let link = match a.link.as_str() {
+        "stream" => LinkChoice::Stream,
+        "wait" => LinkChoice::Wait,
+        _ => LinkChoice::Probe,
+    };
+    let run = CellRun {
+        url,
+        options,
+        link,
+        planner: &planner,
         sensor: &a.sensor,
         move_speed_mm_s: a.move_speed_mm_s,
         record: a.record.as_deref(),
         live_view: a.live.spec()?,
         stop,
         rt,
-        link,
+        on_probe: &print_probe,
     };
-    let Some(mut s) = run_path(robot, run)? else {
+    let Some(s) = run_cell(run)? else {
         return Ok(exit::INTERRUPTED);
     };
-    s.probe = probe;
     if a.json {
         println!("{}", serde_json::to_value(&s)?);
     } else {
         print_summary(&s);
     }
     Ok(s.exit_code)
+}
+
+/// What the link probe measured, as soon as it has (the approach is planned for it).
+fn print_probe(p: &cellctl_live::probe::LinkProbe) {
+    eprintln!(
+        "link probe: round trip {:.2} ms, feedback {:.1} ms, moves {}; a command every {:.1} ms",
+        p.round_trip_s * 1e3,
+        p.feedback_s * 1e3,
+        match p.link.semantics {
+            cellctl_runtime::cell::MoveSemantics::Replace => "replace the one running",
+            cellctl_runtime::cell::MoveSemantics::Wait => "wait for the one running",
+        },
+        p.link.command_period_s * 1e3
+    );
 }
 
 fn print_summary(s: &cellctl_live::run::PathSummary) {

@@ -803,6 +803,27 @@ fn cell_scene(
     tray_found
 }
 
+/// A task to plan once the link is known: `scenario` (planned from the cell file `cell` when
+/// given) with the loop configuration `base`, as [`task`] plans it.
+#[derive(Debug, Clone, Copy)]
+pub struct TaskPlan<'a> {
+    /// The scenario whose path the task runs.
+    pub scenario: Scenario,
+    /// The cell file it is planned from (`None`: the built-in cell).
+    pub cell: Option<&'a std::path::Path>,
+    /// The loop configuration the scenario's settings go over.
+    pub base: &'a LoopConfig,
+}
+
+impl cellctl_runtime::task::TaskPlanner for TaskPlan<'_> {
+    fn plan_task(
+        &self,
+        link: Option<cellctl_runtime::cell::LinkInfo>,
+    ) -> std::result::Result<cellctl_runtime::task::Task, cellctl_runtime::task::PlanError> {
+        Ok(task(self.scenario, self.cell, self.base, link)?)
+    }
+}
+
 /// The task of running `scenario`'s nominal path on a real cell (planned from `cell` when given):
 /// the scenario at its default stiffness with no CAD or calibration error, its guarded speed
 /// planned for `link` (the simulated link when none is known yet), the loop configuration `base`

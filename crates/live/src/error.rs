@@ -9,6 +9,9 @@ pub enum Error {
     /// The runtime failed (configuration, log, force loop).
     #[error(transparent)]
     Runtime(#[from] cellctl_runtime::Error),
+    /// The task could not be planned (the planner's error as it said it).
+    #[error(transparent)]
+    Plan(cellctl_runtime::task::PlanError),
     /// The robot link failed or the controller refused.
     #[error("robot: {0}")]
     Robot(#[from] nx100::hses::client::ClientError),

@@ -1,6 +1,7 @@
 //! The controller process of the live cell (`cellctl run`): connect to the robot, then either run
-//! the force loop on the real clock along a nominal path ([`run_path`]) or let the controller
-//! execute a job under F/T supervision ([`run_job`]).
+//! the force loop on the real clock along a nominal path ([`run_cell`]: connect, learn the link,
+//! plan the task for it, [`run_path`]) or let the controller execute a job under F/T supervision
+//! ([`run_job`]).
 //!
 //! Stop behaviour: on a latched fault the force loop first runs its stop sequence (hold the
 //! measured pose, back off along tool −Z, vacuum kept), then HOLD ON is set; the servo is left on
@@ -25,8 +26,11 @@ use nx100::hses::client::Client;
 use nx100::url::RobotUrl;
 use serde::Serialize;
 
+use cellctl_runtime::task::TaskPlanner;
+
 use crate::link::{LinkError, RobotLink};
 use crate::livecell::{pose_of, LiveCell};
+use crate::probe::LinkProbe;
 use crate::rt::RtReport;
 use crate::signals::StopFlag;
 use crate::stream::{FtSubscriber, StreamStats};
@@ -205,8 +209,90 @@ pub struct PathSummary {
     pub rt: Option<RtReport>,
     /// The link the loop commanded by.
     pub link: cellctl_runtime::cell::LinkInfo,
-    /// What the probe measured, if it ran (the caller that probed fills it in).
+    /// What the probe measured, if it ran ([`run_cell`] fills it in).
     pub probe: Option<crate::probe::LinkProbe>,
+}
+
+/// How the live run learns the robot link before the approach is planned for it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinkChoice {
+    /// Measure it ([`crate::probe::probe`]).
+    Probe,
+    /// Assume the streaming link ([`crate::livecell::STREAMING_LINK`]).
+    Stream,
+    /// Assume a move-and-wait link nobody has measured
+    /// ([`LinkInfo::UNKNOWN`](cellctl_runtime::cell::LinkInfo::UNKNOWN)).
+    Wait,
+}
+
+/// A force-loop run on a real (or emulated) cell, from its robot's address to the summary.
+pub struct CellRun<'a> {
+    /// The controller (`hses://`, `es://` or a bare host).
+    pub url: &'a RobotUrl,
+    /// How to connect ([`live_options`]).
+    pub options: ConnectOptions,
+    /// How the link is learnt.
+    pub link: LinkChoice,
+    /// What plans the task once the link is known.
+    pub planner: &'a dyn TaskPlanner,
+    /// The F/T stream's service.
+    pub sensor: &'a str,
+    /// Highest speed of a corrective move (mm/s).
+    pub move_speed_mm_s: f64,
+    /// Record the run here (MCAP, drop-and-count under back-pressure).
+    pub record: Option<&'a Path>,
+    /// Serve the run live to the Foxglove app.
+    pub live_view: Option<crate::view::LiveViewSpec>,
+    /// SIGINT/SIGTERM.
+    pub stop: StopFlag,
+    /// Real-time hygiene applied before the run, if asked for.
+    pub rt: Option<RtReport>,
+    /// Told what the probe measured as soon as it has (before anything else moves).
+    pub on_probe: &'a dyn Fn(&LinkProbe),
+}
+
+impl std::fmt::Debug for CellRun<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CellRun")
+            .field("url", &self.url)
+            .field("link", &self.link)
+            .field("sensor", &self.sensor)
+            .field("move_speed_mm_s", &self.move_speed_mm_s)
+            .field("record", &self.record)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Connects to the controller and makes it ready ([`connect_ready`]), learns the link as
+/// `r.link` says, plans the task for it and runs it ([`run_path`]); the summary carries the
+/// probe's measurement. `Ok(None)` when a stop request came before the loop ran.
+pub fn run_cell(r: CellRun<'_>) -> Result<Option<PathSummary>> {
+    let mut robot = into_link(connect_ready(r.url, &r.options)?);
+    let (link, probe) = match r.link {
+        LinkChoice::Stream => (crate::livecell::STREAMING_LINK, None),
+        LinkChoice::Wait => (cellctl_runtime::cell::LinkInfo::UNKNOWN, None),
+        LinkChoice::Probe => {
+            let p = crate::probe::probe(robot.as_mut())?;
+            (r.on_probe)(&p);
+            (p.link, Some(p))
+        }
+    };
+    let task = r.planner.plan_task(Some(link)).map_err(Error::Plan)?;
+    let run = PathRun {
+        task: &task,
+        sensor: r.sensor,
+        move_speed_mm_s: r.move_speed_mm_s,
+        record: r.record,
+        live_view: r.live_view,
+        stop: r.stop,
+        rt: r.rt,
+        link,
+    };
+    let Some(mut s) = run_path(robot, run)? else {
+        return Ok(None);
+    };
+    s.probe = probe;
+    Ok(Some(s))
 }
 
 /// Moves `robot` to `start` unless it is there already (within 2 mm and 1°), waiting for the move to

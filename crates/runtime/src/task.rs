@@ -8,12 +8,23 @@
 //! not again: [`crate::force_loop::run_task`] and the live run take the task as checked. A task
 //! holds no simulator: its scene is a description ([`PlannedScene`]).
 
-use crate::cell::PlannedScene;
+use crate::cell::{LinkInfo, PlannedScene};
 use crate::config::LoopConfig;
 use crate::path::Waypoints;
 use crate::Result;
 
 pub use crate::config::RunSettings;
+
+/// What makes a run's task once the robot link is known (the guarded approach's speed is planned
+/// for it): a built-in scenario or a planned cell (`cellctl_lab::scenarios::TaskPlan`). The live
+/// run asks for the task after it has measured the link, so the planning plugs in from above.
+pub trait TaskPlanner {
+    /// The task for `link` (`None`: not known, as for a job the controller runs itself).
+    fn plan_task(&self, link: Option<LinkInfo>) -> std::result::Result<Task, PlanError>;
+}
+
+/// Why a task could not be planned (the planner's own error: a cell file, a part, a pose).
+pub type PlanError = Box<dyn std::error::Error + Send + Sync>;
 
 /// One run's path, configuration and planned cell, its configuration checked.
 #[derive(Debug, Clone)]
