@@ -8,7 +8,7 @@ use std::time::Duration;
 use anyhow::bail;
 use cellctl_lab::scenarios::Scenario;
 use cellctl_lab::scenarios::TaskPlan;
-use cellctl_live::run::{connect_ready, live_options, run_cell, run_job, CellRun, LinkChoice};
+use cellctl_live::run::{live_options, run_cell, run_cell_job, CellJob, CellRun, LinkChoice};
 use cellctl_live::signals::StopFlag;
 use cellctl_runtime::config::{ControllerKind, LoopConfig, Shipped};
 use cellctl_runtime::exit;
@@ -107,32 +107,35 @@ pub fn run(a: RunArgs) -> anyhow::Result<i32> {
     let timeout = Duration::from_millis(a.timeout_ms.max(1));
     let options = live_options(timeout, a.file_port);
     match &a.job {
-        Some(job) => {
-            let connection = connect_ready(&url, &options)?;
-            job_and_print(connection.into_hses("--job")?, job, &a, &base, &stop)
-        }
+        Some(job) => job_and_print(&url, options, job, &a, &base, &stop),
         None => path_and_print(&url, options, &a, &base, stop, rt),
     }
 }
 
 /// `--job`: the job uploaded, run by the controller and supervised; the summary printed.
 fn job_and_print(
-    robot: nx100::hses::client::Client,
+    url: &nx100::url::RobotUrl,
+    options: nx100::connect::ConnectOptions,
     job: &std::path::Path,
     a: &RunArgs,
     base: &LoopConfig,
     stop: &StopFlag,
 ) -> anyhow::Result<i32> {
     // The scenario's configuration for the tool it carries; the controller owns the path.
-    let task = cellctl_lab::scenarios::task(a.scenario, a.plan.as_deref(), base, None)?;
-    let s = run_job(
-        robot,
+    let planner = TaskPlan {
+        scenario: a.scenario,
+        cell: a.plan.as_deref(),
+        base,
+    };
+    let s = run_cell_job(CellJob {
+        url,
+        options,
         job,
-        &a.sensor,
-        task.config(),
-        a.record.as_deref(),
+        planner: &planner,
+        sensor: &a.sensor,
+        record: a.record.as_deref(),
         stop,
-    )?;
+    })?;
     if a.json {
         println!("{}", serde_json::to_value(&s)?);
     } else {

@@ -594,6 +594,47 @@ impl WrenchSource for Stream<'_> {
     }
 }
 
+/// A job the controller runs under F/T supervision, from its robot's address to the summary.
+pub struct CellJob<'a> {
+    /// The controller: HSES (the job's upload needs its file transfer).
+    pub url: &'a RobotUrl,
+    /// How to connect ([`live_options`]).
+    pub options: ConnectOptions,
+    /// The INFORM job file to upload and run.
+    pub job: &'a Path,
+    /// Plans the task whose configuration the supervision runs with (the controller owns the
+    /// path, so no link is planned for).
+    pub planner: &'a dyn TaskPlanner,
+    /// The F/T stream's service.
+    pub sensor: &'a str,
+    /// Record the run here.
+    pub record: Option<&'a Path>,
+    /// SIGINT/SIGTERM.
+    pub stop: &'a StopFlag,
+}
+
+impl std::fmt::Debug for CellJob<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CellJob")
+            .field("url", &self.url)
+            .field("job", &self.job)
+            .field("sensor", &self.sensor)
+            .field("record", &self.record)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Connects to the controller and makes it ready ([`connect_ready`]; an Ethernet Server address
+/// is refused, it has no file transfer), plans the task for its loop configuration, then uploads
+/// and supervises the job ([`run_job`]).
+pub fn run_cell_job(r: CellJob<'_>) -> Result<JobSummary> {
+    let robot = connect_ready(r.url, &r.options)?
+        .into_hses("a job upload")
+        .map_err(link_err)?;
+    let task = r.planner.plan_task(None).map_err(Error::Plan)?;
+    run_job(robot, r.job, r.sensor, task.config(), r.record, r.stop)
+}
+
 /// Uploads `job` (replacing a job of that name), then runs it on the controller under F/T
 /// supervision ([`cellctl_runtime::job::supervise`]).
 pub fn run_job(
